@@ -1,0 +1,1 @@
+"""The edges: NetworkTables, recordings and wpimath conversions. The core never imports these."""

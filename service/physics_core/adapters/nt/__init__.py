@@ -1,0 +1,1 @@
+"""NetworkTables 4 in and out."""

@@ -1,0 +1,1 @@
+"""Recordings in and out: .wpilog, WPILib SysId JSON and CSV."""

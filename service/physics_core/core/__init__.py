@@ -1,0 +1,1 @@
+"""The pure core: samples in, estimates out. Nothing here imports an adapter or reads a clock."""

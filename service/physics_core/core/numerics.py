@@ -1,0 +1,95 @@
+"""Small numeric pieces the whole core shares, with the reference's exact semantics.
+
+The Java reference formats numbers with ``Locale.ROOT`` (HALF_UP on the shortest decimal
+representation) and clamps with NaN-propagating ``Math.min``/``Math.max``; the strings on the wire
+and the clamps here match it so a robot switching between the two sees the same text.
+"""
+
+from __future__ import annotations
+
+import math
+from decimal import ROUND_HALF_UP, Decimal
+
+
+def java_format(value: float, decimals: int) -> str:
+    """Format like Java's ``String.format(Locale.ROOT, "%.Nf", value)``."""
+    if math.isnan(value):
+        return "NaN"
+    if math.isinf(value):
+        return "Infinity" if value > 0 else "-Infinity"
+    quantum = Decimal(1).scaleb(-decimals)
+    rounded = Decimal(repr(float(value))).quantize(quantum, rounding=ROUND_HALF_UP)
+    text = f"{rounded:f}"
+    if text.startswith("-") and rounded == 0:
+        # Java keeps the sign of a negative number that rounds to zero ("-0"), as does Decimal.
+        return text
+    return text
+
+
+def java_max(a: float, b: float) -> float:
+    """``Math.max``: NaN when either argument is NaN."""
+    if a != a or b != b:
+        return math.nan
+    return a if a >= b else b
+
+
+def java_min(a: float, b: float) -> float:
+    """``Math.min``: NaN when either argument is NaN."""
+    if a != a or b != b:
+        return math.nan
+    return a if a <= b else b
+
+
+def clamp01(x: float) -> float:
+    """``min(1, max(0, x))`` with NaN passing through, as the reference's clamps do."""
+    if x != x:
+        return x
+    if x < 0.0:
+        return 0.0
+    if x > 1.0:
+        return 1.0
+    return x
+
+
+def clamp(x: float, low: float, high: float) -> float:
+    if x != x:
+        return x
+    if x < low:
+        return low
+    if x > high:
+        return high
+    return x
+
+
+def saturate(x: float) -> float:
+    """The estimator's penalty saturation: NaN counts as fully saturated (1.0)."""
+    if x != x:
+        return 1.0
+    return clamp01(x)
+
+
+def is_finite(x: float) -> bool:
+    return x == x and x not in (math.inf, -math.inf)
+
+
+class Ema:
+    """Exponential moving average; the first value after construction or reset passes through."""
+
+    __slots__ = ("alpha", "value", "initialized")
+
+    def __init__(self, alpha: float) -> None:
+        self.alpha = min(1.0, max(0.001, alpha))
+        self.value = 0.0
+        self.initialized = False
+
+    def update(self, x: float) -> float:
+        if self.initialized:
+            self.value = self.alpha * x + (1.0 - self.alpha) * self.value
+        else:
+            self.value = x
+            self.initialized = True
+        return self.value
+
+    def reset(self) -> None:
+        self.value = 0.0
+        self.initialized = False

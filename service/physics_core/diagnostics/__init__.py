@@ -1,0 +1,1 @@
+"""Residual monitors, fault isolation and jam detection."""

@@ -1,0 +1,1 @@
+"""Learning the constants the robot really has: recursive least squares and offline fits."""

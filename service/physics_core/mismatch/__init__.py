@@ -1,0 +1,1 @@
+"""Sim versus real: locate the mismatch, name the missing physics, model it."""

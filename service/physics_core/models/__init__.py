@@ -1,0 +1,1 @@
+"""Physical models of the robot: chassis limits, the mass tree, stability and ballistics."""

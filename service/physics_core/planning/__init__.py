@@ -1,0 +1,1 @@
+"""Deciding before committing: capability, power planning and advisory constraints."""

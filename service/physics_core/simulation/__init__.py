@@ -1,0 +1,1 @@
+"""Ground truth: the simulated robot, fault injection and the validator."""
