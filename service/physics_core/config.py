@@ -9,6 +9,7 @@ falls back to a default. The schema is CONTRACT.md section 6 plus the keys docum
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -259,7 +260,7 @@ class _Reader:
         for key in table:
             if key not in allowed:
                 expected = ", ".join(sorted(allowed)) or "nothing"
-                self.problem(f"{path}.{key}", f"unknown key (expected one of: {expected})")
+                self.problem(f"{path}.{_key(key)}", f"unknown key (expected one of: {expected})")
 
     def number(
         self,
@@ -345,6 +346,14 @@ class _Reader:
         return value
 
 
+def _key(key: str) -> str:
+    """A key as it can be shown on one line: bare when plain, quoted (escaped) otherwise."""
+    return key if _PLAIN_KEY.fullmatch(key) else repr(key)
+
+
+_PLAIN_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
 def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
@@ -372,7 +381,7 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
     rd.unknown(doc, _TOP_LEVEL, "(top level)")
     defaults = RobotConfig()
 
-    t = rd.table(
+    robot_table = t = rd.table(
         doc,
         "robot",
         {"mass_kg", "footprint_m", "wheel_radius_m", "com_height_m", "friction_coefficient",
@@ -414,7 +423,7 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
                 "drivetrain.module_positions_m",
                 f"must be a list of 1 to 8 [x, y] pairs in metres, got {_show(value)}",
             )
-    elif "robot" in doc and "footprint_m" in doc.get("robot", {}):
+    elif "footprint_m" in robot_table:
         hx, hy = robot.wheelbase_m / 2.0, robot.track_width_m / 2.0
         modules = ((hx, hy), (hx, -hy), (-hx, hy), (-hx, -hy))
     drivetrain = DrivetrainConfig(module_positions_m=modules)
