@@ -1,0 +1,569 @@
+"""The one seam: timestamped input events in, one ``PhysicsSample`` per robot loop out.
+
+Both the daemon (values drained from NetworkTables) and ``replay`` (values read from a .wpilog)
+feed this same pure object, so a replay of a daemon recording reproduces what the daemon
+published. It reads no clock, does no I/O and never raises on bad values: it validates, names
+and drops them.
+
+Interface
+---------
+``InputEvent(key, timestamp_s, value)`` holds one already-decoded plain value (types from
+``core/types.py``) on the robot's clock, in seconds. Keys:
+
+==================== ===================================== ==================================
+key                  value                                  timestamp
+==================== ===================================== ==================================
+``pose``             ``Pose2`` (x m, y m, heading rad)      NT server time of the value
+``chassis_speeds``   ``ChassisSpeeds`` (robot-relative)     NT server time
+``module_states``    ``tuple[ModuleState, ...]``            NT server time
+``acceleration``     ``Vector2`` robot frame, m/s^2         NT server time
+``yaw_rate``         ``float`` rad/s                        NT server time
+``battery_voltage``  ``float`` V                            NT server time
+``total_current``    ``float`` A                            NT server time
+``vision:<camera>``  ``Pose2``                              the capture time
+an extension key     the extension's declared NT type       NT server time
+==================== ===================================== ==================================
+
+A value that could not even be decoded travels as ``Invalid(reason)``; ``decode_wire`` turns a
+raw NT / wpilog value (bytes for structs, float, list ...) plus its type string into an event,
+doing the struct decoding and the Limelight arithmetic (capture time = value time - latency ms at
+[6]; tag count 0 at [7] is "no pose", so no event).
+
+``push(event)`` queues events in arrival order; ``assemble()`` returns an ``Assembly`` with every
+robot loop completed so far, as ``AssembledFrame`` objects, plus the ``InputProblem`` list (bad
+values, with the input's name and the reason) met on the way. The daemon calls ``assemble()``
+once per drain of its NT queues; an offline reader calls it once at the end, or at every
+``BATCH_MARKER_ENTRY`` record of a daemon recording to reproduce the daemon's batches exactly.
+
+Grouping (CONTRACT section 2): a pose or chassis-speeds value starts a robot loop at its time
+``t``; the other drivetrain value within ``loop_window_s`` joins it. Every other value whose time
+is at most ``t + loop_window_s`` counts for that loop; values later than that wait for the next
+loop. Each loop gives one sample stamped ``t``; an input with no new value keeps its last good
+one for up to ``hold_s`` (after that it is absent and named stale). A loop whose drivetrain value
+is invalid gives no sample. A drivetrain time that jumps back by more than ``clock_reset_s`` is the
+robot's clock restarting: everything held is forgotten and the next frame has ``clock_reset``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Mapping
+
+from physics_core.adapters import structs
+from physics_core.core.types import (
+    ChassisSpeeds,
+    ModuleState,
+    PhysicsSample,
+    Pose2,
+    PoseObservation,
+    Vector2,
+)
+
+__all__ = [
+    "BATCH_MARKER_ENTRY",
+    "CORE_KEYS",
+    "AssembledFrame",
+    "Assembly",
+    "InputEvent",
+    "InputProblem",
+    "Invalid",
+    "SampleAssembler",
+    "decode_wire",
+    "input_name",
+]
+
+#: A daemon recording's marker: one record after each batch the daemon assembled.
+BATCH_MARKER_ENTRY = "/PhysicsCore/Batch"
+
+DRIVETRAIN_KEYS = ("pose", "chassis_speeds")
+#: The core input keys; extension keys must not reuse them.
+CORE_KEYS = (
+    "pose",
+    "chassis_speeds",
+    "module_states",
+    "acceleration",
+    "yaw_rate",
+    "battery_voltage",
+    "total_current",
+)
+_SCALAR_KEYS = ("yaw_rate", "battery_voltage", "total_current")
+
+#: key -> the name a person reads in Health/DegradedInputs and the logs.
+_NAMES = {
+    "pose": "pose",
+    "chassis_speeds": "chassis speeds",
+    "module_states": "module states",
+    "acceleration": "accelerometer",
+    "yaw_rate": "yaw rate",
+    "battery_voltage": "battery voltage",
+    "total_current": "total current",
+}
+
+
+def input_name(key: str) -> str:
+    """``acceleration`` -> ``accelerometer``, ``vision:front`` -> ``vision front``."""
+    if key.startswith("vision:"):
+        return "vision " + key[len("vision:"):]
+    return _NAMES.get(key, key)
+
+
+@dataclass(frozen=True, slots=True)
+class Invalid:
+    """A value that arrived but cannot be used; ``reason`` says what was wrong with it."""
+
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class InputEvent:
+    """One value of one input, on the robot's clock (seconds)."""
+
+    key: str
+    timestamp_s: float
+    value: Any
+
+
+@dataclass(frozen=True, slots=True)
+class InputProblem:
+    """A dropped value: which input, when, and why (one line)."""
+
+    key: str
+    timestamp_s: float
+    reason: str
+
+    @property
+    def name(self) -> str:
+        return input_name(self.key)
+
+    def describe(self) -> str:
+        return f"{self.name}: {self.reason}"
+
+
+@dataclass(frozen=True, slots=True)
+class AssembledFrame:
+    """One robot loop: the sample, the observations that arrived with it, and the rest."""
+
+    sample: PhysicsSample
+    observations: tuple[PoseObservation, ...]
+    #: latest good value of every non-core input (power, extension keys); None = not arrived.
+    inputs: Mapping[str, Any]
+    #: input name -> why it is degraded (absent, invalid, stale), at this loop's time.
+    degraded: Mapping[str, str]
+    #: True on the first frame after the robot's clock went back.
+    clock_reset: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class Assembly:
+    frames: tuple[AssembledFrame, ...]
+    problems: tuple[InputProblem, ...]
+
+
+@dataclass
+class _Held:
+    value: Any
+    timestamp_s: float
+
+
+@dataclass
+class _Loop:
+    t_s: float
+    kinds: set[str] = field(default_factory=set)
+    bad: bool = False
+
+
+def _finite(*values: float) -> bool:
+    return all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values)
+
+
+def _as_tuple(value: Any, length: int) -> tuple | None:
+    if isinstance(value, (tuple, list)) and len(value) == length and _finite(*value):
+        return tuple(float(v) for v in value)
+    return None
+
+
+class SampleAssembler:
+    """Validates input events and groups them into one sample per robot loop (see module doc).
+
+    ``module_count``: modules the config's kinematics has (a state array of another length is
+    dropped). ``cameras``: camera name -> pose standard deviation (m) for its observations.
+    ``optional_keys``: the optional core inputs configured (absent ones are named).
+    ``extension_inputs``: extension key -> declared NT type.
+    """
+
+    def __init__(
+        self,
+        *,
+        module_count: int | None,
+        cameras: Mapping[str, float] | None = None,
+        optional_keys: Iterable[str] = (
+            "module_states",
+            "acceleration",
+            "yaw_rate",
+            "battery_voltage",
+            "total_current",
+        ),
+        extension_inputs: Mapping[str, str] | None = None,
+        loop_window_s: float = 0.008,
+        hold_s: float = 0.5,
+        clock_reset_s: float = 0.5,
+        max_pending: int = 2000,
+    ) -> None:
+        if not (loop_window_s > 0 and hold_s > 0 and clock_reset_s > 0 and max_pending > 0):
+            raise ValueError(
+                "SampleAssembler: loop_window_s, hold_s, clock_reset_s and max_pending must be "
+                f"positive, got {loop_window_s}, {hold_s}, {clock_reset_s}, {max_pending}"
+            )
+        self.module_count = module_count
+        self.cameras = dict(cameras or {})
+        self.extension_inputs = dict(extension_inputs or {})
+        clash = sorted(set(self.extension_inputs) & set(CORE_KEYS))
+        if clash or any(k.startswith("vision:") for k in self.extension_inputs):
+            raise ValueError(
+                f"SampleAssembler.extension_inputs: keys {clash or 'vision:*'} are core inputs; "
+                "give extension inputs their own keys"
+            )
+        self.optional_keys = tuple(k for k in optional_keys if k in CORE_KEYS)
+        self.loop_window_s = float(loop_window_s)
+        self.hold_s = float(hold_s)
+        self.clock_reset_s = float(clock_reset_s)
+        self.max_pending = int(max_pending)
+        self._configured = (
+            DRIVETRAIN_KEYS
+            + self.optional_keys
+            + tuple(f"vision:{name}" for name in self.cameras)
+            + tuple(self.extension_inputs)
+        )
+        self.reset()
+
+    # --- state ---------------------------------------------------------------------------
+
+    def reset(self) -> None:
+        """Forget everything held (the robot restarted, or a replay starts over)."""
+        self._pending: list[tuple[int, InputEvent]] = []
+        self._order = 0
+        self._held: dict[str, _Held] = {}
+        self._last_time: dict[str, float] = {}
+        self._last_value: dict[str, Any] = {}
+        self._invalid: dict[str, str] = {}
+        self._problems: list[InputProblem] = []
+        self._last_loop_s: float | None = None
+        self._reset_pending = False
+
+    @property
+    def last_loop_s(self) -> float | None:
+        """The time of the last loop assembled, robot clock (s); None before the first."""
+        return self._last_loop_s
+
+    # --- input ---------------------------------------------------------------------------
+
+    def push(self, event: InputEvent) -> None:
+        """Queue one event (arrival order). Bad values are dropped and named, never raised."""
+        key, t = event.key, event.timestamp_s
+        if not self._known(key):
+            self._problem(key, t if _finite(t) else math.nan, "not a configured input")
+            return
+        if not _finite(t):
+            self._reject(key, math.nan, f"timestamp is not a finite number ({t!r})")
+            return
+        t = float(t)
+        if key in DRIVETRAIN_KEYS:
+            newest = self._newest_drivetrain_s()
+            if newest is not None and t < newest - self.clock_reset_s:
+                self._clock_went_back()
+        previous = self._last_time.get(key)
+        if previous is not None and t <= previous:
+            if t == previous and self._last_value.get(key) == event.value:
+                return  # the same value delivered twice (a reconnect resends the last value)
+            self._reject(key, t, f"timestamp repeats or goes backwards ({t:.6f} s after {previous:.6f} s)")
+            return
+        self._last_time[key] = t
+        self._last_value[key] = event.value
+        value = self._validate(key, event.value)
+        if isinstance(value, Invalid):
+            # Reported now; queued so its loop (a drivetrain loop gives no sample) and the
+            # order of "invalid, then good again" follow the value times.
+            self._reject(key, t, value.reason)
+        if len(self._pending) >= self.max_pending:
+            _, dropped = self._pending.pop(0)
+            self._problem(dropped.key, dropped.timestamp_s, "dropped: no drivetrain sample to attach it to")
+        self._pending.append((self._order, InputEvent(key, t, value)))
+        self._order += 1
+
+    def push_all(self, events: Iterable[InputEvent]) -> None:
+        for event in events:
+            self.push(event)
+
+    # --- output --------------------------------------------------------------------------
+
+    def assemble(self) -> Assembly:
+        """Every robot loop complete among the queued events, in time order, and the problems."""
+        events = sorted(self._pending, key=lambda item: (item[1].timestamp_s, item[0]))
+        loops = self._find_loops([e for _, e in events])
+        frames: list[AssembledFrame] = []
+        index = 0
+        consumed_until = 0
+        for loop in loops:
+            end_s = loop.t_s + self.loop_window_s
+            observations: list[PoseObservation] = []
+            while index < len(events) and events[index][1].timestamp_s <= end_s:
+                self._apply(events[index][1], observations)
+                index += 1
+            consumed_until = index
+            frame = self._frame(loop, observations)
+            if frame is not None:
+                frames.append(frame)
+        self._pending = events[consumed_until:]
+        problems = tuple(self._problems)
+        self._problems = []
+        return Assembly(tuple(frames), problems)
+
+    def degraded(self, at_s: float | None = None) -> dict[str, str]:
+        """Input name -> reason, for every configured input absent, invalid or stale at ``at_s``
+        (default: the last loop's time)."""
+        at_s = self._last_loop_s if at_s is None else at_s
+        reasons: dict[str, str] = {}
+        for key in self._configured:
+            name = input_name(key)
+            if key in self._invalid:
+                reasons[name] = f"invalid: {self._invalid[key]}"
+                continue
+            held = self._held.get(key)
+            if held is None:
+                if key.startswith("vision:"):
+                    continue  # a camera that sees no tag sends nothing; the core judges vision
+                reasons[name] = "absent: no value received"
+            elif at_s is not None and not key.startswith("vision:") and at_s - held.timestamp_s > self.hold_s:
+                reasons[name] = f"stale: last value {at_s - held.timestamp_s:.1f} s old"
+        return reasons
+
+    # --- internals -----------------------------------------------------------------------
+
+    def _known(self, key: str) -> bool:
+        if key in DRIVETRAIN_KEYS or key in self.optional_keys or key in self.extension_inputs:
+            return True
+        return key.startswith("vision:") and key[len("vision:"):] in self.cameras
+
+    def _newest_drivetrain_s(self) -> float | None:
+        times = [self._last_time[k] for k in DRIVETRAIN_KEYS if k in self._last_time]
+        if self._last_loop_s is not None:
+            times.append(self._last_loop_s)
+        return max(times) if times else None
+
+    def _clock_went_back(self) -> None:
+        dropped = len(self._pending)
+        self.reset()
+        self._reset_pending = True
+        if dropped:
+            self._problem("pose", math.nan, f"robot clock went back: {dropped} queued values dropped")
+
+    def _problem(self, key: str, t: float, reason: str) -> None:
+        self._problems.append(InputProblem(key, t, reason))
+
+    def _reject(self, key: str, t: float, reason: str) -> None:
+        self._invalid[key] = reason
+        self._problem(key, t, reason)
+
+    def _validate(self, key: str, value: Any) -> Any:
+        if isinstance(value, Invalid):
+            return value
+        if key == "pose" or key.startswith("vision:"):
+            pose = _as_tuple(value, 3)
+            return Pose2(*pose) if pose else Invalid(f"expected a finite pose (x, y, heading), got {_show(value)}")
+        if key == "chassis_speeds":
+            speeds = _as_tuple(value, 3)
+            return ChassisSpeeds(*speeds) if speeds else Invalid(
+                f"expected finite speeds (vx, vy, omega), got {_show(value)}"
+            )
+        if key == "acceleration":
+            accel = _as_tuple(value, 2)
+            return Vector2(*accel) if accel else Invalid(
+                f"expected a finite (x, y) acceleration, got {_show(value)}"
+            )
+        if key == "module_states":
+            if not isinstance(value, (tuple, list)):
+                return Invalid(f"expected a list of module states, got {_show(value)}")
+            if self.module_count is not None and len(value) != self.module_count:
+                return Invalid(f"expected {self.module_count} modules, got {len(value)}")
+            states = []
+            for i, state in enumerate(value):
+                pair = _as_tuple(state, 2)
+                if pair is None:
+                    return Invalid(f"module {i}: expected a finite (speed, angle), got {_show(state)}")
+                states.append(ModuleState(*pair))
+            return tuple(states)
+        if key in _SCALAR_KEYS:
+            return float(value) if _finite(value) else Invalid(f"expected a finite number, got {_show(value)}")
+        return _validate_declared(self.extension_inputs[key], value)
+
+    def _find_loops(self, events: list[InputEvent]) -> list[_Loop]:
+        loops: list[_Loop] = []
+        for event in events:
+            if event.key not in DRIVETRAIN_KEYS:
+                continue
+            current = loops[-1] if loops else None
+            if (
+                current is not None
+                and event.key not in current.kinds
+                and event.timestamp_s - current.t_s <= self.loop_window_s
+            ):
+                current.kinds.add(event.key)
+            else:
+                current = _Loop(event.timestamp_s, {event.key})
+                loops.append(current)
+            if isinstance(event.value, Invalid):
+                current.bad = True
+        return loops
+
+    def _apply(self, event: InputEvent, observations: list[PoseObservation]) -> None:
+        key, value = event.key, event.value
+        if isinstance(value, Invalid):
+            self._invalid[key] = value.reason  # reported when pushed
+            return
+        self._invalid.pop(key, None)
+        self._held[key] = _Held(value, event.timestamp_s)
+        if key.startswith("vision:"):
+            camera = key[len("vision:"):]
+            observations.append(
+                PoseObservation(event.timestamp_s, value, self.cameras[camera], f"vision {camera}")
+            )
+
+    def _fresh(self, key: str, t_s: float) -> Any:
+        held = self._held.get(key)
+        if held is None or t_s - held.timestamp_s > self.hold_s:
+            return None
+        return held.value
+
+    def _frame(self, loop: _Loop, observations: list[PoseObservation]) -> AssembledFrame | None:
+        pose = self._held.get("pose")
+        speeds = self._held.get("chassis_speeds")
+        if loop.bad or pose is None or speeds is None:
+            reason = "its drivetrain value was invalid" if loop.bad else (
+                "no pose yet" if pose is None else "no chassis speeds yet"
+            )
+            key = "pose" if pose is None or loop.bad else "chassis_speeds"
+            self._problem(key, loop.t_s, f"sample at {loop.t_s:.3f} s dropped: {reason}")
+            return None
+        t = loop.t_s
+        sample = PhysicsSample(
+            timestamp_s=t,
+            pose=pose.value,
+            robot_speeds=speeds.value,
+            module_states=self._fresh("module_states", t),
+            robot_acceleration_mps2=self._fresh("acceleration", t),
+            yaw_rate_rad_per_s=self._fresh("yaw_rate", t),
+        )
+        self._last_loop_s = t
+        inputs = {
+            key: (self._held[key].value if key in self._held else None)
+            for key in ("battery_voltage", "total_current", *self.extension_inputs)
+        }
+        frame = AssembledFrame(
+            sample=sample,
+            observations=tuple(observations),
+            inputs=inputs,
+            degraded=self.degraded(t),
+            clock_reset=self._reset_pending,
+        )
+        self._reset_pending = False
+        return frame
+
+
+def _validate_declared(nt_type: str, value: Any) -> Any:
+    if nt_type in ("double", "float", "int"):
+        return float(value) if _finite(value) else Invalid(f"expected a finite number, got {_show(value)}")
+    if nt_type in ("double[]", "float[]", "int[]"):
+        if isinstance(value, (tuple, list)) and _finite(*value):
+            return tuple(float(v) for v in value)
+        return Invalid(f"expected a list of finite numbers, got {_show(value)}")
+    if nt_type == "boolean":
+        return value if isinstance(value, bool) else Invalid(f"expected true or false, got {_show(value)}")
+    if nt_type == "string":
+        return value if isinstance(value, str) else Invalid(f"expected a string, got {_show(value)}")
+    return value
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+# --- from the wire ---------------------------------------------------------------------------
+
+#: key -> the NT type strings accepted for it.
+WIRE_TYPES: dict[str, tuple[str, ...]] = {
+    "pose": ("struct:Pose2d",),
+    "chassis_speeds": ("struct:ChassisSpeeds",),
+    "module_states": ("struct:SwerveModuleState[]",),
+    "acceleration": ("struct:Translation2d", "double[]"),
+    "yaw_rate": ("double", "float"),
+    "battery_voltage": ("double", "float"),
+    "total_current": ("double", "float"),
+}
+LIMELIGHT_TYPES = ("double[]",)
+_NUMERIC_TYPES = ("double", "float", "int")
+
+
+def wire_types(key: str, *, camera_kind: str = "pose2d", extension_type: str | None = None) -> tuple[str, ...]:
+    """The NT type strings an input accepts."""
+    if key.startswith("vision:"):
+        return LIMELIGHT_TYPES if camera_kind == "limelight" else ("struct:Pose2d",)
+    if key in WIRE_TYPES:
+        return WIRE_TYPES[key]
+    if extension_type in ("double", "float", "int"):
+        return _NUMERIC_TYPES
+    return (extension_type,) if extension_type else ()
+
+
+def decode_wire(
+    key: str,
+    timestamp_s: float,
+    type_string: str,
+    payload: Any,
+    *,
+    camera_kind: str = "pose2d",
+    extension_type: str | None = None,
+) -> InputEvent | None:
+    """A raw NT / wpilog value as an event: structs decoded, Limelight arrays unpacked, the wrong
+    type or size as ``Invalid``. None for a Limelight frame that saw no tag (no pose, not bad)."""
+    accepted = wire_types(key, camera_kind=camera_kind, extension_type=extension_type)
+    if type_string not in accepted:
+        return InputEvent(
+            key, timestamp_s, Invalid(f"wrong NT type: expected {' or '.join(accepted)}, got {type_string}")
+        )
+    try:
+        if type_string.startswith("struct:"):
+            value: Any = structs.DECODERS[type_string](bytes(payload))
+            if key == "acceleration":
+                value = Vector2(*value)
+            return InputEvent(key, timestamp_s, value)
+        if key.startswith("vision:") and camera_kind == "limelight":
+            return _limelight_event(key, timestamp_s, payload)
+        if key == "acceleration":  # double[] of 2
+            values = list(payload)
+            if len(values) != 2:
+                return InputEvent(key, timestamp_s, Invalid(f"expected double[] of 2, got {len(values)} values"))
+            return InputEvent(key, timestamp_s, Vector2(*values))
+        if isinstance(payload, (list, tuple)):
+            return InputEvent(key, timestamp_s, tuple(payload))
+        return InputEvent(key, timestamp_s, payload)
+    except structs.StructDecodeError as error:
+        return InputEvent(key, timestamp_s, Invalid(str(error)))
+
+
+def _limelight_event(key: str, timestamp_s: float, payload: Any) -> InputEvent | None:
+    values = list(payload)
+    if len(values) < 8:
+        return InputEvent(
+            key, timestamp_s, Invalid(f"Limelight botpose: expected at least 8 values, got {len(values)}")
+        )
+    if not _finite(*values[:8]):
+        return InputEvent(key, timestamp_s, Invalid("Limelight botpose: holds a non-finite value"))
+    if values[7] <= 0:
+        return None  # no tag in view: no pose this frame
+    latency_s = values[6] / 1000.0
+    if latency_s < 0:
+        return InputEvent(key, timestamp_s, Invalid(f"Limelight botpose: negative latency {values[6]} ms"))
+    pose = Pose2(float(values[0]), float(values[1]), math.radians(values[5]))
+    return InputEvent(key, timestamp_s - latency_s, pose)
