@@ -132,8 +132,12 @@ class LocalizationQuality:
         )
 
 
+#: Before the first update. The reference used +inf for the three standard deviations; they are
+#: the estimator's worst-case ceilings here (1 m, 20 deg, 1.5 m/s) so nothing derived from them
+#: (a miss radius, a covariance) can reach the wire as infinity. No fix has happened, so the time
+#: since one stays +inf, as in the reference (it is never published).
 UNKNOWN_QUALITY = LocalizationQuality(
-    0.0, math.inf, math.inf, math.inf, math.inf, "no estimate yet"
+    0.0, 1.0, math.radians(20.0), 1.5, math.inf, "no estimate yet"
 )
 
 

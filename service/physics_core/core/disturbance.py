@@ -1,0 +1,194 @@
+"""What the IMU felt that the wheels did not command: slip evidence, impact evidence, collisions.
+
+The residual is IMU minus wheel acceleration (field frame). Slip can only make the robot
+accelerate *less* than the wheels claim, and only along their direction, so the residual is split:
+the shortfall along the wheel direction is slip evidence, everything left over is impact evidence.
+A collision is impact evidence over 0.7 of the traction limit for two loops, then 0.5 s of quiet.
+"""
+
+from __future__ import annotations
+
+import math
+
+from physics_core.core.numerics import Ema
+from physics_core.core.types import CollisionEvent
+from physics_core.errors import ConfigurationError
+from physics_core.models.robot import DrivetrainModel
+
+#: Below this residual magnitude (m/s^2) the direction is reported as 0.
+DIRECTION_FLOOR_MPS2 = 0.05
+
+
+class DisturbanceEstimator:
+    """The smoothed wheels-vs-IMU residual and its split into slip and impact evidence."""
+
+    __slots__ = (
+        "drivetrain",
+        "_limit_mps2",
+        "_mass_kg",
+        "_rx",
+        "_ry",
+        "_slip",
+        "_impact",
+        "slip_evidence",
+        "impact_evidence",
+    )
+
+    def __init__(self, drivetrain: DrivetrainModel, smoothing: float = 0.4) -> None:
+        if drivetrain is None:
+            raise ValueError("DisturbanceEstimator.drivetrain: a DrivetrainModel is required, got None")
+        self.drivetrain = drivetrain
+        self._limit_mps2 = drivetrain.max_traction_acceleration_mps2()
+        self._mass_kg = drivetrain.robot.mass_kg
+        self._rx = Ema(smoothing)
+        self._ry = Ema(smoothing)
+        self._slip = Ema(smoothing)
+        self._impact = Ema(smoothing)
+        self.slip_evidence = 0.0
+        self.impact_evidence = 0.0
+
+    def update(
+        self,
+        wheel_acceleration_mps2: tuple[float, float] | None,
+        measured_acceleration_mps2: tuple[float, float] | None,
+    ) -> None:
+        """Both accelerations in the field frame, m/s^2; None counts as zero."""
+        wx, wy = wheel_acceleration_mps2 if wheel_acceleration_mps2 is not None else (0.0, 0.0)
+        mx, my = measured_acceleration_mps2 if measured_acceleration_mps2 is not None else (0.0, 0.0)
+        self._rx.update(mx - wx)
+        self._ry.update(my - wy)
+        wheel_norm = math.hypot(wx, wy)
+        if wheel_norm < 1e-6:
+            raw_slip = 0.0
+            ux, uy = mx, my
+        else:
+            dx = wx / wheel_norm
+            dy = wy / wheel_norm
+            explained = mx * dx + my * dy
+            if explained < 0.0:
+                explained = 0.0
+            elif explained > wheel_norm:
+                explained = wheel_norm
+            raw_slip = wheel_norm - explained
+            ux = mx - dx * explained
+            uy = my - dy * explained
+        limit = self._limit_mps2
+        slip = self._slip.update(raw_slip / limit)
+        impact = self._impact.update(math.hypot(ux, uy) / limit)
+        self.slip_evidence = slip if slip > 0.0 else 0.0
+        self.impact_evidence = impact if impact > 0.0 else 0.0
+
+    @property
+    def residual_mps2(self) -> tuple[float, float]:
+        return (self._rx.value, self._ry.value)
+
+    @property
+    def magnitude_mps2(self) -> float:
+        return math.hypot(self._rx.value, self._ry.value)
+
+    @property
+    def normalized_magnitude(self) -> float:
+        return self.magnitude_mps2 / self._limit_mps2
+
+    @property
+    def direction_rad(self) -> float:
+        """Field-frame direction of the residual, 0 when it is below 0.05 m/s^2."""
+        if self.magnitude_mps2 < DIRECTION_FLOOR_MPS2:
+            return 0.0
+        return math.atan2(self._ry.value, self._rx.value)
+
+    @property
+    def external_force_n(self) -> float:
+        return self.magnitude_mps2 * self._mass_kg
+
+    def reset(self) -> None:
+        self._rx.reset()
+        self._ry.reset()
+        self._slip.reset()
+        self._impact.reset()
+        self.slip_evidence = 0.0
+        self.impact_evidence = 0.0
+
+
+class CollisionDetector:
+    """Impact evidence over a threshold for a few loops fires one event, then a refractory period."""
+
+    __slots__ = (
+        "disturbance",
+        "threshold",
+        "required_loops",
+        "refractory_s",
+        "_count",
+        "_peak_mps2",
+        "_peak_direction_rad",
+        "last_event",
+        "_last_event_t",
+    )
+
+    def __init__(
+        self,
+        disturbance: DisturbanceEstimator,
+        threshold: float = 0.7,
+        required_loops: int = 2,
+        refractory_s: float = 0.5,
+    ) -> None:
+        if disturbance is None:
+            raise ConfigurationError("CollisionDetector.disturbance: a DisturbanceEstimator is required")
+        if not (threshold > 0.0):
+            raise ConfigurationError(f"CollisionDetector.threshold must be > 0, got {threshold}")
+        if not (required_loops >= 1):
+            raise ConfigurationError(
+                f"CollisionDetector.requiredLoops must be >= 1, got {required_loops}"
+            )
+        if not (refractory_s >= 0.0):
+            raise ConfigurationError(
+                f"CollisionDetector.refractoryPeriod must be >= 0 s, got {refractory_s}"
+            )
+        self.disturbance = disturbance
+        self.threshold = threshold
+        self.required_loops = required_loops
+        self.refractory_s = refractory_s
+        self.reset()
+
+    def update(self, timestamp_s: float) -> CollisionEvent | None:
+        """Check this loop's impact evidence; returns the new event, if one fires now."""
+        d = self.disturbance
+        if not (d.impact_evidence >= self.threshold):
+            self._count = 0
+            self._peak_mps2 = 0.0
+            return None
+        magnitude = d.magnitude_mps2
+        if magnitude > self._peak_mps2:
+            self._peak_mps2 = magnitude
+            self._peak_direction_rad = d.direction_rad
+        self._count += 1
+        in_refractory = (timestamp_s - self._last_event_t) < self.refractory_s
+        if self._count < self.required_loops or in_refractory:
+            return None
+        event = CollisionEvent(
+            timestamp_s,
+            self._peak_mps2,
+            self._peak_direction_rad,
+            self._peak_mps2 * d.drivetrain.robot.mass_kg,
+        )
+        self.last_event = event
+        self._last_event_t = timestamp_s
+        self._count = 0
+        self._peak_mps2 = 0.0
+        return event
+
+    @property
+    def is_impact_in_progress(self) -> bool:
+        return self._count > 0
+
+    def seconds_since_last_event(self, timestamp_s: float) -> float:
+        if self.last_event is None:
+            return math.inf
+        return timestamp_s - self._last_event_t
+
+    def reset(self) -> None:
+        self._count = 0
+        self._peak_mps2 = 0.0
+        self._peak_direction_rad = 0.0
+        self.last_event: CollisionEvent | None = None
+        self._last_event_t = -math.inf

@@ -1,0 +1,181 @@
+"""Is Physics Core itself working: running, how old the estimate is, and which inputs are degraded.
+
+The reference only noticed a configured input that never once arrived, and its flags never
+cleared. Here each optional input is watched for four things, and every flag clears as soon as the
+input comes back good:
+
+* ``"accelerometer"`` (plain name): configured (``expected_inputs``) but never arrived;
+* ``"accelerometer (stopped)"``: arrived before, nothing for 0.5 s while the drivetrain kept coming;
+* ``"accelerometer (frozen)"``: reading exactly zero while the wheels accelerate (> 1 m/s^2 for 5
+  loops); a yaw rate reading exactly zero while the wheels turn (> 0.5 rad/s) likewise;
+* ``"accelerometer (invalid)"``: the last value that arrived was NaN, infinite or implausible;
+  ``"module states (wrong count)"`` when the array length differs from the configured modules.
+
+Vision is only ever reported as never arrived: a camera seeing no tag is normal, so silence from
+it is not a fault. Times are the robot clock of the samples, never a wall clock.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from physics_core.core.numerics import java_format
+
+MODULE_STATES = "module states"
+ACCELEROMETER = "accelerometer"
+YAW_RATE = "yaw rate"
+VISION = "vision"
+#: The parts every sample must carry; a bad one drops the whole sample.
+TIMESTAMP = "timestamp"
+POSE = "pose"
+CHASSIS_SPEEDS = "chassis speeds"
+REQUIRED_PARTS = (TIMESTAMP, POSE, CHASSIS_SPEEDS)
+#: The optional inputs a robot can be configured to send, in the order health lists them.
+OPTIONAL_INPUTS = (ACCELEROMETER, MODULE_STATES, YAW_RATE, VISION)
+
+#: An input that arrived before is "stopped" after this long without while samples keep coming.
+STOPPED_AFTER_S = 0.5
+#: Loops of an exact-zero reading during real motion before the input is called frozen.
+FROZEN_AFTER_LOOPS = 5
+#: Wheel acceleration (m/s^2) above which an exactly-zero accelerometer is implausible.
+FROZEN_WHEEL_ACCELERATION_MPS2 = 1.0
+#: Wheel turn rate (rad/s) above which an exactly-zero gyro is implausible.
+FROZEN_WHEEL_TURN_RATE_RAD_PER_S = 0.5
+#: A sample age at or beyond this is stale.
+STALE_AFTER_S = 0.5
+#: How long (robot-clock seconds of samples) a notice such as a clock reset stays in health.
+NOTICE_HOLD_S = 2.0
+
+CLOCK_WENT_BACK = "reset - robot clock went back"
+
+
+@dataclass(frozen=True, slots=True)
+class PhysicsHealth:
+    """A snapshot of the core's own health, for ``Health/*`` and the log."""
+
+    running: bool
+    sample_age_s: float
+    profile: str
+    degraded_inputs: tuple[str, ...] = ()
+    notice: str | None = None
+    dropped_samples: int = 0
+
+    @property
+    def is_healthy(self) -> bool:
+        return self.running and self.sample_age_s < STALE_AFTER_S and not self.degraded_inputs
+
+    def describe(self) -> str:
+        """One line, first match wins: not running, stale, a notice, degraded, healthy."""
+        if not self.running:
+            return "not running - update() has never been called"
+        if not (self.sample_age_s < STALE_AFTER_S):
+            return f"stale - last update {java_format(self.sample_age_s, 1)} s ago"
+        if self.notice:
+            return self.notice
+        if self.degraded_inputs:
+            missing = [name for name in self.degraded_inputs if "(" not in name]
+            other = [name for name in self.degraded_inputs if "(" in name]
+            parts = []
+            if missing:
+                parts.append("missing " + ", ".join(missing))
+            parts.extend(other)
+            return "degraded - " + "; ".join(parts)
+        return f"healthy ({self.profile})"
+
+
+class InputWatch:
+    """Tracks when each optional input last arrived good, and whether it is invalid or frozen."""
+
+    __slots__ = (
+        "expected",
+        "last_seen_s",
+        "ever_seen",
+        "problems",
+        "_zero_accel_loops",
+        "_zero_yaw_loops",
+    )
+
+    def __init__(self, expected_inputs: frozenset[str]) -> None:
+        self.expected = frozenset(expected_inputs)
+        self.last_seen_s: dict[str, float] = {}
+        self.ever_seen: set[str] = set()
+        #: input -> qualifier ("invalid", "frozen", "wrong count") while the problem lasts.
+        self.problems: dict[str, str] = {}
+        self._zero_accel_loops = 0
+        self._zero_yaw_loops = 0
+
+    def arrived(self, name: str, t_s: float) -> None:
+        """A good value of ``name`` arrived with the sample at ``t_s``."""
+        self.last_seen_s[name] = t_s
+        self.ever_seen.add(name)
+        problem = self.problems.get(name)
+        if problem is not None and problem != "frozen":
+            del self.problems[name]
+
+    def rejected(self, name: str, qualifier: str) -> None:
+        """A value of ``name`` arrived but could not be used (``qualifier`` says why)."""
+        self.problems[name] = qualifier
+
+    def sample_accepted(self) -> None:
+        """A whole sample passed its checks: clear the sample-level (timestamp, pose, speeds) flags."""
+        for name in REQUIRED_PARTS:
+            self.problems.pop(name, None)
+
+    def check_accelerometer_frozen(self, exactly_zero: bool, wheel_acceleration_mps2: float) -> bool:
+        """Feed one accelerometer reading; True while the accelerometer is judged frozen."""
+        if not exactly_zero:
+            self._zero_accel_loops = 0
+            if self.problems.get(ACCELEROMETER) == "frozen":
+                del self.problems[ACCELEROMETER]
+            return False
+        if wheel_acceleration_mps2 > FROZEN_WHEEL_ACCELERATION_MPS2:
+            self._zero_accel_loops += 1
+            if self._zero_accel_loops >= FROZEN_AFTER_LOOPS:
+                self.problems[ACCELEROMETER] = "frozen"
+        return self.problems.get(ACCELEROMETER) == "frozen"
+
+    def check_yaw_rate_frozen(self, exactly_zero: bool, wheel_turn_rate_rad_per_s: float) -> bool:
+        """Feed one yaw-rate reading; True while the gyro is judged frozen."""
+        if not exactly_zero:
+            self._zero_yaw_loops = 0
+            if self.problems.get(YAW_RATE) == "frozen":
+                del self.problems[YAW_RATE]
+            return False
+        if abs(wheel_turn_rate_rad_per_s) > FROZEN_WHEEL_TURN_RATE_RAD_PER_S:
+            self._zero_yaw_loops += 1
+            if self._zero_yaw_loops >= FROZEN_AFTER_LOOPS:
+                self.problems[YAW_RATE] = "frozen"
+        return self.problems.get(YAW_RATE) == "frozen"
+
+    def clock_restarted(self, t_s: float) -> None:
+        """The robot clock went back: old arrival times mean nothing; restart the stopwatches."""
+        for name in self.last_seen_s:
+            self.last_seen_s[name] = t_s
+        self._zero_accel_loops = 0
+        self._zero_yaw_loops = 0
+        for name in [n for n, q in self.problems.items() if q == "frozen"]:
+            del self.problems[name]
+
+    def degraded(self, latest_sample_s: float | None) -> tuple[str, ...]:
+        """The degraded inputs, one entry each, in a fixed order."""
+        out = [f"{name} ({self.problems[name]})" for name in REQUIRED_PARTS if name in self.problems]
+        for name in OPTIONAL_INPUTS:
+            problem = self.problems.get(name)
+            if problem is not None:
+                out.append(f"{name} ({problem})")
+            elif name not in self.ever_seen:
+                if name in self.expected:
+                    out.append(name)
+            elif name != VISION and latest_sample_s is not None:
+                last = self.last_seen_s.get(name)
+                if last is not None and latest_sample_s - last >= STOPPED_AFTER_S:
+                    out.append(f"{name} (stopped)")
+        return tuple(out)
+
+
+def sample_age_s(now_s: float, last_sample_s: float | None) -> float:
+    """``now - last sample`` on the robot clock; +inf when there is no sample or ``now`` is bad."""
+    if last_sample_s is None or not math.isfinite(now_s):
+        return math.inf
+    return now_s - last_sample_s

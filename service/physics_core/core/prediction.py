@@ -1,0 +1,149 @@
+"""Short-horizon prediction: where the robot will be, and how sure, a few hundred ms from now.
+
+The acceleration is assumed to decay as ``a0 * exp(-t / tau)`` (drivers let off; controllers
+settle), integrated exactly; ``tau = inf`` holds it constant. Confidence decays with an e-folding
+time of 0.75 s and the uncertainties grow with the horizon.
+"""
+
+from __future__ import annotations
+
+import math
+
+from physics_core.core.types import (
+    ChassisSpeeds,
+    LaunchState,
+    LocalizationQuality,
+    PhysicalRobotState,
+    Pose2,
+    Vector2,
+)
+from physics_core.errors import ConfigurationError
+
+
+class StatePredictor:
+    """Predicts a PhysicalRobotState forward under a decaying-acceleration model."""
+
+    __slots__ = (
+        "acceleration_time_constant_s",
+        "max_horizon_s",
+        "confidence_time_constant_s",
+        "acceleration_uncertainty_fraction",
+        "heading_drift_fraction",
+    )
+
+    def __init__(
+        self,
+        acceleration_time_constant_s: float = 0.30,
+        max_horizon_s: float = 1.0,
+        confidence_time_constant_s: float = 0.75,
+        acceleration_uncertainty_fraction: float = 0.25,
+        heading_drift_fraction: float = 0.05,
+    ) -> None:
+        if not (acceleration_time_constant_s > 0.0):
+            raise ConfigurationError(
+                "StatePredictor.accelerationTimeConstant must be > 0 s (or inf for constant "
+                f"acceleration), got {acceleration_time_constant_s}"
+            )
+        if not (max_horizon_s > 0.0):
+            raise ConfigurationError(f"StatePredictor.maxHorizon must be > 0 s, got {max_horizon_s}")
+        if not (confidence_time_constant_s > 0.0):
+            raise ConfigurationError(
+                f"StatePredictor.confidenceHalfLife must be > 0 s, got {confidence_time_constant_s}"
+            )
+        self.acceleration_time_constant_s = acceleration_time_constant_s
+        self.max_horizon_s = max_horizon_s
+        self.confidence_time_constant_s = confidence_time_constant_s
+        self.acceleration_uncertainty_fraction = acceleration_uncertainty_fraction
+        self.heading_drift_fraction = heading_drift_fraction
+
+    @classmethod
+    def constant_acceleration(cls, max_horizon_s: float = 1.0) -> StatePredictor:
+        return cls(acceleration_time_constant_s=math.inf, max_horizon_s=max_horizon_s)
+
+    def clamp_horizon(self, horizon_s: float) -> float:
+        # NaN-propagating like the reference's Math.max/min; the core guards NaN before this.
+        if horizon_s != horizon_s:
+            return horizon_s
+        return max(0.0, min(self.max_horizon_s, horizon_s))
+
+    def predict(self, start: PhysicalRobotState, horizon_s: float) -> PhysicalRobotState:
+        """``start`` advanced by ``horizon_s`` (clamped to [0, max]); h = 0 returns ``start``."""
+        h = self.clamp_horizon(horizon_s)
+        if h == 0.0:
+            return start
+        tau = self.acceleration_time_constant_s
+        if math.isinf(tau):
+            gain_v = h
+            gain_p = 0.5 * h * h
+            decay = 1.0
+        else:
+            decay = math.exp(-h / tau)
+            gain_v = tau * (1.0 - decay)
+            gain_p = tau * (h - gain_v)
+        v0 = start.field_velocity
+        a0 = start.field_acceleration_mps2
+        pose = start.pose
+        vx = v0.vx_mps + a0.x * gain_v
+        vy = v0.vy_mps + a0.y * gain_v
+        x = pose.x_m + v0.vx_mps * h + a0.x * gain_p
+        y = pose.y_m + v0.vy_mps * h + a0.y * gain_p
+        omega0 = v0.omega_rad_per_s
+        alpha0 = start.angular_acceleration_rad_per_s2
+        omega = omega0 + alpha0 * gain_v
+        turned = pose.heading_rad + (omega0 * h + alpha0 * gain_p)
+        # Rotation2d addition goes through cos/sin, so the predicted heading wraps to (-pi, pi].
+        heading = math.atan2(math.sin(turned), math.cos(turned))
+        q = start.quality
+        accel_norm = math.hypot(a0.x, a0.y)
+        reason = f"{q.reason} (predicted)" if q.reason else "predicted"
+        quality = LocalizationQuality(
+            q.confidence * math.exp(-h / self.confidence_time_constant_s),
+            q.translation_std_m + q.velocity_std_mps * h,
+            q.rotation_std_rad + self.heading_drift_fraction * abs(omega0) * h,
+            q.velocity_std_mps + self.acceleration_uncertainty_fraction * accel_norm * h,
+            q.seconds_since_absolute_fix + h,
+            reason,
+        )
+        return PhysicalRobotState(
+            start.timestamp_s + h,
+            Pose2(x, y, heading),
+            ChassisSpeeds(vx, vy, omega),
+            Vector2(a0.x * decay, a0.y * decay),
+            alpha0 * decay,
+            quality,
+        )
+
+
+class LaunchStatePredictor:
+    """The robot's state when a shot leaves it: the release delay ahead, constant acceleration."""
+
+    __slots__ = ("release_delay_s", "predictor")
+
+    def __init__(self, release_delay_s: float = 0.0, predictor: StatePredictor | None = None) -> None:
+        if not (release_delay_s >= 0.0):
+            raise ValueError(
+                f"LaunchStatePredictor.release_delay_s: must be >= 0 s, got {release_delay_s}"
+            )
+        self.release_delay_s = release_delay_s
+        self.predictor = predictor if predictor is not None else StatePredictor.constant_acceleration(0.5)
+
+    def predict(self, current: PhysicalRobotState, extra_delay_s: float = 0.0) -> LaunchState:
+        """Release at ``release_delay_s + max(0, extra_delay_s)``; the horizon is capped at 0.5 s."""
+        delay = self.release_delay_s + (extra_delay_s if extra_delay_s > 0.0 else 0.0)
+        at_release = self.predictor.predict(current, delay)
+        return LaunchState(
+            at_release.pose,
+            at_release.field_velocity,
+            at_release.timestamp_s,
+            delay,
+            at_release.quality,
+        )
+
+
+def pose_covariance(quality: LocalizationQuality):
+    """3x3 covariance over (x, y, heading) as a numpy array: diag(st^2, st^2, sr^2), zeros elsewhere."""
+    import numpy as np
+
+    translation_var = quality.translation_std_m * quality.translation_std_m
+    rotation_var = quality.rotation_std_rad * quality.rotation_std_rad
+    return np.diag([translation_var, translation_var, rotation_var])

@@ -1,0 +1,120 @@
+"""Per-module slip scoring: each wheel's measured speed against what the chassis motion implies.
+
+Only the component of the measured speed along the predicted module direction counts, so a module
+still steering toward its setpoint is not mistaken for slip. Below 0.25 m/s of translation nothing
+is scored (the scores decay instead). Per-module scoring sees only *differential* slip: four wheels
+spinning alike look consistent with each other, which is why the core also distrusts the wheels by
+the IMU's slip evidence.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+from physics_core.core.types import ChassisSpeeds, ModuleState
+from physics_core.errors import ConfigurationError
+
+
+class SlipEstimator:
+    """Scores in [0, 1] per module, EMA-smoothed; mean, peak and the worst module."""
+
+    __slots__ = (
+        "module_positions_m",
+        "slip_threshold_mps",
+        "minimum_speed_mps",
+        "smoothing",
+        "_scores",
+        "_initialized",
+    )
+
+    def __init__(
+        self,
+        module_positions_m: Sequence[tuple[float, float]] | None,
+        slip_threshold_mps: float = 0.5,
+        minimum_speed_mps: float = 0.25,
+        smoothing: float = 0.3,
+    ) -> None:
+        if not module_positions_m:
+            raise ConfigurationError(
+                "SlipEstimator.kinematics: module positions are required, got none"
+            )
+        if not (slip_threshold_mps > 0.0):
+            raise ConfigurationError(
+                f"SlipEstimator.slipThreshold must be > 0 m/s, got {slip_threshold_mps}"
+            )
+        if not (minimum_speed_mps >= 0.0):
+            raise ConfigurationError(
+                f"SlipEstimator.minimumSpeed must be >= 0 m/s, got {minimum_speed_mps}"
+            )
+        self.module_positions_m = tuple((float(x), float(y)) for x, y in module_positions_m)
+        self.slip_threshold_mps = slip_threshold_mps
+        self.minimum_speed_mps = minimum_speed_mps
+        self.smoothing = min(1.0, max(0.001, smoothing))
+        self._scores = [0.0] * len(self.module_positions_m)
+        self._initialized = False
+
+    @property
+    def module_count(self) -> int:
+        return len(self.module_positions_m)
+
+    def update(self, measured: Sequence[ModuleState] | None, reference: ChassisSpeeds) -> float:
+        """Score this loop's module states against ``reference`` (robot-relative); returns the mean."""
+        positions = self.module_positions_m
+        if measured is None or len(measured) != len(positions):
+            got = "None" if measured is None else f"{len(measured)} states"
+            raise ValueError(
+                f"SlipEstimator.update: expected {len(positions)} module states, got {got}"
+            )
+        vx = reference[0]
+        vy = reference[1]
+        omega = reference[2]
+        moving = math.hypot(vx, vy) >= self.minimum_speed_mps
+        threshold = self.slip_threshold_mps
+        alpha = self.smoothing
+        keep = 1.0 - alpha
+        scores = self._scores
+        first = not self._initialized
+        for i, (mx, my) in enumerate(positions):
+            if moving:
+                px = vx - omega * my
+                py = vy + omega * mx
+                predicted_speed = math.hypot(px, py)
+                speed, angle = measured[i]
+                along_track = speed * math.cos(angle - math.atan2(py, px))
+                raw = abs(along_track - predicted_speed) / threshold
+                if raw > 1.0:
+                    raw = 1.0
+            else:
+                raw = 0.0
+            scores[i] = raw if first else alpha * raw + keep * scores[i]
+        self._initialized = True
+        return sum(scores) / len(scores)
+
+    @property
+    def slip_factor(self) -> float:
+        scores = self._scores
+        return sum(scores) / len(scores) if scores else 0.0
+
+    @property
+    def peak_slip(self) -> float:
+        return max(self._scores) if self._scores else 0.0
+
+    @property
+    def worst_module(self) -> int:
+        """The first index holding the largest score, or -1 when every score is exactly 0."""
+        worst = -1
+        best = 0.0
+        for i, score in enumerate(self._scores):
+            if score > best:
+                best = score
+                worst = i
+        return worst
+
+    @property
+    def module_scores(self) -> tuple[float, ...]:
+        return tuple(self._scores)
+
+    def reset(self) -> None:
+        self._scores = [0.0] * len(self.module_positions_m)
+        self._initialized = False
