@@ -164,6 +164,9 @@ class PhysicsConfig:
     network: NetworkConfig = field(default_factory=NetworkConfig)
     #: input key -> topic; an input set to "" in the file is not configured (not expected).
     inputs: dict[str, str] = field(default_factory=lambda: dict(DEFAULT_INPUT_TOPICS))
+    #: one SwerveModuleState topic per module, kinematics order, for robots (and logs) that
+    #: publish each module on its own topic instead of one array; empty = use inputs.module_states.
+    module_state_topics: tuple[str, ...] = ()
     vision: tuple[VisionConfig, ...] = ()
     launch: LaunchConfig = field(default_factory=LaunchConfig)
     chassis: ChassisConfig = field(default_factory=ChassisConfig)
@@ -460,7 +463,22 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
     if network.team is not None and network.server:
         rd.problem("network", "set team or server, not both")
 
-    t = rd.table(doc, "inputs", set(DEFAULT_INPUT_TOPICS))
+    t = rd.table(doc, "inputs", set(DEFAULT_INPUT_TOPICS) | {"module_state_topics"})
+    module_state_topics: tuple[str, ...] = ()
+    if "module_state_topics" in t:
+        value = t["module_state_topics"]
+        if (
+            isinstance(value, list)
+            and len(value) == len(modules)
+            and all(isinstance(v, str) and v.startswith("/") for v in value)
+        ):
+            module_state_topics = tuple(value)
+        else:
+            rd.problem(
+                "inputs.module_state_topics",
+                f"must be a list of {len(modules)} topics starting with '/' (one per module, "
+                f"kinematics order), got {_show(value)}",
+            )
     inputs = dict(DEFAULT_INPUT_TOPICS)
     for key in DEFAULT_INPUT_TOPICS:
         topic = rd.string(t, key, "inputs", inputs[key])
@@ -628,6 +646,7 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
         core=core,
         network=network,
         inputs=inputs,
+        module_state_topics=module_state_topics,
         vision=tuple(vision),
         launch=launch,
         chassis=chassis,

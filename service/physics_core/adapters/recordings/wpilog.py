@@ -16,14 +16,17 @@ and named, never raised mid-file.
 from __future__ import annotations
 
 import struct
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, BinaryIO, Sequence
 
 from physics_core.adapters import structs
 from physics_core.adapters.recordings.errors import RecordingError
+from physics_core.adapters.recordings.mechanism_log import strip_entry_prefixes
 from physics_core.core.telemetry import TelemetryValue
+from physics_core.core.types import ModuleState
 
-__all__ = ["WpilogRecorder", "seconds_to_us"]
+__all__ = ["RecordedEntry", "RecordedInputs", "WpilogRecorder", "read_entries", "read_inputs", "seconds_to_us"]
 
 _HEADER_MAGIC = b"WPILOG"
 _VERSION = 0x0100
@@ -200,3 +203,240 @@ class WpilogRecorder:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+# --- reading -----------------------------------------------------------------------------------
+
+_SCALAR_GETTERS = {
+    "double": "getDouble",
+    "float": "getFloat",
+    "int64": "getInteger",
+    "boolean": "getBoolean",
+    "string": "getString",
+    "double[]": "getDoubleArray",
+    "float[]": "getFloatArray",
+    "int64[]": "getIntegerArray",
+    "boolean[]": "getBooleanArray",
+    "string[]": "getStringArray",
+}
+#: wpilog type string -> the NT type string the assembler's decoder expects.
+_NT_TYPE = {"int64": "int", "int64[]": "int[]"}
+
+
+@dataclass(frozen=True, slots=True)
+class RecordedEntry:
+    """One entry of a recording: its id, name, type and how many values it holds."""
+
+    entry_id: int
+    name: str
+    type_string: str
+    metadata: str
+    count: int
+
+
+def _open_reader(path: str | Path):
+    from wpiutil.log import DataLogReader
+
+    source = str(path)
+    if not Path(path).is_file():
+        raise RecordingError(source, "no such file")
+    try:
+        reader = DataLogReader(source)
+    except Exception as exc:  # the C++ reader raises plain RuntimeErrors for unreadable files
+        raise RecordingError(source, f"cannot open as a .wpilog ({exc})") from None
+    if not reader.isValid():
+        raise RecordingError(source, "not a .wpilog file (no WPILOG header, or a version this reader does not know)")
+    return reader
+
+
+def _value(record, type_string: str) -> Any:
+    """A record's payload as a plain value: bytes for structs and raw, else the typed getter."""
+    getter = _SCALAR_GETTERS.get(type_string)
+    if getter is None:
+        return bytes(record.getRaw())
+    value = getattr(record, getter)()
+    if isinstance(value, list):
+        return tuple(value)
+    return value
+
+
+def read_entries(path: str | Path) -> list[RecordedEntry]:
+    """Every entry in a recording with its value count, in the order they were started."""
+    reader = _open_reader(path)
+    entries: dict[int, list] = {}
+    order: list[list] = []
+    try:
+        for record in reader:
+            if record.isStart():
+                start = record.getStartData()
+                row = [start.entry, start.name, start.type, start.metadata, 0]
+                entries[start.entry] = row
+                order.append(row)
+            elif not record.isControl():
+                row = entries.get(record.getEntry())
+                if row is not None:
+                    row[4] += 1
+    except Exception as exc:
+        raise RecordingError(str(path), f"the file is damaged part-way through ({exc})") from None
+    return [RecordedEntry(*row) for row in order]
+
+
+@dataclass
+class RecordedInputs:
+    """A recording turned into the assembler's input events, and what it lacked.
+
+    ``events`` are in file order; ``batch_ends`` holds, for a daemon recording, the number of
+    events pushed before each batch marker, so a replay can assemble exactly where the daemon did.
+    ``sources`` maps each input key to the entry (or entries) it came from; ``missing`` names each
+    configured input the recording cannot supply, with the reason. ``outputs`` holds the recorded
+    values of entries under the output root: suffix -> [(timestamp_us, value)].
+    """
+
+    path: str
+    events: list = field(default_factory=list)
+    batch_ends: list[int] = field(default_factory=list)
+    sources: dict[str, str] = field(default_factory=dict)
+    missing: dict[str, str] = field(default_factory=dict)
+    outputs: dict[str, list[tuple[int, Any]]] = field(default_factory=dict)
+    undecodable: dict[str, int] = field(default_factory=dict)
+    record_count: int = 0
+
+    @property
+    def first_s(self) -> float | None:
+        return min((e.timestamp_s for e in self.events), default=None)
+
+    @property
+    def last_s(self) -> float | None:
+        return max((e.timestamp_s for e in self.events), default=None)
+
+
+def _normalise(topic: str) -> str:
+    return strip_entry_prefixes(topic)
+
+
+def read_inputs(path: str | Path, config, *, keep_outputs: bool = True) -> RecordedInputs:
+    """Read a .wpilog into input events for ``config``'s inputs (see the module docstring).
+
+    Per-module state entries (``[inputs] module_state_topics``) are combined into one
+    ``module_states`` event whenever one of them changes and all of them are known; when one of
+    them is not in the recording at all, no module states are produced and the module is named in
+    ``missing`` (nothing is invented for it).
+    """
+    from physics_core.adapters.assembly import BATCH_MARKER_ENTRY, decode_wire, input_name
+
+    source = str(path)
+    reader = _open_reader(path)
+    result = RecordedInputs(path=source)
+
+    wanted: dict[str, tuple[str, str]] = {}  # normalised topic -> (key, camera kind)
+    for key, topic in config.inputs.items():
+        if topic:
+            wanted[_normalise(topic)] = (key, "pose2d")
+    for camera in config.vision:
+        wanted[_normalise(camera.topic)] = (f"vision:{camera.name}", camera.kind)
+    module_topics = tuple(getattr(config, "module_state_topics", ()) or ())
+    per_module = {_normalise(t): i for i, t in enumerate(module_topics)}
+    if per_module:
+        wanted.pop(_normalise(config.inputs.get("module_states", "") or "/"), None)
+    output_prefixes = tuple(
+        p for p in {config.network.output_root + "/", "NT:" + config.network.output_root + "/"}
+    )
+    marker_names = {BATCH_MARKER_ENTRY, "NT:" + BATCH_MARKER_ENTRY}
+
+    entries: dict[int, tuple[str, str, str, str, int]] = {}  # id -> (kind, key/suffix, type, camera, module)
+    module_latest: list[tuple[float, float] | None] = [None] * len(module_topics)
+    module_seen: set[int] = set()
+    events = result.events
+    try:
+        for record in reader:
+            result.record_count += 1
+            if record.isStart():
+                start = record.getStartData()
+                name, type_string = start.name, start.type
+                if name in marker_names:
+                    entries[start.entry] = ("marker", "", type_string, "", -1)
+                    continue
+                if keep_outputs and name.startswith(output_prefixes):
+                    suffix = name.split(config.network.output_root + "/", 1)[1]
+                    entries[start.entry] = ("output", suffix, type_string, "", -1)
+                    continue
+                normalised = _normalise(name)
+                if normalised in per_module:
+                    entries[start.entry] = ("module", "module_states", type_string, "", per_module[normalised])
+                    result.sources.setdefault("module_states", "")
+                    continue
+                match = wanted.get(normalised)
+                if match is not None:
+                    key, kind = match
+                    entries[start.entry] = ("input", key, type_string, kind, -1)
+                    result.sources[key] = name
+                continue
+            if record.isFinish():
+                entries.pop(record.getFinishEntry(), None)
+                continue
+            if record.isControl():
+                continue
+            entry = entries.get(record.getEntry())
+            if entry is None:
+                continue
+            kind, key, type_string, camera_kind, module = entry
+            t_us = record.getTimestamp()
+            if kind == "marker":
+                result.batch_ends.append(len(events))
+                continue
+            value = _value(record, type_string)
+            if kind == "output":
+                result.outputs.setdefault(key, []).append((t_us, value))
+                continue
+            t_s = t_us / 1e6
+            if kind == "module":
+                module_seen.add(module)
+                try:
+                    states = structs.decode_module_states(value) if type_string == "struct:SwerveModuleState" else None
+                except structs.StructDecodeError:
+                    states = None
+                if not states or len(states) != 1:
+                    result.undecodable[key] = result.undecodable.get(key, 0) + 1
+                    continue
+                module_latest[module] = tuple(states[0])
+                if all(m is not None for m in module_latest):
+                    events.append(_event("module_states", t_s, tuple(ModuleState(*m) for m in module_latest)))
+                continue
+            event = decode_wire(key, t_s, _NT_TYPE.get(type_string, type_string), value, camera_kind=camera_kind)
+            if event is not None:
+                events.append(event)
+    except RecordingError:
+        raise
+    except Exception as exc:
+        raise RecordingError(source, f"the file is damaged part-way through ({exc})") from None
+
+    if per_module:
+        names = _module_names(len(module_topics))
+        absent = [i for i in range(len(module_topics)) if i not in module_seen]
+        if absent:
+            which = ", ".join(f"{names[i]} ({module_topics[i]})" for i in absent)
+            result.missing[input_name("module_states")] = (
+                f"{which} not in the recording; module states are not used rather than invented"
+            )
+        result.sources["module_states"] = ", ".join(module_topics)
+    for key, topic in config.inputs.items():
+        if topic and key not in result.sources:
+            if key == "module_states" and per_module:
+                continue
+            result.missing[input_name(key)] = f"no entry for {topic} in the recording"
+    for camera in config.vision:
+        if f"vision:{camera.name}" not in result.sources:
+            result.missing[input_name(f"vision:{camera.name}")] = f"no entry for {camera.topic} in the recording"
+    return result
+
+
+def _event(key: str, t_s: float, value: Any):
+    from physics_core.adapters.assembly import InputEvent
+
+    return InputEvent(key, t_s, value)
+
+
+def _module_names(count: int) -> list[str]:
+    if count == 4:
+        return ["front-left module", "front-right module", "back-left module", "back-right module"]
+    return [f"module {i}" for i in range(count)]
