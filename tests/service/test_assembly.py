@@ -73,8 +73,8 @@ def test_an_input_with_no_new_value_keeps_its_last_one_then_goes_stale():
     frame = a.assemble().frames[0]
     assert frame.sample.yaw_rate_rad_per_s is None
     assert frame.sample.robot_acceleration_mps2 is None
-    assert frame.degraded["yaw rate"].startswith("stale")
-    assert frame.degraded["accelerometer"].startswith("stale")
+    assert frame.degraded["yaw rate (stopped)"] == "last value 0.7 s old"
+    assert "accelerometer (stopped)" in frame.degraded
 
 
 def test_late_values_wait_for_the_next_loop():
@@ -89,16 +89,17 @@ def test_late_values_wait_for_the_next_loop():
 
 
 @pytest.mark.parametrize(
-    "event, name, words",
+    "event, name, entry, words",
     [
-        (InputEvent("acceleration", 1.0015, Vector2(math.nan, 0.0)), "accelerometer", "finite"),
-        (InputEvent("yaw_rate", 1.0015, math.inf), "yaw rate", "finite"),
-        (InputEvent("module_states", 1.0015, MODULES[:3]), "module states", "expected 4 modules, got 3"),
-        (InputEvent("module_states", 1.0015, (ModuleState(math.nan, 0),) * 4), "module states", "module 0"),
-        (InputEvent("yaw_rate", 1.0015, "fast"), "yaw rate", "finite number"),
+        (InputEvent("acceleration", 1.0015, Vector2(math.nan, 0.0)), "accelerometer", "accelerometer (invalid)", "finite"),
+        (InputEvent("yaw_rate", 1.0015, math.inf), "yaw rate", "yaw rate (invalid)", "finite"),
+        (InputEvent("module_states", 1.0015, MODULES[:3]), "module states", "module states (wrong count)", "expected 4 modules, got 3"),
+        (InputEvent("module_states", 1.0015, (ModuleState(math.nan, 0),) * 4), "module states", "module states (invalid)", "module 0"),
+        (InputEvent("yaw_rate", 1.0015, "fast"), "yaw rate", "yaw rate (invalid)", "finite number"),
+        (InputEvent("yaw_rate", 1.0015, Invalid("wrong NT type: expected double, got string")), "yaw rate", "yaw rate (wrong type)", "wrong NT type"),
     ],
 )
-def test_a_bad_optional_value_is_dropped_named_and_the_last_good_one_kept(event, name, words):
+def test_a_bad_optional_value_is_dropped_named_and_the_last_good_one_kept(event, name, entry, words):
     a = assembler()
     a.push_all(loop(0.98))
     a.assemble()
@@ -109,13 +110,13 @@ def test_a_bad_optional_value_is_dropped_named_and_the_last_good_one_kept(event,
     frame = result.frames[0]
     assert [p.name for p in result.problems] == [name]
     assert words in result.problems[0].reason
-    assert words in frame.degraded[name]
+    assert words in frame.degraded[entry]
     values = [v for v in (frame.sample.robot_acceleration_mps2 or ()) ] + [frame.sample.yaw_rate_rad_per_s]
     assert all(math.isfinite(v) for v in values)
     assert frame.sample.module_states == MODULES  # the last good states
     # a good value clears the name again
     a.push_all(loop(1.02))
-    assert name not in a.assemble().frames[0].degraded
+    assert entry not in a.assemble().frames[0].degraded
 
 
 def test_a_bad_drivetrain_value_drops_that_loop_and_the_estimate_carries_on():
@@ -129,7 +130,7 @@ def test_a_bad_drivetrain_value_drops_that_loop_and_the_estimate_carries_on():
     reasons = [p.describe() for p in result.problems]
     assert any(r.startswith("pose: expected a finite pose") for r in reasons)
     assert any("dropped" in r for r in reasons)
-    assert "pose" not in result.frames[-1].degraded
+    assert not any(e.startswith("pose") for e in result.frames[-1].degraded)
 
 
 def test_a_timestamp_that_repeats_or_goes_back_a_little_is_dropped_and_named():
@@ -186,8 +187,8 @@ def test_absent_inputs_are_named_and_unknown_keys_rejected():
     a.push(InputEvent("vision:rear", 1.0, Pose2(0, 0, 0)))
     result = a.assemble()
     degraded = result.frames[0].degraded
-    assert degraded["accelerometer"] == "absent: no value received"
-    assert "vision front" not in degraded  # a camera with no tag in view sends nothing
+    assert degraded["accelerometer"] == "no value received"
+    assert not any(e.startswith("vision") for e in degraded)  # a camera with no tag in view sends nothing
     assert result.problems[0].describe() == "vision rear: not a configured input"
 
 
@@ -208,7 +209,7 @@ def test_extension_inputs_are_validated_and_handed_over():
     a.push_all(loop(1.02))
     result = a.assemble()
     assert result.frames[0].inputs["Elevator/Position"] == 0.5
-    assert "Elevator/Position" in result.frames[0].degraded
+    assert result.frames[0].degraded["Elevator/Position (invalid)"].startswith("expected a finite number")
     with pytest.raises(ValueError, match="core inputs"):
         SampleAssembler(module_count=4, extension_inputs={"pose": "double"})
 

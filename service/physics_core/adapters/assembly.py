@@ -148,7 +148,7 @@ class AssembledFrame:
     observations: tuple[PoseObservation, ...]
     #: latest good value of every non-core input (power, extension keys); None = not arrived.
     inputs: Mapping[str, Any]
-    #: input name -> why it is degraded (absent, invalid, stale), at this loop's time.
+    #: degraded input entry (``accelerometer (invalid)``) -> why, at this loop's time.
     degraded: Mapping[str, str]
     #: True on the first frame after the robot's clock went back.
     clock_reset: bool = False
@@ -320,23 +320,24 @@ class SampleAssembler:
         return Assembly(tuple(frames), problems)
 
     def degraded(self, at_s: float | None = None) -> dict[str, str]:
-        """Input name -> reason, for every configured input absent, invalid or stale at ``at_s``
-        (default: the last loop's time)."""
+        """Every configured input absent, invalid or stale at ``at_s`` (default: the last loop's
+        time), as health entries in the core's style (``accelerometer``, ``yaw rate (stopped)``,
+        ``module states (wrong count)``) -> the reason, for the log."""
         at_s = self._last_loop_s if at_s is None else at_s
-        reasons: dict[str, str] = {}
+        entries: dict[str, str] = {}
         for key in self._configured:
             name = input_name(key)
             if key in self._invalid:
-                reasons[name] = f"invalid: {self._invalid[key]}"
+                reason = self._invalid[key]
+                entries[f"{name} ({_qualifier(reason)})"] = reason
                 continue
             held = self._held.get(key)
             if held is None:
-                if key.startswith("vision:"):
-                    continue  # a camera that sees no tag sends nothing; the core judges vision
-                reasons[name] = "absent: no value received"
+                if not key.startswith("vision:"):  # a camera seeing no tag sends nothing
+                    entries[name] = "no value received"
             elif at_s is not None and not key.startswith("vision:") and at_s - held.timestamp_s > self.hold_s:
-                reasons[name] = f"stale: last value {at_s - held.timestamp_s:.1f} s old"
-        return reasons
+                entries[f"{name} (stopped)"] = f"last value {at_s - held.timestamp_s:.1f} s old"
+        return entries
 
     # --- internals -----------------------------------------------------------------------
 
@@ -468,6 +469,14 @@ class SampleAssembler:
         )
         self._reset_pending = False
         return frame
+
+
+def _qualifier(reason: str) -> str:
+    if reason.startswith("wrong NT type"):
+        return "wrong type"
+    if "modules, got" in reason:
+        return "wrong count"
+    return "invalid"
 
 
 def _validate_declared(nt_type: str, value: Any) -> Any:
