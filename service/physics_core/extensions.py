@@ -37,6 +37,19 @@ class FrameContext:
 
 
 class FrameExtension(Protocol):
+    """A feature on the per-frame loop: ``input_topics()`` once at start-up, ``step()`` each frame
+    after ``core.update``.
+
+    Two optional methods, called only when an extension defines them (look them up with
+    ``getattr``):
+
+    - ``prepare(core, inputs)``: called each frame BEFORE ``core.update`` with the latest extension
+      inputs (the same mapping ``FrameContext.inputs`` carries), so an extension can set live
+      parameters on the core first (the mass tree sets ``core.set_tipping_limit_mps2``).
+    - ``degraded_inputs() -> tuple[str, ...]``: the extension's inputs that are configured but
+      absent or unusable, in the words ``Health/DegradedInputs`` shows ("Elevator position").
+    """
+
     name: str
 
     def input_topics(self) -> Sequence[InputTopic]: ...

@@ -1,0 +1,153 @@
+"""The mass tree on the daemon's loop: config's ``[[mechanism]]`` entries bound to NT positions.
+
+Each frame, before the core runs, the live tree sets the core's tipping limit (the worst case over
+all directions, which equals the static DrivetrainModel limit while nothing has moved); after it,
+the extension publishes the live centre of mass, the tip margin and wheel loads at the estimated
+acceleration, and each link's field pose. Positions arrive as Catalyst publishes them: metres for
+a linear mechanism, DEGREES for a rotational one (converted to radians here, once).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+from physics_core.config import MechanismConfig, PhysicsConfig
+from physics_core.core.telemetry import TelemetryValue
+from physics_core.extensions import FrameContext, InputTopic
+from physics_core.models.mass_tree import ArticulatedRobotModel, MechanismModel, chassis_of
+from physics_core.models.stability import StabilityModel, to_robot_frame
+
+__all__ = ["MassTreeExtension", "mechanism_links"]
+
+_KEY_PREFIX = "mass_tree/"
+
+
+def _usable(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _all_finite(values: Sequence[float]) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
+def mechanism_links(
+    mechanisms: Sequence[MechanismConfig], positions: Mapping[str, float]
+) -> list[MechanismModel]:
+    """Links for config entries, each reading its live position (metres or radians) from
+    ``positions[name]``."""
+    links = []
+    for mech in mechanisms:
+        name = mech.name
+        supplier = lambda n=name: positions[n]  # noqa: E731 - one closure per link
+        parent = mech.parent or None
+        if mech.kind == "linear":
+            link = MechanismModel.linear(
+                name, mech.mass_kg, supplier, along=mech.axis, mount_m=mech.mount_m,
+                com_m=mech.com_m, child_of=parent,
+            )
+        else:
+            link = MechanismModel.rotational(
+                name, mech.mass_kg, supplier, about=mech.axis, mount_m=mech.mount_m,
+                com_m=mech.com_m, child_of=parent,
+            )
+        links.append(link)
+    return links
+
+
+class MassTreeExtension:
+    """A FrameExtension: live centre of mass, tipping limit, tip margin, wheel loads, link poses."""
+
+    name = "mass_tree"
+
+    def __init__(self, config: PhysicsConfig) -> None:
+        mechanisms = config.mechanisms
+        whole = config.robot_model()
+        chassis = chassis_of(whole, sum(m.mass_kg for m in mechanisms))
+        chassis_com = config.chassis.com_m or (0.0, 0.0, whole.com_height_m)
+        self._mechanisms = tuple(mechanisms)
+        self._rotational = {m.name for m in mechanisms if m.kind == "rotational"}
+        #: live positions in model units (metres, radians); 0 until the topic first arrives.
+        self._positions: dict[str, float] = {m.name: 0.0 for m in mechanisms}
+        self._arrived: set[str] = set()
+        self._invalid: set[str] = set()
+        self._keys = tuple((_KEY_PREFIX + m.name, m.name) for m in mechanisms)
+        self.tree = ArticulatedRobotModel(chassis, mechanism_links(mechanisms, self._positions), chassis_com)
+        self.stability = StabilityModel(self.tree)
+        self._link_suffixes = tuple((m.name, f"Mass/Links/{m.name}/FieldPose") for m in mechanisms)
+        self._dirty = False
+
+    @staticmethod
+    def from_config(config: PhysicsConfig) -> MassTreeExtension | None:
+        """The extension for a config, or None when it describes no mechanisms."""
+        if not config.mechanisms:
+            return None
+        return MassTreeExtension(config)
+
+    def input_topics(self) -> Sequence[InputTopic]:
+        return tuple(
+            InputTopic(_KEY_PREFIX + m.name, m.position_topic, "double") for m in self._mechanisms
+        )
+
+    def _absorb(self, inputs: Mapping[str, Any]) -> None:
+        """Take the latest positions; an unusable value keeps the last good one and is named."""
+        for key, name in self._keys:
+            value = inputs.get(key)
+            if value is None:
+                continue
+            if not _usable(value):
+                self._invalid.add(name)
+                continue
+            self._invalid.discard(name)
+            self._arrived.add(name)
+            position = math.radians(value) if name in self._rotational else float(value)
+            if position != self._positions[name]:
+                self._positions[name] = position
+                self._dirty = True
+
+    def _refresh(self) -> None:
+        if self._dirty:
+            self.tree.update()
+            self._dirty = False
+
+    def prepare(self, core: Any, inputs: Mapping[str, Any]) -> None:
+        """Before ``core.update``: move the tree and hand the core its live tipping limit (None,
+        meaning the static limit, when the tree gives no positive finite one)."""
+        self._absorb(inputs)
+        self._refresh()
+        limit = self.stability.worst_case_acceleration_mps2()
+        core.set_tipping_limit_mps2(limit if limit > 0.0 and math.isfinite(limit) else None)
+
+    def degraded_inputs(self) -> tuple[str, ...]:
+        names = []
+        for mech in self._mechanisms:
+            if mech.name in self._invalid:
+                names.append(f"{mech.name} position (invalid)")
+            elif mech.name not in self._arrived:
+                names.append(f"{mech.name} position")
+        return tuple(names)
+
+    def step(self, frame: FrameContext) -> Sequence[TelemetryValue]:
+        self._absorb(frame.inputs)
+        self._refresh()
+        state = frame.state
+        pose = state.pose
+        out: list[TelemetryValue] = []
+        com = self.tree.center_of_mass_m()
+        if _all_finite(com):
+            out.append(TelemetryValue("Mass/CenterOfMass", "struct:Translation3d", com))
+        acceleration = to_robot_frame(state.field_acceleration_mps2, pose.heading_rad)
+        if _all_finite(acceleration):
+            margin = self.stability.tip_margin_m(acceleration)
+            if math.isfinite(margin):
+                out.append(TelemetryValue("Stability/TipMarginMeters", "double", margin, "m"))
+            loads = self.stability.wheel_loads_n(acceleration)
+            if _all_finite(loads):
+                out.append(TelemetryValue("Stability/WheelLoadsNewtons", "double[]", loads))
+        robot_pose = (pose.x_m, pose.y_m, pose.heading_rad)
+        if _all_finite(robot_pose):
+            for name, suffix in self._link_suffixes:
+                link_pose = self.tree.field_pose_tuple_of(name, robot_pose)
+                if _all_finite(link_pose):
+                    out.append(TelemetryValue(suffix, "struct:Pose3d", link_pose))
+        return out
