@@ -240,6 +240,7 @@ class SimulatedRobot:
         self._touching = False
         self._collisions = 0
         self._last_contact: Contact | None = None
+        self._last_impulse: tuple[float, float] | None = None
 
     def command(self, vx_mps: float, vy_mps: float = 0.0, omega_rad_per_s: float = 0.0) -> None:
         """The robot-relative speeds the drivetrain's controller chases from the next step on."""
@@ -393,6 +394,7 @@ class SimulatedRobot:
             self._ay += (new_vy - self._vy) / dt
             self._vx, self._vy = new_vx, new_vy
             self._collisions += 1
+            self._last_impulse = (-approach, new_vx * nx + new_vy * ny)
         for _ in range(4):
             move = contact.penetration_m - CONTACT_SLOP_M
             if move <= 0.0:
@@ -522,6 +524,11 @@ class SimulatedRobot:
     @property
     def last_contact(self) -> Contact | None:
         return self._last_contact
+
+    @property
+    def last_impulse_speeds_mps(self) -> tuple[float, float] | None:
+        """(approach speed into the wall, exit speed away from it) of the last impulse, m/s."""
+        return self._last_impulse
 
     @property
     def is_touching_field(self) -> bool:
