@@ -1,0 +1,158 @@
+"""``physics-core identify`` on the real SysId recording, on synthetic data with known gains, and on
+recordings that cannot be fitted (each one named in a sentence, no gains, exit 1)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from physics_core.adapters.recordings.mechanism_log import load_mechanism_recordings
+from physics_core.identification.offline import (
+    fit_drivetrain,
+    fit_feedforward,
+    gains_from_coefficients,
+    regression_rows,
+)
+from physics_core.identification.rls import RecursiveLeastSquares
+from physics_core.tools.cli import main
+
+from ._synth import sysid_tests, write_csv, write_sysid_json, write_wpilog
+
+REAL_SYSID = Path("/work/shared/data/real/team581-2022-compbot-drivetrain-sysid.json")
+
+
+def _identify(tmp_path: Path, *args: str) -> tuple[int, dict]:
+    out = tmp_path / "result.json"
+    code = main(["identify", *args, "--json", str(out)])
+    return code, json.loads(out.read_text())
+
+
+def test_the_real_drivetrain_recording_gives_the_known_gains(tmp_path, capsys):
+    code, result = _identify(tmp_path, str(REAL_SYSID))
+    printed = capsys.readouterr().out
+    assert code == 0
+    assert result["units"] == "rad" and result["gain_units"]["kV"] == "V/(rad/s)"
+    assert result["kV"] == pytest.approx(0.225, rel=0.03)  # V/(rad/s) at the wheel
+    assert result["per_rotation"]["kV"] == pytest.approx(1.41, rel=0.03)  # V per rotation/s
+    assert 0.0 < result["kS"] < 0.1
+    assert result["kA"] == pytest.approx(0.015, abs=0.002)
+    assert result["pinned_down"]["kV"] and result["pinned_down"]["kA"]
+    assert 0.1 < result["r2_accel"] < 0.5  # SysId's docs: it rarely goes above 0.5
+    assert result["r2_velocity"] > 0.9 and result["rmse_velocity"] > 0.0
+    for side in ("left", "right"):
+        assert result[side]["kV"] == pytest.approx(0.225, rel=0.03)
+    assert "V/(rad/s)" in printed and "V per rotation/s" in printed and "left side" in printed
+
+
+def test_online_rls_fed_the_same_rows_one_at_a_time_agrees_with_the_batch_fit():
+    sides = load_mechanism_recordings(REAL_SYSID)
+    batch = fit_drivetrain(sides)
+    x, y, names = regression_rows(sides)
+    assert names == ["velocity", "voltage", "sign"] and x.shape[0] == batch.sample_count
+    rls = RecursiveLeastSquares(3, 1.0, 1e6, 0.01)
+    for row, target in zip(x.tolist(), y.tolist()):
+        rls.add(row, target)
+    online = gains_from_coefficients(rls.parameters())
+    for k in ("kS", "kV", "kA"):
+        assert online[k] == pytest.approx(batch.gains[k], abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    "kind, test, kg",
+    [("simple", "Simple", 0.0), ("elevator", "Elevator", 0.6), ("arm", "Arm", 0.8)],
+)
+def test_synthetic_recordings_with_known_gains_and_noise_are_recovered(tmp_path, kind, test, kg):
+    path = write_sysid_json(tmp_path / "rec.json", sysid_tests(0.3, 1.2, 0.08, kg, kind, noise=0.05, seed=3), test)
+    code, result = _identify(tmp_path, str(path))
+    assert code == 0, result["warnings"]
+    assert result["kind"] == kind
+    assert result["kS"] == pytest.approx(0.3, abs=0.02)
+    assert result["kV"] == pytest.approx(1.2, rel=0.01)
+    assert result["kA"] == pytest.approx(0.08, rel=0.06)
+    if kg:
+        assert result["kG"] == pytest.approx(kg, abs=0.02)
+    else:
+        assert "kG" not in result
+    assert result["r2_velocity"] > 0.99
+
+
+def test_a_wpilog_elevator_is_fitted_through_the_log_reader(tmp_path):
+    tests = sysid_tests(0.2, 2.0, 0.1, 0.5, "elevator", noise=0.01, seed=5)
+    rows = np.vstack([tests[k] for k in ("slow-forward", "slow-backward", "fast-forward", "fast-backward")])
+    path = write_wpilog(tmp_path / "elevator.wpilog", "Elevator", rows)
+    code, result = _identify(tmp_path, str(path), "--mechanism", "Elevator", "--kind", "elevator", "--motion-floor", "0.05")
+    assert code == 0, result["warnings"]
+    assert result["kV"] == pytest.approx(2.0, rel=0.02)
+    assert result["kG"] == pytest.approx(0.5, abs=0.03)
+
+
+def _assert_refused(tmp_path: Path, path: Path, fragment: str, *extra: str) -> list[str]:
+    code, result = _identify(tmp_path, str(path), *extra)
+    assert code == 1
+    for gain in ("kS", "kV", "kA", "kG"):
+        assert gain not in result
+    assert any(fragment in w for w in result["warnings"]), result["warnings"]
+    for warning in result["warnings"]:
+        assert "\n" not in warning and warning.endswith(".") and warning.count(". ") == 0
+    return result["warnings"]
+
+
+def test_an_encoder_that_reads_backwards_is_named(tmp_path):
+    tests = sysid_tests(0.3, 1.2, 0.08, noise=0.01)
+    for rows in tests.values():
+        rows[:, 2:] *= -1.0
+    _assert_refused(tmp_path, write_sysid_json(tmp_path / "back.json", tests), "reads backwards")
+
+
+def test_an_encoder_that_reads_nothing_is_named(tmp_path):
+    tests = sysid_tests(0.3, 1.2, 0.08)
+    for rows in tests.values():
+        rows[:, 2:] = 0.0
+    _assert_refused(tmp_path, write_sysid_json(tmp_path / "dead.json", tests), "reads nothing")
+
+
+def test_too_little_motion_is_named(tmp_path):
+    # A 0.05 V/s ramp for 4 s never beats 0.3 V of static friction: it hardly moves.
+    tests = sysid_tests(0.3, 1.2, 0.08, ramp_v_per_s=0.05, step_v=0.25, seconds=(4.0, 1.0), noise=0.002)
+    _assert_refused(tmp_path, write_sysid_json(tmp_path / "still.json", tests), "Too little motion")
+
+
+def test_a_recording_without_a_step_test_gets_no_ka(tmp_path):
+    tests = sysid_tests(0.3, 1.2, 0.08, noise=0.02, include_steps=False)
+    _assert_refused(tmp_path, write_sysid_json(tmp_path / "slow.json", tests), "No step test to pin kA")
+
+
+def test_a_slow_ramp_csv_without_a_step_cannot_pin_ka(tmp_path):
+    tests = sysid_tests(0.3, 1.2, 0.08, noise=0.05, include_steps=False, seed=2)
+    rows = np.vstack([tests["slow-forward"], tests["slow-backward"]])
+    _assert_refused(tmp_path, write_csv(tmp_path / "slow.csv", rows), "No step test to pin kA")
+
+
+def test_a_mechanism_run_at_one_speed_cannot_separate_ks_from_kv(tmp_path):
+    n = 2000
+    t = 0.005 * np.arange(n)
+    rows = np.column_stack([t, np.full(n, 6.3), 5.0 * t, np.full(n, 5.0) + 0.001 * np.sin(t)])
+    _assert_refused(tmp_path, write_csv(tmp_path / "cruise.csv", rows), "kS and kV cannot be separated")
+
+
+def test_an_elevator_that_only_went_up_cannot_separate_ks_from_kg(tmp_path):
+    tests = sysid_tests(0.2, 2.0, 0.1, 0.5, "elevator", noise=0.01)
+    up = {k: v for k, v in tests.items() if k.endswith("forward")}
+    _assert_refused(tmp_path, write_sysid_json(tmp_path / "up.json", up, "Elevator"), "kS and kG cannot be separated")
+
+
+def test_an_unreadable_file_is_a_one_line_error_and_exit_2(tmp_path, capsys):
+    path = tmp_path / "broken.json"
+    path.write_text("{")
+    assert main(["identify", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert str(path) in err and "\n" not in err
+
+
+def test_the_offline_fit_refuses_an_unknown_kind():
+    with pytest.raises(ValueError, match="kind"):
+        fit_feedforward(load_mechanism_recordings(REAL_SYSID), "flywheel")
