@@ -1,0 +1,51 @@
+"""``physics-core validate``: the guide's simulation validation, against your own robot model.
+
+Runs every scenario (the reference's nine, the guards it lacks, and the informational
+velocity-controlled-wheels figure) for the config's robot, or the guide's example robot when no
+config is given, and prints the report with the reference's figures beside ours; ``--json``
+prints the machine-readable form instead. Exit 0 when every judged scenario passes, 1 otherwise,
+2 for a bad config or bad usage.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from physics_core.config import PROFILES, ConfigError, default_config, load_config
+from physics_core.errors import ConfigurationError
+from physics_core.simulation.robot import DEFAULT_SEED
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--config", metavar="FILE", help="your robot's TOML config (default: the guide's example robot)")
+    parser.add_argument(
+        "--profile", metavar="P", type=str.upper, choices=PROFILES,
+        help=f"compute profile to validate ({', '.join(PROFILES)}; default: the config's)",
+    )
+    parser.add_argument("--seed", metavar="N", type=int, default=DEFAULT_SEED,
+                        help=f"simulator noise seed (default {DEFAULT_SEED})")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+
+
+def run(args: argparse.Namespace) -> int:
+    from physics_core.simulation.validator import PhysicsValidator
+
+    try:
+        config = load_config(args.config) if args.config else default_config()
+        validator = PhysicsValidator.from_config(config, seed=args.seed, profile=args.profile)
+    except ConfigError as exc:
+        for line in exc.problems:
+            print(line, file=sys.stderr)
+        return 2
+    except (ConfigurationError, ValueError) as exc:
+        print(f"{args.config or 'built-in example robot'}: {exc}", file=sys.stderr)
+        return 2
+    report = validator.run_all()
+    if args.json:
+        print(report.to_json())
+    else:
+        print(f"robot: {config.source} - {report.robot}")
+        print(f"profile {report.profile}, seed {report.seed}")
+        print(report.describe())
+    return 0 if report.all_passed else 1
