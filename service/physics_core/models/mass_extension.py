@@ -28,7 +28,9 @@ def _usable(value: Any) -> bool:
 
 
 def _all_finite(values: Sequence[float]) -> bool:
-    return all(math.isfinite(v) for v in values)
+    # NaN and infinities survive a sum (inf - inf is NaN); only a sum past 1e308 of finite values
+    # is refused too, and no pose, load or CoM gets there. One C loop instead of a generator.
+    return math.isfinite(sum(values))
 
 
 def mechanism_links(

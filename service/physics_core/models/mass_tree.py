@@ -274,7 +274,7 @@ class ArticulatedRobotModel:
 
     __slots__ = (
         "chassis", "chassis_com_m", "_links", "_by_name", "_model", "_data", "_q",
-        "_bindings", "_frame_ids", "_total_mass_kg", "_com", "_rejected",
+        "_bindings", "_frame_ids", "_placements", "_total_mass_kg", "_com", "_rejected",
     )
 
     def __init__(
@@ -364,6 +364,9 @@ class ArticulatedRobotModel:
             )
         self._model = model
         self._data = model.createData()
+        # A reference into the data's frame placements, valid for the model's life (saves the
+        # attribute look-up on every pose read).
+        self._placements = self._data.oMf
         self._q = pin.neutral(model)
         self._bindings = tuple(bindings)
         self._frame_ids = frame_ids
@@ -431,7 +434,7 @@ class ArticulatedRobotModel:
         frame_id = self._frame_ids.get(name)
         if frame_id is None:
             return None
-        x, y, z, qx, qy, qz, qw = pin.SE3ToXYZQUAT(self._data.oMf[frame_id]).tolist()
+        x, y, z, qx, qy, qz, qw = pin.SE3ToXYZQUAT(self._placements[frame_id]).tolist()
         return (x, y, z, qw, qx, qy, qz)
 
     def rotation_of(self, name: str) -> np.ndarray | None:
@@ -439,7 +442,7 @@ class ArticulatedRobotModel:
         frame_id = self._frame_ids.get(name)
         if frame_id is None:
             return None
-        return np.array(self._data.oMf[frame_id].rotation)
+        return np.array(self._placements[frame_id].rotation)
 
     def field_pose_tuple_of(self, name: str, robot_pose: Sequence[float]) -> Pose3 | None:
         """A link's field pose from the chassis's field pose ``(x, y, heading_rad)``, assuming the
