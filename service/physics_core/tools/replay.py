@@ -1,0 +1,234 @@
+"""``physics-core replay LOG``: run a recording's inputs through a fresh core, offline.
+
+The recording's entries become input events (``adapters/recordings/wpilog.py``), the events go
+through the same ``SampleAssembler`` the daemon uses (the one seam), and the frames through a
+fresh PhysicsCore built from the config. ``--vs OTHER`` replays the same frames with another
+config and prints the reference's comparison line; ``--without INPUT`` replays without one sensor
+to show what it was worth; ``--out OUT.wpilog`` writes the replayed outputs for AdvantageScope.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from physics_core.adapters.recordings.errors import RecordingError
+from physics_core.config import ConfigError, PhysicsConfig, default_config, load_config
+from physics_core.errors import ConfigurationError
+from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayResult, without
+
+#: Frames above which a progress bar is drawn (when stderr is a terminal).
+PROGRESS_MIN_FRAMES = 2000
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("log", metavar="LOG", help="the .wpilog recording to replay")
+    parser.add_argument("--config", metavar="FILE", help="the robot's TOML config (default: the guide's example robot)")
+    parser.add_argument("--vs", metavar="OTHER", help="a second config to replay the same inputs with, for comparison")
+    parser.add_argument(
+        "--without", metavar="INPUT", action="append", choices=sorted(WITHOUT_INPUTS), default=[],
+        help="also replay without this input, to see what it was worth: " + ", ".join(WITHOUT_INPUTS),
+    )
+    parser.add_argument("--out", metavar="OUT.wpilog", help="write the replayed outputs to this .wpilog")
+
+
+def expected_inputs(config: PhysicsConfig) -> frozenset[str]:
+    """The optional core inputs this config says the robot sends (health names the absent ones)."""
+    names = set()
+    if config.input_topic("acceleration"):
+        names.add("accelerometer")
+    if config.input_topic("module_states") or config.module_state_topics:
+        names.add("module states")
+    if config.input_topic("yaw_rate"):
+        names.add("yaw rate")
+    if config.vision:
+        names.add("vision")
+    return frozenset(names)
+
+
+def core_factory(config: PhysicsConfig, drop: tuple[str, ...] = ()) -> Callable[[], object]:
+    """A factory of fresh cores for ``config``; ``drop`` removes inputs from what health expects."""
+    from physics_core.core.physics_core import PhysicsCore
+
+    dropped = {name.replace("-", " ") for name in drop}
+    expected = expected_inputs(config) - dropped
+    robot = config.robot_model()
+
+    def build():
+        return PhysicsCore(
+            robot,
+            module_positions_m=config.drivetrain.module_positions_m,
+            profile=config.core.profile,
+            release_delay_s=config.robot.release_delay_s,
+            pose_outlier_gate_m=config.core.pose_outlier_gate_m,
+            expected_inputs=expected,
+        )
+
+    return build
+
+
+def assembler_for(config: PhysicsConfig, max_pending: int = 2000):
+    """The SampleAssembler the daemon builds for this config.
+
+    An offline reader assembles a whole recording at once, so it passes a ``max_pending`` that
+    holds every event (the daemon's bound only protects it from a robot with no drivetrain).
+    """
+    from physics_core.adapters.assembly import SampleAssembler
+
+    optional = [
+        key for key in ("module_states", "acceleration", "yaw_rate", "battery_voltage", "total_current")
+        if config.input_topic(key) or (key == "module_states" and config.module_state_topics)
+    ]
+    return SampleAssembler(
+        module_count=len(config.drivetrain.module_positions_m),
+        cameras={camera.name: camera.std_dev_m for camera in config.vision},
+        optional_keys=optional,
+        max_pending=max_pending,
+    )
+
+
+@dataclass
+class LoadedRecording:
+    """A recording's frames for one config, with where each input came from and what was missing."""
+
+    path: str
+    replay: PhysicsReplay | None
+    sources: dict[str, str]
+    missing: dict[str, str]
+    problems: list[str]
+    degraded: dict[str, str]
+    outputs: dict
+
+
+def load_recording(path: str | Path, config: PhysicsConfig) -> LoadedRecording:
+    """Read, assemble and wrap a recording; ``replay`` is None when it holds no drivetrain sample."""
+    from physics_core.adapters.assembly import input_name
+    from physics_core.adapters.recordings.wpilog import read_inputs
+
+    recorded = read_inputs(path, config)
+    assembler = assembler_for(config, max_pending=max(2000, len(recorded.events) + 1))
+    frames = []
+    problems: list[str] = []
+    start = 0
+    ends = recorded.batch_ends or [len(recorded.events)]
+    if ends[-1] != len(recorded.events):
+        ends = [*ends, len(recorded.events)]
+    for end in ends:
+        assembler.push_all(recorded.events[start:end])
+        assembly = assembler.assemble()
+        frames.extend(assembly.frames)
+        problems.extend(p.describe() for p in assembly.problems)
+        start = end
+    degraded = dict(frames[-1].degraded) if frames else {}
+    sources = {input_name(k): v for k, v in recorded.sources.items()}
+    return LoadedRecording(
+        str(path),
+        PhysicsReplay(frames) if frames else None,
+        sources,
+        dict(recorded.missing),
+        problems,
+        degraded,
+        recorded.outputs,
+    )
+
+
+def write_outputs(path: str | Path, result: ReplayResult, replay: PhysicsReplay, output_root: str) -> None:
+    """Every replayed frame's telemetry under ``NT:<output_root>/``, stamped with its sample time."""
+    from physics_core.adapters.recordings.wpilog import WpilogRecorder, seconds_to_us
+
+    prefix = "NT:" + output_root
+    with WpilogRecorder(path, extra_header="physics-core replay") as recorder:
+        for frame, values in zip(replay.frames, result.telemetry):
+            t_us = seconds_to_us(frame.sample.timestamp_s)
+            recorder.append_double(f"{prefix}/SampleTimestamp", t_us, frame.sample.timestamp_s)
+            for value in values:
+                recorder.append_telemetry(prefix, t_us, value)
+
+
+class _ProgressBar:
+    """A one-line bar on stderr, redrawn in place; only used when stderr is a terminal."""
+
+    def __init__(self, label: str, stream=sys.stderr) -> None:
+        self.label = label
+        self.stream = stream
+
+    def __call__(self, done: int, total: int) -> None:
+        width = 30
+        fraction = done / total if total else 1.0
+        filled = int(width * fraction)
+        self.stream.write(f"\r{self.label} [{'#' * filled}{' ' * (width - filled)}] {fraction * 100:5.1f}%")
+        if done >= total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _load_config(path: str | None) -> PhysicsConfig:
+    return load_config(path) if path else default_config()
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        config = _load_config(args.config)
+        other = load_config(args.vs) if args.vs else None
+        factory = core_factory(config)
+        factory()  # a model the core refuses is a bad config, said before reading the log
+        other_factory = core_factory(other) if other else None
+        if other_factory:
+            other_factory()
+    except ConfigError as exc:
+        for line in exc.problems:
+            print(line, file=sys.stderr)
+        return 2
+    except (ConfigurationError, ValueError) as exc:
+        print(f"{args.config or 'built-in example robot'}: {exc}", file=sys.stderr)
+        return 2
+    try:
+        loaded = load_recording(args.log, config)
+    except RecordingError as exc:
+        print(str(exc), file=sys.stderr)
+        return 2
+    name = Path(args.log).name
+    if loaded.replay is None:
+        print(f"{args.log}: no drivetrain samples to replay (needs pose and chassis speeds entries)", file=sys.stderr)
+        for key, reason in loaded.missing.items():
+            print(f"  {key}: {reason}", file=sys.stderr)
+        return 2
+    replay = loaded.replay
+    print(
+        f"{name}: {replay.sample_count} samples over {replay.duration_s():.1f} s, "
+        f"config {config.source}, profile {config.core.profile}"
+    )
+    for key, source in loaded.sources.items():
+        print(f"  input {key}: {source}")
+    for key, reason in loaded.missing.items():
+        print(f"  degraded input {key}: {reason}")
+    if loaded.problems:
+        print(f"  {len(loaded.problems)} value(s) dropped while assembling, first: {loaded.problems[0]}")
+
+    progress = _ProgressBar("replaying") if sys.stderr.isatty() and replay.sample_count >= PROGRESS_MIN_FRAMES else None
+    result = replay.run(factory, keep_telemetry=bool(args.out), progress=progress)
+    print(result.describe())
+    print(f"health at the end: {result.health_status}")
+    if other_factory is not None:
+        other_result = replay.run(other_factory)
+        print(f"vs {other.source}: {other_result.describe()}")
+        print(result.compare_to(other_result))
+    for name_without in args.without:
+        without_result = replay.run(core_factory(config, drop=(name_without,)), without(name_without))
+        print(f"without {name_without}: {without_result.describe()}")
+        print(f"with vs without {name_without}: {result.compare_to(without_result)}")
+    if args.out:
+        try:
+            write_outputs(args.out, result, replay, config.network.output_root)
+        except RecordingError as exc:
+            print(str(exc), file=sys.stderr)
+            return 2
+        print(f"replayed outputs written to {args.out}")
+    if not all(math.isfinite(s.quality.confidence) for s in result.states):
+        print("the replayed confidence went non-finite; this is a bug", file=sys.stderr)
+        return 1
+    return 0
