@@ -201,3 +201,11 @@ def test_a_field_acceleration_is_turned_into_the_robot_frame_for_the_margin():
     assert turned["Stability/TipMarginMeters"].value == pytest.approx(
         straight["Stability/TipMarginMeters"].value, abs=1e-12
     )
+
+
+def test_the_daemons_factory_builds_one_extension_per_config_with_mechanisms():
+    from physics_core.models.mass_extension import extensions_from_config
+
+    built = extensions_from_config(config())
+    assert [type(e) for e in built] == [MassTreeExtension]
+    assert extensions_from_config(config({"robot": {"mass_kg": 50.0}})) == []

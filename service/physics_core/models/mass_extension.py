@@ -18,7 +18,7 @@ from physics_core.extensions import FrameContext, InputTopic
 from physics_core.models.mass_tree import ArticulatedRobotModel, MechanismModel, chassis_of
 from physics_core.models.stability import StabilityModel, to_robot_frame
 
-__all__ = ["MassTreeExtension", "mechanism_links"]
+__all__ = ["MassTreeExtension", "extensions_from_config", "mechanism_links"]
 
 _KEY_PREFIX = "mass_tree/"
 
@@ -153,3 +153,9 @@ class MassTreeExtension:
                 if _all_finite(link_pose):
                     out.append(TelemetryValue(suffix, "struct:Pose3d", link_pose))
         return out
+
+
+def extensions_from_config(config: PhysicsConfig) -> list[MassTreeExtension]:
+    """The daemon's factory: one mass-tree extension when the config has mechanisms, else none."""
+    extension = MassTreeExtension.from_config(config)
+    return [extension] if extension is not None else []
