@@ -86,9 +86,9 @@ def run_extension_step(loops: int) -> list[float]:
             phase, pose, speeds, Vector2(3.0 * math.sin(phase), 1.0), 0.0, UNKNOWN_QUALITY
         )
         inputs = {
-            "mass_tree/Elevator": 0.6 + 0.5 * math.sin(phase),
-            "mass_tree/Arm": 45.0 * math.sin(0.7 * phase),
-            "mass_tree/Wrist": 20.0 * math.cos(phase),
+            "Elevator position": 0.6 + 0.5 * math.sin(phase),
+            "Arm position": 45.0 * math.sin(0.7 * phase),
+            "Wrist position": 20.0 * math.cos(phase),
         }
         frame = FrameContext(PhysicsSample(phase, pose, speeds), state, NOMINAL_ANALYSIS, inputs, None)
         start = clock()

@@ -34,8 +34,8 @@ DOC = {
         },
     ],
 }
-ELEVATOR_KEY = "mass_tree/Elevator"
-ARM_KEY = "mass_tree/Arm"
+ELEVATOR_KEY = "Elevator position"
+ARM_KEY = "Arm position"
 
 
 def config(doc=DOC):

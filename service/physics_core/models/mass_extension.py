@@ -18,9 +18,13 @@ from physics_core.extensions import FrameContext, InputTopic
 from physics_core.models.mass_tree import ArticulatedRobotModel, MechanismModel, chassis_of
 from physics_core.models.stability import StabilityModel, to_robot_frame
 
-__all__ = ["MassTreeExtension", "extensions_from_config", "mechanism_links"]
+__all__ = ["MassTreeExtension", "extensions_from_config", "input_key", "mechanism_links"]
 
-_KEY_PREFIX = "mass_tree/"
+
+def input_key(mechanism_name: str) -> str:
+    """The extension-input key of a mechanism's position: the words Health/DegradedInputs shows,
+    so the assembler's "no value received" entry and ours are the same line."""
+    return f"{mechanism_name} position"
 
 
 def _usable(value: Any) -> bool:
@@ -73,7 +77,7 @@ class MassTreeExtension:
         self._positions: dict[str, float] = {m.name: 0.0 for m in mechanisms}
         self._arrived: set[str] = set()
         self._invalid: set[str] = set()
-        self._keys = tuple((_KEY_PREFIX + m.name, m.name) for m in mechanisms)
+        self._keys = tuple((input_key(m.name), m.name) for m in mechanisms)
         self.tree = ArticulatedRobotModel(chassis, mechanism_links(mechanisms, self._positions), chassis_com)
         self.stability = StabilityModel(self.tree)
         self._link_suffixes = tuple((m.name, f"Mass/Links/{m.name}/FieldPose") for m in mechanisms)
@@ -88,7 +92,7 @@ class MassTreeExtension:
 
     def input_topics(self) -> Sequence[InputTopic]:
         return tuple(
-            InputTopic(_KEY_PREFIX + m.name, m.position_topic, "double") for m in self._mechanisms
+            InputTopic(input_key(m.name), m.position_topic, "double") for m in self._mechanisms
         )
 
     def _absorb(self, inputs: Mapping[str, Any]) -> None:
@@ -124,9 +128,9 @@ class MassTreeExtension:
         names = []
         for mech in self._mechanisms:
             if mech.name in self._invalid:
-                names.append(f"{mech.name} position (invalid)")
+                names.append(f"{input_key(mech.name)} (invalid)")
             elif mech.name not in self._arrived:
-                names.append(f"{mech.name} position")
+                names.append(input_key(mech.name))
         return tuple(names)
 
     def step(self, frame: FrameContext) -> Sequence[TelemetryValue]:
