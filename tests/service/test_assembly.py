@@ -255,3 +255,29 @@ def test_input_names():
     assert input_name("acceleration") == "accelerometer"
     assert input_name("vision:front") == "vision front"
     assert input_name("Elevator/Position") == "Elevator/Position"
+
+
+def test_a_drivetrain_value_arriving_after_its_loop_updates_but_makes_no_second_sample():
+    a = assembler()
+    a.push(InputEvent("pose", 1.0, Pose2(0, 0, 0)))
+    a.push(InputEvent("chassis_speeds", 0.98, ChassisSpeeds(0.5, 0, 0)))
+    a.assemble()
+    a.push(InputEvent("pose", 1.02, Pose2(0.1, 0, 0)))
+    assert len(a.assemble().frames) == 1
+    a.push(InputEvent("chassis_speeds", 1.0201, ChassisSpeeds(1.0, 0, 0)))  # the rest of loop 1.02
+    assert a.assemble().frames == ()
+    a.push(InputEvent("pose", 1.04, Pose2(0.2, 0, 0)))
+    frames = a.assemble().frames
+    assert [f.sample.timestamp_s for f in frames] == [1.04]
+    assert frames[0].sample.robot_speeds == ChassisSpeeds(1.0, 0, 0)
+
+
+def test_waiting_for_names_the_rest_of_a_loop_still_in_flight():
+    a = assembler()
+    a.push_all(loop(1.0))
+    a.assemble()
+    assert a.waiting_for() == frozenset()
+    a.push(InputEvent("pose", 1.02, Pose2(0, 0, 0)))
+    assert a.waiting_for() == {"chassis_speeds", "module_states", "acceleration", "yaw_rate"}
+    a.push_all(loop(1.02)[1:])
+    assert a.waiting_for() == frozenset()

@@ -38,7 +38,9 @@ once per drain of its NT queues; an offline reader calls it once at the end, or 
 Grouping (CONTRACT section 2): a pose or chassis-speeds value starts a robot loop at its time
 ``t``; the other drivetrain value within ``loop_window_s`` joins it. Every other value whose time
 is at most ``t + loop_window_s`` counts for that loop; values later than that wait for the next
-loop. Each loop gives one sample stamped ``t``; an input with no new value keeps its last good
+loop; a drivetrain value of the other kind arriving after its loop was assembled only updates
+the held value (it never makes a second sample with the same time). Each loop gives one sample
+stamped ``t``; an input with no new value keeps its last good
 one for up to ``hold_s`` (after that it is absent and named stale). A loop whose drivetrain value
 is invalid gives no sample. A drivetrain time that jumps back by more than ``clock_reset_s`` is the
 robot's clock restarting: everything held is forgotten and the next frame has ``clock_reset``.
@@ -171,6 +173,7 @@ class _Loop:
     t_s: float
     kinds: set[str] = field(default_factory=set)
     bad: bool = False
+    emitted: bool = False  # the loop already assembled: a late drivetrain value only updates
 
 
 def _finite(*values: float) -> bool:
@@ -249,6 +252,8 @@ class SampleAssembler:
         self._invalid: dict[str, str] = {}
         self._problems: list[InputProblem] = []
         self._last_loop_s: float | None = None
+        self._last_loop: _Loop | None = None
+        self._last_members: frozenset[str] = frozenset()
         self._reset_pending = False
 
     @property
@@ -307,11 +312,18 @@ class SampleAssembler:
         for loop in loops:
             end_s = loop.t_s + self.loop_window_s
             observations: list[PoseObservation] = []
+            members: set[str] = set()
             while index < len(events) and events[index][1].timestamp_s <= end_s:
-                self._apply(events[index][1], observations)
+                event = events[index][1]
+                if event.timestamp_s >= loop.t_s - self.loop_window_s and not event.key.startswith("vision:"):
+                    members.add(event.key)
+                self._apply(event, observations)
                 index += 1
             consumed_until = index
             frame = self._frame(loop, observations)
+            loop.emitted = True
+            self._last_loop = loop
+            self._last_members = frozenset(members)
             if frame is not None:
                 frames.append(frame)
         self._pending = events[consumed_until:]
@@ -400,6 +412,9 @@ class SampleAssembler:
 
     def _find_loops(self, events: list[InputEvent]) -> list[_Loop]:
         loops: list[_Loop] = []
+        last = self._last_loop
+        if last is not None:
+            loops.append(_Loop(last.t_s, set(last.kinds), emitted=True))
         for event in events:
             if event.key not in DRIVETRAIN_KEYS:
                 continue
@@ -413,9 +428,23 @@ class SampleAssembler:
             else:
                 current = _Loop(event.timestamp_s, {event.key})
                 loops.append(current)
-            if isinstance(event.value, Invalid):
+            if isinstance(event.value, Invalid) and not current.emitted:
                 current.bad = True
-        return loops
+        return [loop for loop in loops if not loop.emitted]
+
+    def waiting_for(self) -> frozenset[str]:
+        """Inputs the newest queued loop still lacks that the last loop had (the rest of a loop
+        still in flight). The daemon may wait a moment for them before ``assemble()``; an offline
+        reader never needs to."""
+        loops = self._find_loops(sorted((e for _, e in self._pending), key=lambda e: e.timestamp_s))
+        if not loops or not self._last_members:
+            return frozenset()
+        newest = loops[-1]
+        present = {
+            e.key for _, e in self._pending
+            if newest.t_s - self.loop_window_s <= e.timestamp_s <= newest.t_s + self.loop_window_s
+        }
+        return self._last_members - present
 
     def _apply(self, event: InputEvent, observations: list[PoseObservation]) -> None:
         key, value = event.key, event.value

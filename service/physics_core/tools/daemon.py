@@ -1,0 +1,725 @@
+"""``physics-core run``: the coprocessor daemon, an NT4 client between robot code and the core.
+
+Per robot loop: drain every input queue, assemble one sample (``adapters/assembly.py``, the
+seam ``replay`` shares), run the frame extensions' ``prepare``, ``PhysicsCore.update`` and
+``observe``, the extensions' ``step``, then publish CONTRACT section 4.1 and 4.2 stamped with
+the sample's robot time, and flush once. With no sample the ``Health/*`` topics and
+``Heartbeat`` are refreshed at 10 Hz saying how stale the estimate is. The robot going away is
+normal: ntcore keeps retrying, the loop keeps running, and a robot clock that goes back resets
+the estimate.
+
+In-process API (tests, the demo, the benchmark)::
+
+    service = Service(config, server="127.0.0.1", port=port, heartbeat_file=tmp / "hb")
+    with service.run_in_thread():          # start(), the loop in a thread, then stop()
+        service.wait_connected(5.0)
+        ...                                 # service.core, .frames_published, .outputs.topics
+    # or drive it by hand: service.start(); service.step(); ...; service.stop()
+
+``strict=True`` makes the loop re-raise a failure (tests); in service a failure in one frame is
+logged (rate-limited), counted and skipped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import importlib
+import math
+import os
+import signal
+import statistics
+import threading
+import time
+from collections import deque
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any, Iterator, Sequence
+
+import ntcore
+import structlog
+
+from physics_core.adapters.assembly import BATCH_MARKER_ENTRY, SampleAssembler
+from physics_core.adapters.nt.inputs import NtInputs, RawValue, input_specs
+from physics_core.adapters.nt.outputs import NtOutputs
+from physics_core.core.health import PhysicsHealth
+from physics_core.core.physics_core import PhysicsCore
+from physics_core.core.telemetry import TelemetryValue
+from physics_core.errors import ConfigurationError
+from physics_core.extensions import FrameContext
+from physics_core.tools import sd_notify
+
+__all__ = [
+    "Service",
+    "add_arguments",
+    "build_extensions",
+    "run",
+    "team_addresses",
+    "team_to_address",
+]
+
+log = structlog.get_logger().bind(component="daemon")
+
+#: Health/* and Heartbeat are refreshed this often when no sample arrives (s).
+STALE_REFRESH_S = 0.1
+#: How long a loop's first value waits for the rest of that loop still in flight (s).
+LOOP_SETTLE_S = 0.002
+#: The heartbeat file is touched this often (s); Docker's HEALTHCHECK reads its age.
+HEARTBEAT_FILE_PERIOD_S = 1.0
+#: A repeated problem with the same input is logged at most this often (s), with a count.
+PROBLEM_LOG_PERIOD_S = 5.0
+
+#: The extension modules the daemon runs when they are installed, in order.
+EXTENSION_MODULES = (
+    "physics_core.models.mass_extension",
+    "physics_core.identification.extension",
+    "physics_core.planning.extension",
+)
+#: The function names an extension module may expose: ``f(config) -> list[FrameExtension]``.
+EXTENSION_FACTORIES = ("extensions_from_config", "build_extensions", "from_config")
+
+
+def team_to_address(team: int) -> str:
+    """The roboRIO's address for an FRC team number: 10.TE.AM.2 (team 1234 -> 10.12.34.2)."""
+    if isinstance(team, bool) or not isinstance(team, int) or not 1 <= team <= 25599:
+        raise ValueError(f"team: must be a team number from 1 to 25599, got {team!r}")
+    return f"10.{team // 100}.{team % 100}.2"
+
+
+def team_addresses(team: int) -> list[str]:
+    """Where ntcore looks for a team's robot, in order: the radio network, USB, then mDNS."""
+    return [team_to_address(team), "172.22.11.2", f"roboRIO-{team}-FRC.local", f"roboRIO-{team}-FRC.lan"]
+
+
+def build_extensions(config, logger=None) -> list:
+    """The frame extensions this config asks for; a module that is not installed is skipped with
+    a log line naming it, never a crash."""
+    logger = logger or log
+    extensions: list = []
+    for module_name in EXTENSION_MODULES:
+        try:
+            module = importlib.import_module(module_name)
+        except ImportError as error:
+            logger.info("extension_unavailable", module=module_name, reason=str(error))
+            continue
+        factory = next((getattr(module, n) for n in EXTENSION_FACTORIES if hasattr(module, n)), None)
+        if factory is None:
+            logger.warning(
+                "extension_unusable", module=module_name,
+                reason=f"defines none of {', '.join(EXTENSION_FACTORIES)}",
+            )
+            continue
+        built = factory(config)
+        extensions.extend(built or ())
+    return extensions
+
+
+def _expected_inputs(config) -> frozenset[str]:
+    expected = set()
+    if config.input_topic("module_states"):
+        expected.add("module states")
+    if config.input_topic("acceleration"):
+        expected.add("accelerometer")
+    if config.input_topic("yaw_rate"):
+        expected.add("yaw rate")
+    if config.vision:
+        expected.add("vision")
+    return frozenset(expected)
+
+
+def build_core(config) -> PhysicsCore:
+    """The core a config describes."""
+    return PhysicsCore(
+        config.robot_model(),
+        module_positions_m=config.drivetrain.module_positions_m,
+        profile=config.core.profile,
+        release_delay_s=config.robot.release_delay_s,
+        pose_outlier_gate_m=config.core.pose_outlier_gate_m,
+        expected_inputs=_expected_inputs(config),
+    )
+
+
+def build_assembler(config, extension_inputs: dict[str, str] | None = None) -> SampleAssembler:
+    """The assembler a config describes (the replay tool builds the same one)."""
+    optional = [k for k in ("module_states", "acceleration", "yaw_rate", "battery_voltage", "total_current")
+                if config.input_topic(k)]
+    return SampleAssembler(
+        module_count=len(config.drivetrain.module_positions_m),
+        cameras={camera.name: camera.std_dev_m for camera in config.vision},
+        optional_keys=optional,
+        extension_inputs=extension_inputs or {},
+        hold_s=config.service.stale_after_s,
+    )
+
+
+class _RateLimited:
+    """Logs a repeating condition when it first appears, then at most once a period with a count."""
+
+    def __init__(self, period_s: float) -> None:
+        self.period_s = period_s
+        self._last: dict[str, tuple[float, int]] = {}
+
+    def should_log(self, key: str, now: float) -> int | None:
+        last = self._last.get(key)
+        if last is None or now - last[0] >= self.period_s:
+            count = 1 if last is None else last[1] + 1
+            self._last[key] = (now, 0)
+            return count
+        self._last[key] = (last[0], last[1] + 1)
+        return None
+
+
+class Service:
+    """The daemon as an object: NT client, assembler, core, extensions and publishers."""
+
+    def __init__(
+        self,
+        config,
+        *,
+        server: str | None = None,
+        team: int | None = None,
+        port: int | None = None,
+        record_dir: str | Path | None = None,
+        heartbeat_file: str | Path | None = None,
+        strict: bool = False,
+        extensions: Sequence | None = None,
+    ) -> None:
+        self.config = config
+        network = config.network
+        self.port = int(port if port is not None else network.port)
+        if server:
+            self.servers = [server]
+        elif team is not None:
+            self.servers = team_addresses(team)
+        elif network.server:
+            self.servers = [network.server]
+        elif network.team is not None:
+            self.servers = team_addresses(network.team)
+        else:
+            raise ConfigurationError(
+                f"{config.source}: network: no NT server; pass --server HOST or --team N, "
+                "or set [network] server or team"
+            )
+        self.identity = network.identity or "physics-core"
+        self.root = network.output_root
+        self.record_dir = Path(record_dir) if record_dir else None
+        self.heartbeat_file = Path(heartbeat_file if heartbeat_file is not None else config.service.heartbeat_file)
+        self.strict = strict
+        self.extensions = list(build_extensions(config) if extensions is None else extensions)
+        ext_inputs: dict[str, str] = {}
+        self._ext_topics = []
+        for extension in self.extensions:
+            for topic in extension.input_topics():
+                known = ext_inputs.get(topic.key)
+                if known is None:
+                    ext_inputs[topic.key] = topic.nt_type
+                    self._ext_topics.append(topic)
+                elif known != topic.nt_type:
+                    log.warning("extension_input_clash", extension=extension.name, key=topic.key,
+                                reason=f"declared as {topic.nt_type} here and {known} elsewhere")
+        self.core = build_core(config)
+        self.assembler = build_assembler(config, ext_inputs)
+        self.flight_time_s = config.launch.flight_time_s
+
+        self.inst: ntcore.NetworkTableInstance | None = None
+        self.inputs: NtInputs | None = None
+        self.outputs: NtOutputs | None = None
+        self.recorder = None
+        self.recording_path: Path | None = None
+        self._wake = threading.Event()
+        self._connection_events: deque = deque()
+        self._connection_listener = None
+        self.connected = False
+        self.started = False
+
+        self.heartbeat = 0
+        self.frames_published = 0
+        self.stale_refreshes = 0
+        self.problem_count = 0
+        self.failure_count = 0
+        self.skipped_outputs = 0
+        self.clock_resets = 0
+        self._offset_us: int | None = None
+        self._last_publish_mono = -math.inf
+        self._last_frame_mono: float | None = None
+        self._last_sample_s: float | None = None
+        self._degraded: tuple[str, ...] = ()
+        self._last_status: str | None = None
+        self._latencies_ms: deque[float] = deque(maxlen=3000)
+        self._problem_log = _RateLimited(PROBLEM_LOG_PERIOD_S)
+        self._failure_log = _RateLimited(PROBLEM_LOG_PERIOD_S)
+        self._watchdog_s = sd_notify.watchdog_interval_s()
+        self._last_watchdog_mono = -math.inf
+        self._last_heartbeat_file_mono = -math.inf
+        self._heartbeat_file_ok = True
+        self._summary_mono = time.monotonic()
+        self._window = {"frames": 0, "problems": 0, "refreshes": 0}
+        self._thread_error: BaseException | None = None
+
+    # --- lifecycle -------------------------------------------------------------------------
+
+    def start(self) -> None:
+        """Subscribe, start the NT client and (with ``record_dir``) the recording; READY=1."""
+        if self.started:
+            return
+        inst = ntcore.NetworkTableInstance.create()
+        self.inst = inst
+        self.inputs = NtInputs(inst, input_specs(self.config, self._ext_topics))
+        self.outputs = NtOutputs(inst, self.root)
+        self.inputs.on_value(self._wake.set)
+        self._connection_listener = ntcore.NetworkTableListener.createConnectionListener(
+            inst, True, self._on_connection
+        )
+        if self.record_dir is not None:
+            self._open_recording()
+        inst.startClient4(self.identity)
+        inst.setServer([(host, self.port) for host in self.servers])
+        self.started = True
+        where = f"{', '.join(self.servers)} port {self.port}"
+        log.info("service_started", identity=self.identity, server=where, output_root=self.root,
+                 profile=self.core.profile.value, extensions=[e.name for e in self.extensions],
+                 inputs=[s.topic for s in self.inputs.specs],
+                 recording=str(self.recording_path) if self.recording_path else None)
+        sd_notify.notify(f"READY=1\nSTATUS=waiting for the NT server at {where}")
+
+    def stop(self) -> None:
+        """Close listeners (a live one aborts the process at exit), stop the client, close files."""
+        if not self.started:
+            return
+        self.started = False
+        sd_notify.notify("STOPPING=1")
+        if self._connection_listener is not None:
+            self._connection_listener.close()
+            self._connection_listener = None
+        if self.inputs is not None:
+            self.inputs.close()
+        if self.outputs is not None:
+            self.outputs.close()
+        if self.inst is not None:
+            self.inst.stopClient()
+            ntcore.NetworkTableInstance.destroy(self.inst)
+            self.inst = None
+        if self.recorder is not None:
+            self.recorder.close()
+            self.recorder = None
+        log.info("service_stopped", frames=self.frames_published, heartbeat=self.heartbeat)
+
+    def run(self, stop_event: threading.Event) -> None:
+        """The loop, in this thread, until ``stop_event`` is set."""
+        while not stop_event.is_set():
+            self.step()
+
+    @contextlib.contextmanager
+    def run_in_thread(self) -> Iterator[Service]:
+        """Start, run the loop in a thread for the ``with`` body, then stop (re-raising a failure
+        of the loop in strict mode)."""
+        stop_event = threading.Event()
+        self.start()
+
+        def loop() -> None:
+            try:
+                self.run(stop_event)
+            except BaseException as error:  # handed to the caller below
+                self._thread_error = error
+
+        thread = threading.Thread(target=loop, name="physics-core-loop", daemon=True)
+        thread.start()
+        try:
+            yield self
+        finally:
+            stop_event.set()
+            self._wake.set()
+            thread.join(timeout=5.0)
+            self.stop()
+        if self._thread_error is not None:
+            raise self._thread_error
+
+    def wait_connected(self, timeout_s: float) -> bool:
+        """Wait (bounded) until connected and clock-synced to the server."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self.inst is not None and self.inst.getServerTimeOffset() is not None:
+                return True
+            time.sleep(0.01)
+        return False
+
+    # --- the loop --------------------------------------------------------------------------
+
+    def step(self, timeout_s: float | None = None) -> int:
+        """One cycle: wait for input (at most a stale-refresh period), drain, assemble, run the
+        core, publish. Returns the number of frames published."""
+        wait = STALE_REFRESH_S if timeout_s is None else timeout_s
+        self._wake.wait(wait)
+        self._wake.clear()
+        now_mono = time.monotonic()
+        self._handle_connection_events()
+        offset = self.inst.getServerTimeOffset()
+        if offset is not None:
+            self._offset_us = offset
+        events, raw = self.inputs.drain()
+        arrival_us = ntcore._now()
+        self.assembler.push_all(events)
+        # The first value of a loop wakes us while the rest of it may still be in ntcore's
+        # hands: wait a moment (bounded) for the inputs the last loop had.
+        deadline = time.monotonic() + LOOP_SETTLE_S
+        while events and self.assembler.waiting_for():
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                break
+            self._wake.wait(remaining)
+            self._wake.clear()
+            more, more_raw = self.inputs.drain()
+            self.assembler.push_all(more)
+            raw.extend(more_raw)
+        if raw and self.recorder is not None:
+            self._record_inputs(raw)
+        assembly = self.assembler.assemble()
+        if assembly.problems:
+            self._log_problems(assembly.problems, now_mono)
+        published = 0
+        for frame in assembly.frames:
+            try:
+                self._process(frame, arrival_us)
+                published += 1
+            except Exception as error:
+                self.failure_count += 1
+                if self.strict:
+                    raise
+                count = self._failure_log.should_log(type(error).__name__, now_mono)
+                if count is not None:
+                    log.error("frame_failed", t_s=frame.sample.timestamp_s, count=count,
+                              reason=f"{type(error).__name__}: {error}")
+        if published:
+            self._last_frame_mono = time.monotonic()
+        elif now_mono - self._last_publish_mono >= STALE_REFRESH_S:
+            self._refresh_stale(now_mono)
+        self._housekeeping(now_mono)
+        return published
+
+    def robot_now_s(self) -> float | None:
+        """Now on the robot's clock (server time), from the last known offset."""
+        if self._offset_us is None:
+            return None
+        return (ntcore._now() + self._offset_us) / 1e6
+
+    def _local_us(self, robot_time_s: float) -> int:
+        """A robot-clock time as a local NT timestamp, so the server sees exactly that time."""
+        if self._offset_us is None:
+            return 0
+        return max(1, int(round(robot_time_s * 1e6)) - self._offset_us)
+
+    def _process(self, frame, arrival_us: int) -> None:
+        core = self.core
+        sample = frame.sample
+        if frame.clock_reset:
+            self.clock_resets += 1
+            log.warning("robot_clock_reset", t_s=sample.timestamp_s, previous_t_s=self._last_sample_s,
+                        reason="the robot clock went back (robot restarted): estimate reset")
+        for extension in self.extensions:
+            prepare = getattr(extension, "prepare", None)
+            if prepare is not None:
+                prepare(core, frame.inputs)
+        state = core.update(sample)
+        for observation in frame.observations:
+            core.observe(observation)
+        analysis = core.analyze()
+        telemetry = core.telemetry()
+        context = FrameContext(sample, state, analysis, frame.inputs, core)
+        extension_degraded: list[str] = []
+        for extension in self.extensions:
+            telemetry.extend(extension.step(context))
+            degraded = getattr(extension, "degraded_inputs", None)
+            if degraded is not None:
+                extension_degraded.extend(degraded())
+        now_s = self.robot_now_s()
+        health = core.health(now_s if now_s is not None else sample.timestamp_s)
+        merged = self._merge_degraded(health, frame.degraded, extension_degraded)
+        if core.state().quality is not None and telemetry:
+            telemetry.extend(self._launch_values())
+        self._last_sample_s = sample.timestamp_s
+        latency_ms = (ntcore._now() - arrival_us) / 1000.0
+        telemetry.extend(self._service_values(sample.timestamp_s, health, merged, latency_ms))
+        self._publish(telemetry, sample.timestamp_s)
+        self._latencies_ms.append(latency_ms)
+        self.frames_published += 1
+        self._window["frames"] += 1
+
+    def _merge_degraded(self, health: PhysicsHealth, assembler: dict[str, str], extension: list[str]) -> PhysicsHealth:
+        merged = list(health.degraded_inputs)
+        for entry in list(assembler) + extension:
+            if entry not in merged:
+                merged.append(entry)
+        merged_health = PhysicsHealth(
+            running=health.running, sample_age_s=health.sample_age_s, profile=health.profile,
+            degraded_inputs=tuple(merged), notice=health.notice, dropped_samples=health.dropped_samples,
+        )
+        if merged_health.degraded_inputs != self._degraded:
+            log.warning("degraded_inputs_changed", degraded=list(merged_health.degraded_inputs),
+                        reasons={k: v for k, v in assembler.items()}, previous=list(self._degraded))
+            self._degraded = merged_health.degraded_inputs
+        return merged_health
+
+    def _status(self, health: PhysicsHealth, stale_for_s: float | None) -> str:
+        if stale_for_s is not None:
+            text = f"stale - no drivetrain sample for {stale_for_s:.1f} s"
+            return text if self.connected else text + " (not connected to the robot)"
+        return health.describe()
+
+    def _service_values(self, sample_s: float, health: PhysicsHealth, merged: PhysicsHealth,
+                        latency_ms: float) -> list[TelemetryValue]:
+        self.heartbeat += 1
+        status = self._status(merged, None)
+        self._note_status(status)
+        return [
+            TelemetryValue("SampleTimestamp", "double", sample_s, "s"),
+            TelemetryValue("Heartbeat", "int", self.heartbeat),
+            TelemetryValue("Health/Healthy", "boolean", merged.is_healthy),
+            TelemetryValue("Health/Status", "string", status),
+            TelemetryValue("Health/DegradedInputs", "string[]", list(merged.degraded_inputs)),
+            TelemetryValue("Health/Profile", "string", health.profile),
+            TelemetryValue("Health/LatencyMs", "double", latency_ms, "ms"),
+        ]
+
+    def _launch_values(self) -> list[TelemetryValue]:
+        launch = self.core.predict_launch_state()
+        pose = launch.pose
+        velocity = launch.field_velocity
+        values = [
+            TelemetryValue("Launch/Pose", "struct:Pose2d", (pose[0], pose[1], pose[2])),
+            TelemetryValue("Launch/Velocity", "struct:Translation2d", (velocity[0], velocity[1])),
+            TelemetryValue("Launch/DelaySeconds", "double", launch.release_delay_s, "s"),
+            TelemetryValue("Launch/Confidence", "double", launch.quality.confidence),
+        ]
+        if self.flight_time_s is not None:
+            values.append(TelemetryValue("Launch/MissRadiusMeters", "double",
+                                         launch.miss_radius_m(self.flight_time_s), "m"))
+        return values
+
+    def _publish(self, values: list[TelemetryValue], sample_s: float | None) -> None:
+        stamp = self._local_us(sample_s) if sample_s is not None else 0
+        skipped = self.outputs.publish(values, stamp)
+        self.outputs.flush()
+        self._last_publish_mono = time.monotonic()
+        if skipped:
+            self.skipped_outputs += len(skipped)
+            count = self._problem_log.should_log("outputs:" + ",".join(skipped), self._last_publish_mono)
+            if count is not None:
+                log.warning("output_skipped", topics=skipped, count=count,
+                            reason="not a finite value of its type: never published as NaN")
+        if self.recorder is not None:
+            record_us = int(round(sample_s * 1e6)) if sample_s is not None else self._record_now_us()
+            prefix = "NT:" + self.root
+            for value in values:
+                if value.suffix not in skipped:
+                    try:
+                        self.recorder.append_telemetry(prefix, record_us, value)
+                    except ValueError:
+                        pass  # a type the recording cannot hold; the NT value went out anyway
+
+    def _refresh_stale(self, now_mono: float) -> None:
+        stale_for = None if self._last_frame_mono is None else now_mono - self._last_frame_mono
+        now_s = self.robot_now_s()
+        health = self.core.health(now_s if now_s is not None else math.inf)
+        if stale_for is None:
+            status = "not running - no drivetrain sample received yet"
+            if not self.connected:
+                status += " (not connected to the robot)"
+        else:
+            status = self._status(health, stale_for)
+        self._note_status(status)
+        self.heartbeat += 1
+        degraded = list(self._degraded) or list(self.assembler.degraded(None))
+        values = [
+            TelemetryValue("Heartbeat", "int", self.heartbeat),
+            TelemetryValue("Health/Healthy", "boolean", False),
+            TelemetryValue("Health/Status", "string", status),
+            TelemetryValue("Health/DegradedInputs", "string[]", degraded),
+            TelemetryValue("Health/Profile", "string", health.profile),
+        ]
+        self._publish(values, None)
+        self.stale_refreshes += 1
+        self._window["refreshes"] += 1
+
+    def _note_status(self, status: str) -> None:
+        kind = status.split(" - ")[0]
+        if self._last_status is None or kind != self._last_status.split(" - ")[0]:
+            log.info("health_changed", status=status, previous=self._last_status)
+            sd_notify.notify(f"STATUS={status}")
+        self._last_status = status
+
+    # --- connection, problems, housekeeping -------------------------------------------------
+
+    def _on_connection(self, event: ntcore.Event) -> None:
+        # ntcore thread: hand the fact over; the loop logs it.
+        info = event.data
+        self._connection_events.append(
+            (event.is_(ntcore.EventFlags.kConnected), getattr(info, "remote_ip", ""), getattr(info, "remote_port", 0))
+        )
+        self._wake.set()
+
+    def _handle_connection_events(self) -> None:
+        while self._connection_events:
+            connected, ip, port = self._connection_events.popleft()
+            self.connected = connected
+            if connected:
+                log.info("nt_connected", server=ip, port=port)
+                sd_notify.notify(f"STATUS=connected to {ip}:{port}")
+            else:
+                self._offset_us_at_loss = self._offset_us
+                log.warning("nt_disconnected", server=ip, port=port,
+                            reason="the robot is off, restarting or unplugged; retrying")
+                sd_notify.notify("STATUS=disconnected; retrying")
+
+    def _log_problems(self, problems, now_mono: float) -> None:
+        self.problem_count += len(problems)
+        self._window["problems"] += len(problems)
+        for problem in problems:
+            count = self._problem_log.should_log(problem.key + ":" + problem.reason.split(":")[0], now_mono)
+            if count is not None:
+                log.warning("input_dropped", input=problem.name, reason=problem.reason,
+                            t_s=problem.timestamp_s if math.isfinite(problem.timestamp_s) else None, count=count)
+
+    def _housekeeping(self, now_mono: float) -> None:
+        if self._watchdog_s is not None and now_mono - self._last_watchdog_mono >= self._watchdog_s / 2:
+            sd_notify.notify("WATCHDOG=1")
+            self._last_watchdog_mono = now_mono
+        if now_mono - self._last_heartbeat_file_mono >= HEARTBEAT_FILE_PERIOD_S:
+            self._touch_heartbeat_file()
+            self._last_heartbeat_file_mono = now_mono
+        if self.recorder is not None:
+            self.recorder.flush()
+        if now_mono - self._summary_mono >= self.config.service.summary_interval_s:
+            self._log_summary(now_mono)
+
+    def _touch_heartbeat_file(self) -> None:
+        try:
+            self.heartbeat_file.parent.mkdir(parents=True, exist_ok=True)
+            self.heartbeat_file.touch()
+            os.utime(self.heartbeat_file)
+            if not self._heartbeat_file_ok:
+                log.info("heartbeat_file_ok", path=str(self.heartbeat_file))
+            self._heartbeat_file_ok = True
+        except OSError as error:
+            if self._heartbeat_file_ok:
+                log.warning("heartbeat_file_unwritable", path=str(self.heartbeat_file),
+                            reason=error.strerror or str(error))
+            self._heartbeat_file_ok = False
+
+    def latency_percentiles_ms(self) -> tuple[float, float] | None:
+        """(median, p99) of the recent sample-arrival-to-publish latencies (ms)."""
+        values = sorted(self._latencies_ms)
+        if not values:
+            return None
+        return statistics.median(values), values[min(len(values) - 1, int(0.99 * len(values)))]
+
+    def _log_summary(self, now_mono: float) -> None:
+        latency = self.latency_percentiles_ms()
+        log.info(
+            "summary",
+            window_s=round(now_mono - self._summary_mono, 1),
+            frames=self._window["frames"],
+            stale_refreshes=self._window["refreshes"],
+            inputs_dropped=self._window["problems"],
+            connected=self.connected,
+            status=self._last_status,
+            degraded=list(self._degraded),
+            latency_ms_median=round(latency[0], 3) if latency else None,
+            latency_ms_p99=round(latency[1], 3) if latency else None,
+            clock_resets=self.clock_resets,
+            frame_failures=self.failure_count,
+        )
+        self._summary_mono = now_mono
+        self._window = {"frames": 0, "problems": 0, "refreshes": 0}
+
+    # --- recording ---------------------------------------------------------------------------
+
+    def _open_recording(self) -> None:
+        from physics_core.adapters.recordings.wpilog import WpilogRecorder
+
+        self.record_dir.mkdir(parents=True, exist_ok=True)
+        stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
+        self.recording_path = self.record_dir / f"physics-core-{stamp}.wpilog"
+        self.recorder = WpilogRecorder(self.recording_path, extra_header=f"physics-core {self.identity}")
+
+    def _record_now_us(self) -> int:
+        now_s = self.robot_now_s()
+        return int(round(now_s * 1e6)) if now_s is not None else 0
+
+    def _record_inputs(self, raw: list[RawValue]) -> None:
+        recorder = self.recorder
+        newest = 0
+        for value in raw:
+            name = "NT:" + value.topic
+            t_us = value.server_time_us
+            newest = max(newest, t_us)
+            payload: Any = value.payload
+            try:
+                kind = value.type_string
+                if kind.startswith("struct:") and isinstance(payload, (bytes, bytearray)):
+                    recorder.append_struct(name, t_us, kind, bytes(payload))
+                elif kind in ("double", "float"):
+                    recorder.append_double(name, t_us, payload)
+                elif kind == "int":
+                    recorder.append_int(name, t_us, payload)
+                elif kind == "boolean":
+                    recorder.append_boolean(name, t_us, payload)
+                elif kind == "string":
+                    recorder.append_string(name, t_us, payload)
+                elif kind in ("double[]", "float[]"):
+                    recorder.append_double_array(name, t_us, list(payload))
+                elif kind == "string[]":
+                    recorder.append_string_array(name, t_us, list(payload))
+            except (ValueError, TypeError):
+                continue  # a type the recording cannot hold, or one that changed mid-run
+        # One marker per drain, so a replay can reproduce this batch exactly.
+        recorder.append_int(BATCH_MARKER_ENTRY, newest, len(raw))
+
+
+# --- the verb ----------------------------------------------------------------------------------
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--config", required=True, metavar="FILE", help="the robot's TOML config file")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--server", metavar="HOST", help="the NT server (the robot) by address or name")
+    where.add_argument("--team", type=int, metavar="N", help="the team number: the roboRIO at 10.TE.AM.2")
+    parser.add_argument("--port", type=int, metavar="N", help="the NT4 port (default: config, else 5810)")
+    parser.add_argument("--record", metavar="DIR", help="write inputs and outputs to a .wpilog in DIR")
+
+
+def run(args: argparse.Namespace) -> int:
+    from physics_core.config import load_config
+    from physics_core.tools import logging_setup
+
+    try:
+        config = load_config(args.config)
+    except ConfigurationError as error:
+        print(str(error), flush=True)
+        return 2
+    logging_setup.configure(config.service.log_level)
+    if args.team is not None:
+        try:
+            team_to_address(args.team)
+        except ValueError as error:
+            print(f"--team: {error}", flush=True)
+            return 2
+    try:
+        service = Service(config, server=args.server, team=args.team, port=args.port, record_dir=args.record)
+    except ConfigurationError as error:
+        print(str(error), flush=True)
+        return 2
+    stop_event = threading.Event()
+
+    def request_stop(signum, _frame) -> None:
+        log.info("stop_requested", signal=signal.Signals(signum).name)
+        stop_event.set()
+        service._wake.set()
+
+    signal.signal(signal.SIGTERM, request_stop)
+    signal.signal(signal.SIGINT, request_stop)
+    try:
+        service.start()
+        service.run(stop_event)
+    finally:
+        service.stop()
+    return 0
