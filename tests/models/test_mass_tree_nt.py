@@ -13,16 +13,14 @@ import math
 import socket
 import time
 
+import ntcore
 import pytest
+from wpimath.geometry import Pose2d, Rotation2d, Translation2d, Translation3d
+from wpimath.kinematics import ChassisSpeeds
 
-ntcore = pytest.importorskip("ntcore")
-daemon = pytest.importorskip("physics_core.tools.daemon")
-
-from wpimath.geometry import Pose2d, Rotation2d, Translation2d, Translation3d  # noqa: E402
-from wpimath.kinematics import ChassisSpeeds  # noqa: E402
-
-from physics_core.config import parse_config  # noqa: E402
-from physics_core.core.types import GRAVITY_MPS2 as G  # noqa: E402
+from physics_core.config import parse_config
+from physics_core.core.types import GRAVITY_MPS2 as G
+from physics_core.tools import daemon
 
 ACCEL_MPS2 = 2.0
 LOOP_S = 0.02
