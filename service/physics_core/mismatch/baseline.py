@@ -1,0 +1,241 @@
+"""What the simulation models: its gains and structure, from its recording, a list, or a spec sheet.
+
+From a simulation recording the baseline is the feedforward ``V = kS sgn v + kV v + kA a [+ kG |
++ kG cos(theta + offset)]`` fitted by least squares on the simulation's own motion, with every term
+the fit cannot tell from zero (under four standard errors, or under 1 % of the voltage) left out, so
+the comparison is the simulation's physics against reality and never a fit to the real data.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from physics_core.mismatch.simulate import MechanismData, MechanismModel, Prepared, prepare
+
+__all__ = ["MOTORS", "MotorSpec", "BaselineFit", "identify_baseline", "parse_baseline_terms", "spec_sheet_baseline"]
+
+GRAVITY_MPS2 = 9.80665
+
+
+@dataclass(frozen=True)
+class MotorSpec:
+    """A motor's spec-sheet figures at 12 V."""
+
+    name: str
+    stall_torque_nm: float
+    stall_current_a: float
+    free_current_a: float
+    free_speed_rpm: float
+
+    @property
+    def resistance_ohm(self) -> float:
+        return 12.0 / self.stall_current_a
+
+    @property
+    def kt_nm_per_a(self) -> float:
+        return self.stall_torque_nm / self.stall_current_a
+
+    @property
+    def kv_rad_per_s_per_v(self) -> float:
+        """Speed per back-EMF volt, as WPILib's DCMotor defines it (free current included)."""
+        free_rad_per_s = self.free_speed_rpm * 2.0 * math.pi / 60.0
+        return free_rad_per_s / (12.0 - self.resistance_ohm * self.free_current_a)
+
+
+# Figures from the vendors' spec sheets as WPILib's DCMotor factories carry them
+# (wpimath DCMotor.falcon500/krakenX60/NEO/neoVortex/CIM, 2026): VEX Falcon 500 (4.69 N m stall,
+# 257 A stall, 1.5 A free, 6380 rpm free), WCP Kraken X60 (7.09 N m, 366 A, 2 A, 6000 rpm),
+# REV NEO (2.6 N m, 105 A, 1.8 A, 5676 rpm), REV NEO Vortex (3.6 N m, 211 A, 3.615 A, 6784 rpm),
+# CIM (2.42 N m, 133 A, 2.7 A, 5310 rpm). A test checks them against wpimath's.
+MOTORS: dict[str, MotorSpec] = {
+    "falcon500": MotorSpec("falcon500", 4.69, 257.0, 1.5, 6380.0),
+    "krakenx60": MotorSpec("krakenx60", 7.09, 366.0, 2.0, 6000.0),
+    "neo": MotorSpec("neo", 2.6, 105.0, 1.8, 5676.0),
+    "neovortex": MotorSpec("neovortex", 3.6, 211.0, 3.615, 6784.0),
+    "cim": MotorSpec("cim", 2.42, 133.0, 2.7, 5310.0),
+}
+
+
+@dataclass(frozen=True)
+class BaselineFit:
+    """The baseline model, where it came from, and (from a simulation) its fit to that simulation."""
+
+    model: MechanismModel
+    source: str
+    sim: Prepared | None = None
+    dropped_terms: tuple[str, ...] = ()
+
+
+def identify_baseline(sim: MechanismData) -> BaselineFit:
+    """Fit the simulation's feedforward on its own recording; terms it cannot pin are left out."""
+    prep = prepare(sim)
+    rows = prep.fit_rows
+    if int(rows.sum()) < 10:
+        raise ValueError(
+            f"simulation {sim.name}: only {int(rows.sum())} moving rows, expected at least 10 to identify its gains"
+        )
+    v = prep.velocity_s[rows]
+    a = prep.accel_s[rows]
+    volts = prep.voltage_s[rows]
+    # SysId's form, acceleration (the noisiest signal) as the dependent variable:
+    # a = alpha v + beta V + gamma sgn v [+ delta | + delta cos + epsilon sin].
+    names = ["v", "V", "sgn"]
+    columns = [v, volts, np.sign(v)]
+    if sim.kind == "elevator":
+        names.append("one")
+        columns.append(np.ones_like(v))
+    elif sim.kind == "arm":
+        theta = sim.position[rows] * sim.angle_rad_per_unit
+        names += ["cos", "sin"]
+        columns += [np.cos(theta), np.sin(theta)]
+    x = np.column_stack(columns)
+    coef, *_ = np.linalg.lstsq(x, a, rcond=None)
+    resid = a - x @ coef
+    dof = max(1, x.shape[0] - x.shape[1])
+    sigma2 = float(resid @ resid) / dof
+    try:
+        se = np.sqrt(np.clip(np.diag(sigma2 * np.linalg.inv(x.T @ x)), 0.0, None))
+    except np.linalg.LinAlgError:
+        se = np.full(len(names), math.inf)
+    fitted = dict(zip(names, (float(c) for c in coef)))
+    beta = fitted["V"]
+    if not beta > 0.0:
+        raise ValueError(
+            f"simulation {sim.name}: acceleration does not rise with voltage (fit gives 1/kA = {beta:.4g}); "
+            "expected positive voltage to move the position positive"
+        )
+    rms_a = float(np.sqrt(np.mean(a * a))) or 1.0
+    dropped: list[str] = []
+    for i, name in enumerate(names):
+        if name in ("v", "V"):
+            continue
+        contribution = float(np.sqrt(np.mean((x[:, i] * coef[i]) ** 2)))
+        if abs(coef[i]) < 4.0 * se[i] or contribution < 0.01 * rms_a:
+            fitted[name] = 0.0
+            dropped.append({"sgn": "kS", "one": "kG", "cos": "kG", "sin": "kG"}[name])
+    values = {"kS": -fitted["sgn"] / beta, "kV": -fitted["v"] / beta, "kA": 1.0 / beta}
+    if values["kV"] <= 0.0:
+        raise ValueError(
+            f"simulation {sim.name}: identified kV = {values['kV']:.4g}; expected it positive "
+            "(does positive voltage move the position positive?)"
+        )
+    kg, offset = 0.0, 0.0
+    if sim.kind == "elevator":
+        kg = -fitted["one"] / beta
+    elif sim.kind == "arm":
+        # kG cos(theta + offset) = kG cos(offset) cos(theta) - kG sin(offset) sin(theta).
+        c, s = -fitted["cos"] / beta, fitted["sin"] / beta
+        kg = math.hypot(c, s)
+        offset = math.atan2(s, c) if kg > 0 else 0.0
+    model = MechanismModel(
+        kind=sim.kind, kS=max(0.0, values["kS"]), kV=values["kV"], kA=values["kA"], kG=kg, offset_rad=offset
+    )
+    return BaselineFit(
+        model=model,
+        source="identified from the simulation recording",
+        sim=prep,
+        dropped_terms=tuple(sorted(set(dropped))),
+    )
+
+
+_TERM_KEYS = ("kS", "kV", "kA", "kG", "offset_deg")
+
+
+def parse_baseline_terms(text: str, kind: str) -> MechanismModel:
+    """``"kS=0,kV=2.4,kA=0.06[,kG=..][,offset_deg=..]"`` -> a model; one-line ``ValueError`` if bad."""
+    values: dict[str, float] = {}
+    for item in (p.strip() for p in text.split(",")):
+        if not item:
+            continue
+        key, sep, raw = item.partition("=")
+        key = key.strip()
+        if not sep or key not in _TERM_KEYS:
+            raise ValueError(f"--baseline: {item!r} is not KEY=VALUE with KEY one of {', '.join(_TERM_KEYS)}")
+        try:
+            number = float(raw)
+        except ValueError:
+            raise ValueError(f"--baseline: {key} must be a number, got {raw.strip()!r}") from None
+        if not math.isfinite(number):
+            raise ValueError(f"--baseline: {key} must be finite, got {raw.strip()}")
+        values[key] = number
+    for required in ("kV", "kA"):
+        if required not in values:
+            raise ValueError(f"--baseline: {required} is required (expected e.g. kS=0,kV=2.4,kA=0.06)")
+        if values[required] <= 0:
+            raise ValueError(f"--baseline: {required} must be positive, got {values[required]:g}")
+    if values.get("kS", 0.0) < 0:
+        raise ValueError(f"--baseline: kS must not be negative, got {values['kS']:g}")
+    return MechanismModel(
+        kind=kind,
+        kS=values.get("kS", 0.0),
+        kV=values["kV"],
+        kA=values["kA"],
+        kG=values.get("kG", 0.0),
+        offset_rad=math.radians(values.get("offset_deg", 0.0)),
+    )
+
+
+def spec_sheet_baseline(
+    motor: str,
+    gearing: float,
+    kind: str,
+    motors: int = 1,
+    wheel_radius_m: float | None = None,
+    mass_kg: float | None = None,
+    moment_of_inertia_kg_m2: float | None = None,
+    arm_com_m: float | None = None,
+    units_per_rad: float = 1.0,
+    linear: bool = False,
+) -> MechanismModel:
+    """A frictionless DC-motor model from a spec sheet: kV from free speed, kA from the load.
+
+    ``gearing`` is motor turns per output turn. A ``linear`` mechanism (a drum or wheel of
+    ``wheel_radius_m``) has its velocity in m/s and moves ``mass_kg``; a rotational one is in the
+    recording's angle unit
+    (``units_per_rad`` of them per radian) and turns ``moment_of_inertia_kg_m2`` (or ``mass_kg`` at
+    the wheel radius, for one drivetrain side given in wheel radians, with ``units_per_rad`` 1).
+    """
+    key = motor.lower().replace(" ", "").replace("_", "").replace("-", "")
+    if key not in MOTORS:
+        raise ValueError(f"--motor: unknown motor {motor!r}, expected one of {', '.join(sorted(MOTORS))}")
+    if not (gearing > 0 and math.isfinite(gearing)):
+        raise ValueError(f"--gearing: must be a positive number, got {gearing:g}")
+    if motors < 1:
+        raise ValueError(f"--motors: must be at least 1, got {motors}")
+    spec = MOTORS[key]
+    r_ohm, kt = spec.resistance_ohm, spec.kt_nm_per_a
+    kv_per_output_rad = gearing / spec.kv_rad_per_s_per_v  # V per (rad/s) at the output shaft
+    torque_per_volt = motors * gearing * kt / r_ohm  # N m at the output per volt across the windings
+    if wheel_radius_m is not None and wheel_radius_m <= 0:
+        raise ValueError(f"--wheel-radius-m: must be positive, got {wheel_radius_m:g}")
+    if linear:
+        if wheel_radius_m is None:
+            raise ValueError("--wheel-radius-m: a linear mechanism needs its drum or wheel radius")
+        if mass_kg is None or mass_kg <= 0:
+            raise ValueError("--mass-kg: a linear mechanism needs the mass it moves (a positive number)")
+        kV = kv_per_output_rad / wheel_radius_m
+        kA = mass_kg * wheel_radius_m / torque_per_volt
+        kG = mass_kg * GRAVITY_MPS2 * wheel_radius_m / torque_per_volt if kind == "elevator" else 0.0
+        return MechanismModel(kind=kind, kS=0.0, kV=kV, kA=kA, kG=kG)
+    if moment_of_inertia_kg_m2 is not None:
+        if moment_of_inertia_kg_m2 <= 0:
+            raise ValueError(f"--moi-kg-m2: must be positive, got {moment_of_inertia_kg_m2:g}")
+        inertia = moment_of_inertia_kg_m2
+    elif mass_kg is not None and wheel_radius_m is not None:
+        if mass_kg <= 0:
+            raise ValueError(f"--mass-kg: must be positive, got {mass_kg:g}")
+        inertia = mass_kg * wheel_radius_m**2
+    else:
+        raise ValueError(
+            "--motor: the spec sheet gives kV but not kA; give --moi-kg-m2, or --mass-kg with --wheel-radius-m"
+        )
+    # Per recording unit: velocity in units/s is units_per_rad times rad/s.
+    kV = kv_per_output_rad / units_per_rad
+    kA = inertia / torque_per_volt / units_per_rad
+    kG = 0.0
+    if kind == "arm" and mass_kg is not None and arm_com_m is not None:
+        kG = mass_kg * GRAVITY_MPS2 * arm_com_m / torque_per_volt
+    return MechanismModel(kind=kind, kS=0.0, kV=kV, kA=kA, kG=kG)

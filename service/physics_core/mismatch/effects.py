@@ -1,0 +1,554 @@
+"""The library of candidate effects: one small class per physical effect the simulation may lack.
+
+Each effect is a stateless description with one physically meaningful parameter (CONTRACT.md
+section 7's vocabulary and keys). It says whether it applies to a recording, how it changes a
+``MechanismModel`` (``apply``), and fits its own parameter (``fit``) against the recording with
+the rest of the model held fixed:
+
+* effects linear in their parameter (friction, drag, gravity, inertia, sag) fit by Gauss-Newton on
+  the equation error (SysId's form: acceleration is the dependent variable); their ``regressor``
+  is the model's sensitivity to the parameter, a named column;
+* nonlinear effects (latency, current limit, traction limit, gain, gravity offset) fit by a
+  bounded 1-D search on the same equation error;
+* backlash, which only shows in the motion that follows a reversal, fits by a 1-D search on the
+  forward-simulated velocity.
+
+Fitting never changes an effect; fitted values are returned, and scored by the selector.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Callable, Protocol
+
+import numpy as np
+
+from physics_core.mismatch.simulate import MechanismModel, Prepared, predict_acceleration, simulate_rows
+
+__all__ = [
+    "Effect",
+    "Parameter",
+    "default_library",
+    "CoulombFriction",
+    "ViscousFriction",
+    "QuadraticDrag",
+    "Gravity",
+    "GravityOffset",
+    "Latency",
+    "CurrentLimit",
+    "BatterySag",
+    "Backlash",
+    "Inertia",
+    "Gain",
+    "TractionLimit",
+]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One fitted quantity: its contract key, unit, bounds and the value meaning "absent"."""
+
+    key: str
+    unit: str
+    lower: float
+    upper: float
+    initial: float
+
+    def __post_init__(self) -> None:
+        if not self.lower <= self.initial <= self.upper:
+            raise ValueError(
+                f"Parameter {self.key}: initial {self.initial} outside [{self.lower}, {self.upper}]"
+            )
+
+
+class Effect(Protocol):
+    """What the selector needs from an effect; nothing else about it is special-cased."""
+
+    name: str
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter: ...
+
+    def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
+        """``None`` when the effect can be fitted here, else the reason in a few words."""
+        ...
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel: ...
+
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None: ...
+
+    def describe(self, params: dict[str, float], units: str) -> str: ...
+
+
+# --- fitting helpers ---------------------------------------------------------------------------
+
+
+def _train_rows(prep: Prepared) -> np.ndarray:
+    return prep.fit_rows & ~prep.heldout
+
+
+def _accel_cost(prep: Prepared, model: MechanismModel, rows: np.ndarray) -> float:
+    r = prep.accel_s[rows] - predict_acceleration(model, prep)[rows]
+    return float(np.mean(r * r)) if r.size else math.inf
+
+
+def fit_linear(
+    prep: Prepared,
+    model: MechanismModel,
+    build: Callable[[float], MechanismModel],
+    param: Parameter,
+    iterations: int = 3,
+) -> float | None:
+    """Gauss-Newton on the training equation error for one parameter, clamped to its bounds."""
+    rows = _train_rows(prep)
+    if int(rows.sum()) < 10:
+        return None
+    theta = param.initial
+    span = param.upper - param.lower
+    for _ in range(iterations):
+        a0 = predict_acceleration(build(theta), prep)[rows]
+        h = 1e-3 * span if span > 0 else 1e-6
+        step_theta = theta + h if theta + h <= param.upper else theta - h
+        a1 = predict_acceleration(build(step_theta), prep)[rows]
+        column = (a1 - a0) / (step_theta - theta)  # the regressor: d(acceleration)/d(parameter)
+        denom = float(column @ column)
+        if denom <= 0.0 or not math.isfinite(denom):
+            return None
+        r = prep.accel_s[rows] - a0
+        theta_new = min(param.upper, max(param.lower, theta + float(column @ r) / denom))
+        if abs(theta_new - theta) <= 1e-9 * max(1.0, abs(theta)):
+            theta = theta_new
+            break
+        theta = theta_new
+    return theta
+
+
+def fit_search(
+    cost: Callable[[float], float], grid: np.ndarray, refine_steps: int = 12
+) -> float | None:
+    """Grid search then golden-section refinement between the best point's neighbours."""
+    grid = np.unique(grid[np.isfinite(grid)])
+    if grid.size == 0:
+        return None
+    costs = np.array([cost(float(g)) for g in grid])
+    if not np.isfinite(costs).any():
+        return None
+    i = int(np.nanargmin(costs))
+    lo = float(grid[max(0, i - 1)])
+    hi = float(grid[min(grid.size - 1, i + 1)])
+    best_x, best_c = float(grid[i]), float(costs[i])
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = lo, hi
+    c = b - ratio * (b - a)
+    d = a + ratio * (b - a)
+    fc, fd = cost(c), cost(d)
+    for _ in range(refine_steps):
+        if fc < fd:
+            b, d, fd = d, c, fc
+            c = b - ratio * (b - a)
+            fc = cost(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + ratio * (b - a)
+            fd = cost(d)
+    for x, fx in ((c, fc), (d, fd)):
+        if fx < best_c:
+            best_x, best_c = x, fx
+    return best_x
+
+
+def current_is_flat(currents_a: np.ndarray) -> bool:
+    """True when currents sit at one level (a limit holding them), within 10 % of their median."""
+    median = float(np.median(currents_a))
+    if median <= 0.0:
+        return False
+    spread = float(np.quantile(currents_a, 0.9) - np.quantile(currents_a, 0.1))
+    return spread <= 0.1 * median
+
+
+def _units_per_s(units: str) -> str:
+    return f"{units}/s"
+
+
+# --- the effects -------------------------------------------------------------------------------
+
+
+class _LinearEffect:
+    """An effect whose parameter enters the model linearly (or nearly): fitted by Gauss-Newton."""
+
+    name = ""
+    key = ""
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        raise NotImplementedError
+
+    def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
+        return None
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        raise NotImplementedError
+
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        param = self.parameter(prep, model)
+        value = fit_linear(prep, model, lambda x: self.apply(model, {self.key: x}), param)
+        return None if value is None else {self.key: value}
+
+
+class CoulombFriction(_LinearEffect):
+    """A constant force against the motion: adds ``kS`` volts with the sign of the velocity."""
+
+    name = "coulomb_friction"
+    key = "kS"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("kS", "V", -abs(model.kS), 6.0, 0.0)
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, kS=model.kS + params["kS"])
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"a constant force against the motion the simulation left out: kS = {params['kS']:.3f} V"
+
+
+class ViscousFriction(_LinearEffect):
+    """A force growing with speed: adds ``kV_extra`` volts per unit/s."""
+
+    name = "viscous_friction"
+    key = "kV_extra"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("kV_extra", "V per unit/s", -0.9 * model.kV, 5.0 * model.kV, 0.0)
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, kV=model.kV + params["kV_extra"])
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"a force growing with speed: kV_extra = {params['kV_extra']:.4g} V per {_units_per_s(units)}"
+
+
+class QuadraticDrag(_LinearEffect):
+    """A force growing with speed squared (air or fluid drag): ``kD v|v|`` volts."""
+
+    name = "quadratic_drag"
+    key = "kD"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        vmax = max(float(np.max(np.abs(prep.velocity_s))), 1e-6)
+        return Parameter("kD", "V per (unit/s)^2", 0.0, 12.0 / (vmax * vmax), 0.0)
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, kD=model.kD + params["kD"])
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"a force growing with speed squared: kD = {params['kD']:.4g} V per ({_units_per_s(units)})^2"
+
+
+class Gravity(_LinearEffect):
+    """A load the simulation left out: a constant ``kG`` (elevator) or ``kG cos(theta)`` (arm)."""
+
+    name = "gravity"
+    key = "kG"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("kG", "V", -12.0, 12.0, 0.0)
+
+    def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
+        if model.kind not in ("elevator", "arm", "simple"):
+            return f"a {model.kind} carries no gravity load"
+        return None
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, kG=model.kG + params["kG"])
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"a constant force the simulation left out: kG = {params['kG']:.3f} V"
+
+
+class BatterySag(_LinearEffect):
+    """The supply falling under load: the motor sees ``V (1 - R |I| / 12 V)``; needs current."""
+
+    name = "battery_sag"
+    key = "resistance_ohm"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("resistance_ohm", "ohm", 0.0, 0.5, 0.0)
+
+    def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
+        if prep.data.current_a is None:
+            return "no current recorded"
+        return None
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, sag_ohm=model.sag_ohm + params["resistance_ohm"])
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"the supply voltage falling under load: resistance_ohm = {params['resistance_ohm']:.4f} ohm"
+
+
+class Inertia(_LinearEffect):
+    """More or less mass than simulated: ``kA_scale`` = real kA / simulated kA."""
+
+    name = "inertia"
+    key = "kA_scale"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("kA_scale", "", 0.2, 5.0, 1.0)
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, inertia_scale=model.inertia_scale * params["kA_scale"])
+
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        # Linear in 1/scale: fit w = 1/scale - 1 and convert, so Gauss-Newton is exact.
+        wparam = Parameter("w", "", 1.0 / 5.0 - 1.0, 1.0 / 0.2 - 1.0, 0.0)
+        w = fit_linear(prep, model, lambda x: self.apply(model, {"kA_scale": 1.0 / (1.0 + x)}), wparam)
+        return None if w is None else {"kA_scale": 1.0 / (1.0 + w)}
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"{params['kA_scale']:.2f} times the simulated inertia (kA_scale = {params['kA_scale']:.3f})"
+
+
+class _SearchEffect:
+    """An effect nonlinear in its parameter: a bounded 1-D search on the training equation error."""
+
+    name = ""
+    key = ""
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        raise NotImplementedError
+
+    def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
+        return None
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        raise NotImplementedError
+
+    def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
+        raise NotImplementedError
+
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        rows = _train_rows(prep)
+        if int(rows.sum()) < 10:
+            return None
+        value = fit_search(lambda x: _accel_cost(prep, self.apply(model, {self.key: x}), rows), self.grid(prep, model))
+        return None if value is None else {self.key: value}
+
+
+class GravityOffset(_SearchEffect):
+    """An arm's centre of mass off its assumed angle: ``offset_deg`` added inside the cosine."""
+
+    name = "gravity_offset"
+    key = "offset_deg"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("offset_deg", "deg", -60.0, 60.0, 0.0)
+
+    def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
+        if model.kind != "arm":
+            return "only an arm has a centre-of-mass angle"
+        if model.kG == 0.0:
+            return "the model has no gravity term to offset"
+        return None
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, offset_rad=model.offset_rad + math.radians(params["offset_deg"]))
+
+    def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
+        return np.linspace(-60.0, 60.0, 25)
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"the arm's centre of mass sits {params['offset_deg']:.1f} deg off its assumed angle"
+
+
+class Latency(_SearchEffect):
+    """A delay between command and response: the motor sees the voltage ``delay_s`` late.
+
+    A delay shorter than 1.5 recording periods cannot be told from the sampling itself, so it is
+    not offered as a finding.
+    """
+
+    name = "latency"
+    key = "delay_s"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("delay_s", "s", 0.0, 0.25, 0.0)
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, delay_s=model.delay_s + params["delay_s"])
+
+    def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
+        return np.arange(0.0, 0.25 + 1e-9, prep.dt_s)
+
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        found = super().fit(prep, model)
+        if found is None or found["delay_s"] < 1.5 * prep.dt_s:
+            return None
+        return found
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"a delay between command and response: delay_s = {params['delay_s']:.3f} s"
+
+
+class CurrentLimit(_SearchEffect):
+    """A cap on the torque-producing voltage ``V - kV v`` (a stator current limit), ``limit_V``."""
+
+    name = "current_limit"
+    key = "limit_V"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("limit_V", "V", 0.05, 24.0, 24.0)
+
+    def _torque_v(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
+        return np.abs(prep.voltage_s - model.kV * prep.velocity_s / model.gain_scale)
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, limit_v=min(model.limit_v, params["limit_V"]))
+
+    def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
+        torque = self._torque_v(prep, model)[_train_rows(prep)]
+        if torque.size == 0:
+            return np.empty(0)
+        return np.quantile(torque, np.linspace(0.3, 0.995, 30))
+
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        found = super().fit(prep, model)
+        if found is None:
+            return None
+        if prep.data.current_a is not None:
+            # With current recorded, a current limit must show as a flat current where it binds.
+            binding = self._torque_v(prep, model) >= found["limit_V"]
+            if int(binding.sum()) >= 3:
+                currents = np.abs(prep.data.current_a[binding])
+                found["limit_A"] = float(np.median(currents))
+                if not current_is_flat(currents):
+                    return None
+        return found
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        text = f"a cap on the torque-producing voltage: limit_V = {params['limit_V']:.2f} V"
+        if "limit_A" in params:
+            text += f" (about {params['limit_A']:.0f} A)"
+        return text
+
+
+class Gain(_SearchEffect):
+    """A wrong wheel radius, gear ratio or encoder conversion: measured = ``scale`` x true."""
+
+    name = "gain"
+    key = "scale"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("scale", "", 0.5, 2.0, 1.0)
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, gain_scale=model.gain_scale * params["scale"])
+
+    def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
+        return np.geomspace(0.5, 2.0, 29)
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"measured motion {params['scale']:.3f} times the true motion (wheel radius, gearing or encoder conversion)"
+
+
+class TractionLimit(_SearchEffect):
+    """Wheels that slip above an acceleration: the drivetrain cannot accelerate past ``accel_limit``."""
+
+    name = "traction_limit"
+    key = "accel_limit"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("accel_limit", "unit/s^2", 0.0, math.inf, math.inf)
+
+    def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
+        if model.kind != "drivetrain":
+            return "only wheels on the ground slip"
+        return None
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, accel_limit=min(model.accel_limit, params["accel_limit"]))
+
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        found = super().fit(prep, model)
+        if found is None or prep.data.current_a is None:
+            return found
+        # With current recorded, a flat current where the cap binds is a current limit, not slip.
+        binding = np.abs(predict_acceleration(model, prep)) >= found["accel_limit"]
+        if int(binding.sum()) >= 3 and current_is_flat(np.abs(prep.data.current_a[binding])):
+            return None
+        return found
+
+    def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
+        predicted = np.abs(predict_acceleration(model, prep))[_train_rows(prep)]
+        if predicted.size == 0:
+            return np.empty(0)
+        return np.quantile(predicted, np.linspace(0.3, 0.995, 30))
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"wheels that slip above an acceleration: accel_limit = {params['accel_limit']:.3g} {units}/s^2"
+
+
+class Backlash(_SearchEffect):
+    """A dead band at reversals of width ``width`` (position units) between motor and sensor.
+
+    It shows only in the motion after a reversal, so it is fitted on the forward-simulated
+    velocity of the training blocks rather than on the equation error.
+    """
+
+    name = "backlash"
+    key = "width"
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("width", "unit", 0.0, math.inf, 0.0)
+
+    def _reversals(self, prep: Prepared) -> int:
+        moving = np.abs(prep.velocity_s) > 3.0 * prep.motion_floor
+        signs = np.sign(prep.velocity_s[moving])
+        return int(np.count_nonzero(np.diff(signs)))
+
+    def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
+        if self._reversals(prep) < 2:
+            return "the motion never reverses"
+        return None
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, backlash_width=model.backlash_width + params["width"])
+
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        train = ~prep.heldout
+        if int(train.sum()) < 10:
+            return None
+        span = float(np.ptp(prep.data.position))
+        reversals = max(1, self._reversals(prep))
+        stroke = span / reversals if span > 0 else 1.0
+        measured = prep.velocity_s
+
+        def cost(width: float) -> float:
+            predicted = simulate_rows(self.apply(model, {"width": max(0.0, width)}), prep, "train")
+            ok = train & np.isfinite(predicted)
+            r = measured[ok] - predicted[ok]
+            return float(np.mean(r * r)) if r.size else math.inf
+
+        grid = np.concatenate([[0.0], np.geomspace(stroke * 1e-3, stroke * 0.3, 10)])
+        value = fit_search(cost, grid, refine_steps=8)
+        return None if value is None else {"width": max(0.0, value)}
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"a dead band at reversals: width = {params['width']:.4g} {units}"
+
+
+def default_library() -> tuple[Effect, ...]:
+    """Every effect of the contract's vocabulary, sorted by name."""
+    effects: list[Effect] = [
+        Backlash(),
+        BatterySag(),
+        CoulombFriction(),
+        CurrentLimit(),
+        Gain(),
+        Gravity(),
+        GravityOffset(),
+        Inertia(),
+        Latency(),
+        QuadraticDrag(),
+        TractionLimit(),
+        ViscousFriction(),
+    ]
+    return tuple(sorted(effects, key=lambda e: e.name))

@@ -1,0 +1,287 @@
+"""Forward selection of effects on held-out data, with a refusal to choose between look-alikes.
+
+Each round fits every remaining applicable effect on the training blocks (its own ``fit``), re-runs
+the corrected model on the held-out blocks, and keeps the best one only if its held-out gain beats
+what noise explains. Under "nothing is missing" the drop in mean squared error a fitted correction
+``c`` can buy on held-out rows is ``2<n, c> - <c, c>`` with ``n`` the floor's noise, whose spread is
+``2 sigma sqrt(L sum c^2)`` (``L`` the floor's correlation length in rows); a gain must exceed
+``Z_THRESHOLD`` such spreads and also remove at least ``MIN_RELATIVE_GAIN`` of the current
+held-out RMSE. When a second effect fits the held-out rows as well, within noise, with a correction
+that looks the same on this data, neither is named: the pair is reported as indistinguishable with the experiment
+that would separate them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from physics_core.mismatch.effects import Effect
+from physics_core.mismatch.locate import NoiseFloor
+from physics_core.mismatch.simulate import MechanismModel, Prepared, simulate_rows
+
+__all__ = [
+    "EffectFit",
+    "Indistinguishable",
+    "Selection",
+    "select",
+    "separating_experiment",
+    "Z_THRESHOLD",
+    "MIN_RELATIVE_GAIN",
+]
+
+Z_THRESHOLD = 4.0
+MIN_RELATIVE_GAIN = 0.03
+#: Two corrections this correlated, whose held-out fits differ by fewer noise spreads than
+#: ``LOOKALIKE_Z``, are look-alikes: the data cannot say which one is there.
+LOOKALIKE_CORRELATION = 0.9
+LOOKALIKE_Z = 3.0
+
+_EXPERIMENTS: dict[frozenset[str], str] = {
+    frozenset({"coulomb_friction", "gravity"}): (
+        "run the mechanism both ways at the same speed: friction reverses with the motion, a weight does not"
+    ),
+    frozenset({"coulomb_friction", "viscous_friction"}): (
+        "hold several steady speeds (a slow voltage ramp): a constant friction stays flat with speed, "
+        "viscous friction grows with it"
+    ),
+    frozenset({"viscous_friction", "quadratic_drag"}): (
+        "hold several steady speeds up to full speed: viscous friction grows in proportion, drag with the square"
+    ),
+    frozenset({"viscous_friction", "gain"}): (
+        "move a measured distance (a tape measure against the encoder): a conversion error scales the "
+        "distance, friction does not"
+    ),
+    frozenset({"inertia", "gain"}): (
+        "move a measured distance (a tape measure against the encoder): a conversion error scales the "
+        "distance, extra mass does not"
+    ),
+    frozenset({"inertia", "latency"}): (
+        "a voltage step from rest: a delay shifts the whole response later, extra inertia slows its rise"
+    ),
+    frozenset({"battery_sag", "current_limit"}): (
+        "log the battery voltage and the motor current in a hard launch: sag follows the bus voltage, "
+        "a current limit holds the current flat at its setting"
+    ),
+    frozenset({"current_limit", "traction_limit"}): (
+        "a hard launch with the wheels off the ground while logging current: a current limit still "
+        "caps it, a traction limit vanishes"
+    ),
+    frozenset({"current_limit", "inertia"}): (
+        "voltage steps of several sizes from rest: a current limit caps only the large ones, "
+        "extra inertia slows them all"
+    ),
+    frozenset({"coulomb_friction", "backlash"}): (
+        "slow reversals with a pause at zero speed, and the position logged on both sides of the "
+        "gearbox: backlash is a dead band in position, friction a force"
+    ),
+    frozenset({"gravity", "gravity_offset"}): (
+        "a slow sweep through horizontal in both directions: an offset moves where the load peaks, "
+        "a missing weight scales it"
+    ),
+}
+
+
+def separating_experiment(a: str, b: str) -> str:
+    """The experiment that would tell effect ``a`` from effect ``b``."""
+    return _EXPERIMENTS.get(
+        frozenset({a, b}),
+        f"a run that exercises {a} without {b}: steps and slow ramps, both ways, at several speeds",
+    )
+
+
+@dataclass(frozen=True)
+class EffectFit:
+    """One named finding: its parameters and what it bought on held-out data."""
+
+    effect: str
+    parameters: dict[str, float]
+    explains: float
+    heldout_rmse_before: float
+    heldout_rmse_after: float
+    description: str
+    z: float
+
+
+@dataclass(frozen=True)
+class Indistinguishable:
+    """Two effects the data cannot tell apart, and the experiment that would."""
+
+    effects: tuple[str, str]
+    parameters: dict[str, dict[str, float]]
+    heldout_rmse_after: dict[str, float]
+    correlation: float
+    experiment: str
+    stand_in: str
+
+
+@dataclass(frozen=True)
+class Selection:
+    findings: tuple[EffectFit, ...]
+    indistinguishable: tuple[Indistinguishable, ...]
+    model: MechanismModel
+    baseline_heldout_rmse: float
+    heldout_rmse: float
+    considered: tuple[str, ...]
+    not_applicable: dict[str, str]
+
+
+@dataclass(frozen=True)
+class _Trial:
+    effect: Effect
+    params: dict[str, float]
+    model: MechanismModel
+    predicted: np.ndarray
+    rmse: float
+    gain: float
+    z: float
+
+
+def _heldout_rmse(prep: Prepared, predicted: np.ndarray) -> float:
+    ok = prep.heldout & np.isfinite(predicted)
+    r = prep.velocity_s[ok] - predicted[ok]
+    return float(np.sqrt(np.mean(r * r))) if r.size else math.nan
+
+
+def _z(prep: Prepared, before: np.ndarray, after: np.ndarray, floor: NoiseFloor) -> float:
+    """How many noise spreads the held-out gain from ``before`` to ``after`` is."""
+    ok = prep.heldout & np.isfinite(before) & np.isfinite(after)
+    m = prep.velocity_s[ok]
+    rb, ra = m - before[ok], m - after[ok]
+    gain = float(np.sum(rb * rb) - np.sum(ra * ra))
+    c = after[ok] - before[ok]
+    spread = 2.0 * floor.sigma * math.sqrt(max(floor.correlation_rows, 1.0) * float(c @ c))
+    if spread <= 0.0:
+        return math.inf if gain > 0.0 else 0.0
+    return gain / spread
+
+
+def _build(base: MechanismModel, chosen: list[tuple[Effect, dict[str, float]]], skip: int = -1) -> MechanismModel:
+    model = base
+    for i, (effect, params) in enumerate(chosen):
+        if i != skip:
+            model = effect.apply(model, params)
+    return model
+
+
+def select(
+    library: tuple[Effect, ...],
+    prep: Prepared,
+    baseline: MechanismModel,
+    floor: NoiseFloor,
+    max_effects: int = 4,
+    progress: Callable[[str], None] | None = None,
+) -> Selection:
+    """Add effects from ``library`` to ``baseline`` while each beats noise on held-out rows."""
+    units = prep.data.units
+    not_applicable: dict[str, str] = {}
+    pool: list[Effect] = []
+    for effect in library:
+        reason = effect.applicable(prep, baseline)
+        if reason is None:
+            pool.append(effect)
+        else:
+            not_applicable[effect.name] = reason
+    chosen: list[tuple[Effect, dict[str, float]]] = []
+    stand_ins: set[str] = set()
+    lookalikes: list[Indistinguishable] = []
+    current = baseline
+    current_pred = simulate_rows(current, prep, "heldout")
+    baseline_rmse = current_rmse = _heldout_rmse(prep, current_pred)
+
+    for _round in range(max_effects):
+        trials: list[_Trial] = []
+        for effect in pool:
+            if progress is not None:
+                progress(effect.name)
+            if effect.applicable(prep, current) is not None:
+                continue
+            params = effect.fit(prep, current)
+            if params is None:
+                continue
+            model = effect.apply(current, params)
+            predicted = simulate_rows(model, prep, "heldout")
+            rmse = _heldout_rmse(prep, predicted)
+            if not math.isfinite(rmse):
+                continue
+            trials.append(
+                _Trial(effect, params, model, predicted, rmse, current_rmse - rmse, _z(prep, current_pred, predicted, floor))
+            )
+        passing = [
+            t for t in trials if t.z > Z_THRESHOLD and t.gain > MIN_RELATIVE_GAIN * current_rmse
+        ]
+        if not passing:
+            break
+        best = max(passing, key=lambda t: t.gain)
+        ok = prep.heldout & np.isfinite(best.predicted) & np.isfinite(current_pred)
+        c_best = best.predicted[ok] - current_pred[ok]
+        twin: _Trial | None = None
+        twin_corr = 0.0
+        for other in passing:
+            if other is best or _z(prep, other.predicted, best.predicted, floor) >= LOOKALIKE_Z:
+                continue
+            c_other = other.predicted[ok] - current_pred[ok]
+            denom = float(np.linalg.norm(c_best) * np.linalg.norm(c_other))
+            corr = float(c_best @ c_other) / denom if denom > 0 else 0.0
+            if corr >= LOOKALIKE_CORRELATION and corr > twin_corr:
+                twin, twin_corr = other, corr
+        chosen.append((best.effect, best.params))
+        pool = [e for e in pool if e is not best.effect]
+        if twin is not None:
+            pool = [e for e in pool if e is not twin.effect]
+            stand_ins.add(best.effect.name)
+            lookalikes.append(
+                Indistinguishable(
+                    effects=(best.effect.name, twin.effect.name),
+                    parameters={best.effect.name: best.params, twin.effect.name: twin.params},
+                    heldout_rmse_after={best.effect.name: best.rmse, twin.effect.name: twin.rmse},
+                    correlation=twin_corr,
+                    experiment=separating_experiment(best.effect.name, twin.effect.name),
+                    stand_in=best.effect.name,
+                )
+            )
+        # Refit every chosen effect with the others held (two passes of backfitting).
+        for _pass in range(2 if len(chosen) > 1 else 0):
+            for i, (effect, _params) in enumerate(chosen):
+                others = _build(baseline, chosen, skip=i)
+                refit = effect.fit(prep, others)
+                if refit is not None:
+                    chosen[i] = (effect, refit)
+        current = _build(baseline, chosen)
+        current_pred = simulate_rows(current, prep, "heldout")
+        current_rmse = _heldout_rmse(prep, current_pred)
+
+    # Each finding's share, re-measured in the order found with the final parameters.
+    findings: list[EffectFit] = []
+    model = baseline
+    pred = simulate_rows(model, prep, "heldout")
+    rmse = baseline_rmse
+    for effect, params in chosen:
+        new_model = effect.apply(model, params)
+        new_pred = simulate_rows(new_model, prep, "heldout")
+        new_rmse = _heldout_rmse(prep, new_pred)
+        if effect.name not in stand_ins:
+            findings.append(
+                EffectFit(
+                    effect=effect.name,
+                    parameters=dict(params),
+                    explains=(rmse - new_rmse) / baseline_rmse if baseline_rmse > 0 else 0.0,
+                    heldout_rmse_before=rmse,
+                    heldout_rmse_after=new_rmse,
+                    description=effect.describe(params, units),
+                    z=_z(prep, pred, new_pred, floor),
+                )
+            )
+        model, pred, rmse = new_model, new_pred, new_rmse
+    return Selection(
+        findings=tuple(findings),
+        indistinguishable=tuple(lookalikes),
+        model=current,
+        baseline_heldout_rmse=baseline_rmse,
+        heldout_rmse=current_rmse,
+        considered=tuple(e.name for e in library if e.name not in not_applicable),
+        not_applicable=not_applicable,
+    )

@@ -1,0 +1,394 @@
+"""The mechanism model, and re-running it on a recording.
+
+A DC-motor feedforward model ``V = kS sgn v + kV v + kD v|v| + kA a + gravity`` (gravity is ``kG``
+for an elevator, ``kG cos(theta + offset)`` for an arm) with the effects of the mismatch vocabulary
+as fields: an input delay, a supply sag, a cap on the torque-producing voltage, a backlash dead band,
+a traction limit on acceleration, an inertia scale and a measurement gain. The neutral value of
+each effect field means "absent", so the baseline is simply a model with only its gains set.
+
+Two views of one model, both on plain numpy arrays:
+
+* ``predict_acceleration``: equation error, vectorised (the SysId form: acceleration is the
+  dependent variable), for fitting.
+* ``simulate_velocity``: the model run forward in time from the recorded voltage (open loop: a
+  recorded closed-loop controller is replaced by the voltage it sent), for scoring and the report.
+
+Positions and velocities are in the mechanism's own units (metres or radians, per second); an arm's
+positions are turned into radians with ``MechanismData.angle_rad_per_unit``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+__all__ = [
+    "KINDS",
+    "NOMINAL_BATTERY_V",
+    "MechanismData",
+    "MechanismModel",
+    "Prepared",
+    "prepare",
+    "predict_acceleration",
+    "simulate_velocity",
+    "simulate_rows",
+    "smooth",
+]
+
+#: Mechanism kinds the tool knows; ``simple`` is a mechanism with no gravity and no wheels.
+KINDS = ("drivetrain", "flywheel", "elevator", "arm", "simple")
+#: The supply voltage a voltage command is relative to when the battery sags.
+NOMINAL_BATTERY_V = 12.0
+
+
+@dataclass(frozen=True)
+class MechanismData:
+    """One mechanism's recording as plain arrays; ``segments`` are ``(name, start, stop)`` rows.
+
+    Time must increase inside a segment; segments are independent runs (a SysId test each, or one
+    drivetrain side each) and are never differenced across.
+    """
+
+    name: str
+    kind: str
+    units: str
+    time_s: np.ndarray
+    voltage_v: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    current_a: np.ndarray | None = None
+    battery_v: np.ndarray | None = None
+    segments: tuple[tuple[str, int, int], ...] = ()
+    angle_rad_per_unit: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"MechanismData.kind: expected one of {', '.join(KINDS)}, got {self.kind!r}")
+        n = self.time_s.shape[0]
+        for label in ("voltage_v", "position", "velocity"):
+            if getattr(self, label).shape[0] != n:
+                raise ValueError(f"MechanismData.{label}: {getattr(self, label).shape[0]} rows, expected {n}")
+        if not self.segments:
+            object.__setattr__(self, "segments", (("all", 0, n),))
+
+    def __len__(self) -> int:
+        return int(self.time_s.shape[0])
+
+    def with_voltage(self, voltage_v: np.ndarray) -> MechanismData:
+        return replace(self, voltage_v=voltage_v)
+
+
+@dataclass(frozen=True, slots=True)
+class MechanismModel:
+    """Feedforward gains plus the effect fields (neutral values mean the effect is absent)."""
+
+    kind: str = "simple"
+    kS: float = 0.0
+    kV: float = 1.0
+    kA: float = 0.1
+    kG: float = 0.0
+    offset_rad: float = 0.0
+    kD: float = 0.0
+    delay_s: float = 0.0
+    sag_ohm: float = 0.0
+    limit_v: float = math.inf
+    backlash_width: float = 0.0
+    accel_limit: float = math.inf
+    inertia_scale: float = 1.0
+    gain_scale: float = 1.0
+
+    def terms(self) -> dict[str, float]:
+        """The baseline gains as the report names them (kG only where gravity applies)."""
+        out = {"kS": self.kS, "kV": self.kV, "kA": self.kA}
+        if self.kind in ("elevator", "arm") or self.kG != 0.0:
+            out["kG"] = self.kG
+        if self.kind == "arm" and self.offset_rad != 0.0:
+            out["offset_deg"] = math.degrees(self.offset_rad)
+        return out
+
+    def gravity_v(self, position_true: np.ndarray, angle_rad_per_unit: float) -> np.ndarray:
+        """The voltage that holds the load against gravity at each (true-frame) position."""
+        if self.kG == 0.0:
+            return np.zeros_like(position_true)
+        if self.kind == "arm":
+            return self.kG * np.cos(position_true * angle_rad_per_unit + self.offset_rad)
+        return np.full_like(position_true, self.kG)
+
+
+def smooth(x: np.ndarray, half_width: int) -> np.ndarray:
+    """Zero-phase quadratic Savitzky-Golay smoothing (edges by odd reflection)."""
+    if half_width <= 0 or x.shape[0] < 3:
+        return x.astype(float, copy=True)
+    m = min(half_width, (x.shape[0] - 1) // 2)
+    k = np.arange(-m, m + 1, dtype=float)
+    n = 2 * m + 1
+    s2 = float(np.sum(k**2))
+    s4 = float(np.sum(k**4))
+    # Quadratic SG smoothing weights: (s4 - s2 k^2) / (n s4 - s2^2).
+    h = (s4 - s2 * k**2) / (n * s4 - s2 * s2)
+    padded = np.concatenate([2 * x[0] - x[m:0:-1], x, 2 * x[-1] - x[-2 : -m - 2 : -1]])
+    return np.convolve(padded, h[::-1], mode="valid")
+
+
+def _derivative(x: np.ndarray, half_width: int, dt_s: float) -> np.ndarray:
+    """Savitzky-Golay first derivative (slope of a local fit), per unit time."""
+    if x.shape[0] < 3:
+        return np.zeros_like(x, dtype=float)
+    m = max(1, min(half_width, (x.shape[0] - 1) // 2))
+    k = np.arange(-m, m + 1, dtype=float)
+    h = k / float(np.sum(k**2)) / dt_s
+    padded = np.concatenate([2 * x[0] - x[m:0:-1], x, 2 * x[-1] - x[-2 : -m - 2 : -1]])
+    return np.convolve(padded, h[::-1], mode="valid")
+
+
+def smoothing_gain(half_width: int) -> float:
+    """``sum(h**2)`` of the smoothing filter: the share of white-noise variance it keeps."""
+    m = half_width
+    if m <= 0:
+        return 1.0
+    k = np.arange(-m, m + 1, dtype=float)
+    n = 2 * m + 1
+    s2, s4 = float(np.sum(k**2)), float(np.sum(k**4))
+    h = (s4 - s2 * k**2) / (n * s4 - s2 * s2)
+    return float(np.sum(h**2))
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """A recording made ready for fitting: smoothed signals, the split, the motion floor.
+
+    ``heldout`` marks rows of held-out blocks; ``fit_rows`` marks rows usable for equation-error
+    fits (moving faster than the motion floor, away from segment edges). ``blocks`` lists
+    ``(start, stop, heldout)`` row ranges, each re-simulated from its own first measured velocity.
+    """
+
+    data: MechanismData
+    half_width: int
+    dt_s: float
+    velocity_s: np.ndarray
+    accel_s: np.ndarray
+    voltage_s: np.ndarray
+    current_s: np.ndarray | None
+    heldout: np.ndarray
+    fit_rows: np.ndarray
+    blocks: tuple[tuple[int, int, bool], ...]
+    motion_floor: float
+    noise_white: float
+    segment_of_row: np.ndarray = field(repr=False)
+
+
+def prepare(data: MechanismData, block_s: float = 0.5, smoothing_s: float = 0.03, split_seed: int = 0) -> Prepared:
+    """Smooth, differentiate and split ``data`` into train and held-out blocks of ``block_s``.
+
+    Consecutive blocks are taken in pairs and one of each pair, chosen by a generator seeded with
+    ``split_seed``, is held out: the sets stay balanced and see every part of the run, and a test
+    that repeats on a period (a SysId step every few seconds) cannot fall wholly into one set.
+    """
+    n = len(data)
+    dts = []
+    for _, start, stop in data.segments:
+        if stop - start >= 2:
+            d = np.diff(data.time_s[start:stop])
+            dts.append(d[d > 0])
+    all_dt = np.concatenate(dts) if dts else np.array([0.02])
+    dt_s = float(np.median(all_dt)) if all_dt.size else 0.02
+    half_width = max(2, int(round(smoothing_s / dt_s)))
+    v_s = np.empty(n)
+    a_s = np.empty(n)
+    volt_s = np.empty(n)
+    cur_s = None if data.current_a is None else np.empty(n)
+    heldout = np.zeros(n, dtype=bool)
+    edge_ok = np.zeros(n, dtype=bool)
+    segment_of_row = np.zeros(n, dtype=int)
+    blocks: list[tuple[int, int, bool]] = []
+    block_rows = max(4, int(round(block_s / dt_s)))
+    chooser = np.random.default_rng(split_seed)
+    for i, (_, start, stop) in enumerate(data.segments):
+        seg_v = data.velocity[start:stop]
+        v_s[start:stop] = smooth(seg_v, half_width)
+        a_s[start:stop] = _derivative(v_s[start:stop], half_width, dt_s)
+        # A row's voltage acts over the interval after its reading, so the acceleration at a
+        # reading is driven by the mean of the voltages either side of it.
+        volt_s[start:stop] = smooth(_centred(data.voltage_v[start:stop]), half_width)
+        if cur_s is not None and data.current_a is not None:
+            cur_s[start:stop] = smooth(_centred(data.current_a[start:stop]), half_width)
+        segment_of_row[start:stop] = i
+        edge_ok[start + half_width : stop - half_width] = True
+        first_held = False
+        for j, b0 in enumerate(range(start, stop, block_rows)):
+            b1 = min(stop, b0 + block_rows)
+            if j % 2 == 0:
+                first_held = bool(chooser.integers(2))
+            if b1 - b0 < 2:
+                continue
+            held = first_held if j % 2 == 0 else not first_held
+            blocks.append((b0, b1, held))
+            heldout[b0:b1] = held
+    # White measurement noise from what the smoothing removes: var(v - v_s) = sigma^2 (1 - sum h^2).
+    keep = smoothing_gain(half_width)
+    noise_white = float(np.std(data.velocity - v_s) / math.sqrt(max(1e-6, 1.0 - keep)))
+    vmax = float(np.max(np.abs(v_s))) if n else 0.0
+    motion_floor = max(4.0 * noise_white * math.sqrt(keep), 0.02 * vmax, 1e-9)
+    fit_rows = edge_ok & (np.abs(v_s) > motion_floor)
+    return Prepared(
+        data=data,
+        half_width=half_width,
+        dt_s=dt_s,
+        velocity_s=v_s,
+        accel_s=a_s,
+        voltage_s=volt_s,
+        current_s=cur_s,
+        heldout=heldout,
+        fit_rows=fit_rows,
+        blocks=tuple(blocks),
+        motion_floor=motion_floor,
+        noise_white=noise_white,
+        segment_of_row=segment_of_row,
+    )
+
+
+def _centred(x: np.ndarray) -> np.ndarray:
+    """``(x[k-1] + x[k]) / 2``, the first row kept."""
+    out = x.astype(float, copy=True)
+    out[1:] = 0.5 * (x[1:] + x[:-1])
+    return out
+
+
+def _delayed(model: MechanismModel, data: MechanismData, voltage: np.ndarray) -> np.ndarray:
+    """The voltage as the motor saw it: ``delay_s`` late, held at its first value before that."""
+    if model.delay_s <= 0.0:
+        return voltage
+    out = np.empty_like(voltage)
+    for _, start, stop in data.segments:
+        t = data.time_s[start:stop]
+        out[start:stop] = np.interp(t - model.delay_s, t, voltage[start:stop])
+    return out
+
+
+def input_voltage(
+    model: MechanismModel, data: MechanismData, voltage: np.ndarray, current_a: np.ndarray | None
+) -> np.ndarray:
+    """Delay, then supply sag (``V (1 - R |I| / 12 V)``, needs recorded current)."""
+    v_in = _delayed(model, data, voltage)
+    if model.sag_ohm != 0.0 and current_a is not None:
+        v_in = v_in * (1.0 - model.sag_ohm * np.abs(current_a) / NOMINAL_BATTERY_V)
+    return v_in
+
+
+def predict_acceleration(model: MechanismModel, prep: Prepared) -> np.ndarray:
+    """The model's acceleration (measured frame) at every row, from the smoothed signals."""
+    data = prep.data
+    scale = model.gain_scale
+    v_t = prep.velocity_s / scale
+    p_t = data.position / scale
+    v_in = input_voltage(model, data, prep.voltage_s, prep.current_s)
+    torque_v = v_in - model.kV * v_t
+    if math.isfinite(model.limit_v):
+        torque_v = np.clip(torque_v, -model.limit_v, model.limit_v)
+    resist = model.kS * np.sign(v_t) + model.kD * v_t * np.abs(v_t) + model.gravity_v(p_t, data.angle_rad_per_unit)
+    a_t = (torque_v - resist) / (model.kA * model.inertia_scale)
+    if math.isfinite(model.accel_limit):
+        a_t = np.clip(a_t, -model.accel_limit, model.accel_limit)
+    return a_t * scale
+
+
+def simulate_velocity(
+    model: MechanismModel,
+    data: MechanismData,
+    start: int,
+    stop: int,
+    v0: float,
+    v_in_all: np.ndarray | None = None,
+) -> np.ndarray:
+    """Run the model forward over rows ``start:stop`` of one segment from measured velocity ``v0``.
+
+    Each step holds the voltage and the nonlinear terms constant and integrates the linear part
+    exactly (stable for any step length). Coulomb friction sticks at zero speed until the drive
+    exceeds it. Returns the measured-frame velocity (through the backlash and the gain).
+    """
+    if v_in_all is None:
+        v_in_all = input_voltage(model, data, data.voltage_v, data.current_a)
+    t = data.time_s[start:stop].tolist()
+    volts = v_in_all[start:stop].tolist()
+    scale = model.gain_scale
+    pos_true = data.position[start:stop] / scale
+    grav = model.gravity_v(pos_true, data.angle_rad_per_unit).tolist()
+    kS, kV, kD = model.kS, model.kV, model.kD
+    kA = model.kA * model.inertia_scale
+    limit = model.limit_v
+    a_lim = model.accel_limit
+    has_limit = math.isfinite(limit)
+    has_traction = math.isfinite(a_lim)
+    width = model.backlash_width / scale
+    n = stop - start
+    out = [0.0] * n
+    v = v0 / scale
+    motor_x = 0.0
+    load_x = -math.copysign(0.5 * width, v) if v != 0.0 else 0.0
+    out[0] = v0
+    exp = math.exp
+    for k in range(n - 1):
+        dt = t[k + 1] - t[k]
+        if dt <= 0.0:
+            out[k + 1] = out[k]
+            continue
+        u = volts[k]
+        g = grav[k]
+        if v == 0.0:
+            drive = (min(max(u, -limit), limit) if has_limit else u) - g
+            if abs(drive) <= kS:
+                v_new = 0.0
+                direction = 0.0
+            else:
+                direction = 1.0 if drive > 0.0 else -1.0
+        else:
+            direction = 1.0 if v > 0.0 else -1.0
+        if v != 0.0 or direction != 0.0:
+            other = kS * direction + kD * v * abs(v) + g
+            torque = u - kV * v
+            if has_limit and abs(torque) > limit:
+                v_new = v + dt * (math.copysign(limit, torque) - other) / kA
+            elif kV > 0.0:
+                v_inf = (u - other) / kV
+                v_new = v_inf + (v - v_inf) * exp(-dt * kV / kA)
+            else:
+                v_new = v + dt * (u - other) / kA
+            if direction * v_new < 0.0:
+                v_new = 0.0  # friction stops the motion; breakaway is decided next step
+        if has_traction:
+            dv = v_new - v
+            cap = a_lim / scale * dt
+            if dv > cap:
+                v_new = v + cap
+            elif dv < -cap:
+                v_new = v - cap
+        if width > 0.0:
+            motor_x += 0.5 * (v + v_new) * dt
+            lo, hi = motor_x - 0.5 * width, motor_x + 0.5 * width
+            new_load = min(max(load_x, lo), hi)
+            out[k + 1] = (new_load - load_x) / dt * scale
+            load_x = new_load
+        else:
+            out[k + 1] = v_new * scale
+        v = v_new
+    return np.asarray(out)
+
+
+def simulate_rows(model: MechanismModel, prep: Prepared, which: str = "all") -> np.ndarray:
+    """Simulated velocity, smoothed like the measurement, for the blocks in ``which``.
+
+    ``which`` is ``"all"``, ``"train"`` or ``"heldout"``; rows of other blocks are NaN. Each block
+    starts from the smoothed measured velocity at its first row, so held-out blocks are predicted
+    from the voltage alone.
+    """
+    data = prep.data
+    out = np.full(len(data), np.nan)
+    v_in_all = input_voltage(model, data, data.voltage_v, data.current_a)
+    for b0, b1, held in prep.blocks:
+        if which == "train" and held or which == "heldout" and not held:
+            continue
+        raw = simulate_velocity(model, data, b0, b1, float(prep.velocity_s[b0]), v_in_all)
+        out[b0:b1] = smooth(raw, prep.half_width)
+    return out
