@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from physics_core.core.types import GRAVITY_MPS2 as G
 from physics_core.models.mass_tree import ArticulatedRobotModel, MechanismModel
@@ -172,3 +174,44 @@ def test_describe():
     assert stability.describe() == (
         "StabilityModel[CoM h=0.250 m, worst-case tip limit 15.7 m/s^2, margin at rest 0.400 m]"
     )
+
+
+# --- properties over random robots (hypothesis, derandomised so every run is the same) ----------
+
+_offsets = st.tuples(
+    st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(0.05, 1.2)
+)
+_accels = st.tuples(st.floats(-30.0, 30.0), st.floats(-30.0, 30.0))
+
+
+def _robot_with_mass_at(position):
+    return StabilityModel(ArticulatedRobotModel(square(), [MechanismModel.fixed("Mass", 15.0, position)]))
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(_offsets, _accels)
+def test_wheels_all_carry_load_exactly_while_the_margin_is_positive(position, accel):
+    stability = _robot_with_mass_at(position)
+    margin = stability.tip_margin_m(accel)
+    loads = stability.wheel_loads_n(accel)
+    weight = stability.tree.total_mass_kg() * G
+    if margin > 1e-9:
+        assert min(loads) > 0.0
+        assert sum(loads) == pytest.approx(weight, rel=1e-12)
+        assert not stability.is_tipping(accel)
+    elif margin < -1e-9:
+        assert min(loads) == 0.0
+        assert stability.is_tipping(accel)
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(_offsets, st.floats(0.0, 2.0 * math.pi))
+def test_the_max_acceleration_in_a_direction_brings_the_margin_exactly_to_zero(position, angle):
+    stability = _robot_with_mass_at(position)
+    direction = (math.cos(angle), math.sin(angle))
+    limit = stability.max_acceleration_mps2(direction)
+    assert limit > 0.0  # the CoM stays inside a 0.8 m square for these offsets
+    at_limit = (limit * direction[0], limit * direction[1])
+    assert stability.tip_margin_m(at_limit) == pytest.approx(0.0, abs=1e-9)
+    assert stability.tip_margin_m((0.99 * at_limit[0], 0.99 * at_limit[1])) > 0.0
+    assert stability.worst_case_acceleration_mps2() <= limit + 1e-9
