@@ -209,3 +209,16 @@ def test_the_daemons_factory_builds_one_extension_per_config_with_mechanisms():
     built = extensions_from_config(config())
     assert [type(e) for e in built] == [MassTreeExtension]
     assert extensions_from_config(config({"robot": {"mass_kg": 50.0}})) == []
+
+
+@pytest.mark.parametrize("extreme", [1e308, -1e308, 1e200, 5e-324])
+def test_an_absurd_but_finite_position_never_puts_a_non_finite_value_on_the_wire(extreme):
+    ext = MassTreeExtension(config())
+    core = PhysicsCore(config().robot_model())
+    ext.prepare(core, {ELEVATOR_KEY: extreme, ARM_KEY: extreme})
+    assert math.isfinite(core.tipping_limit_mps2) and core.tipping_limit_mps2 > 0.0
+    out = ext.step(frame({ELEVATOR_KEY: extreme, ARM_KEY: extreme}, accel=(3.0, -2.0)))
+    assert out, "the centre of mass at least is still published"
+    for value in out:
+        numbers = value.value if isinstance(value.value, tuple) else (value.value,)
+        assert all(math.isfinite(v) for v in numbers), value
