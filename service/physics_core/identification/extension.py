@@ -1,0 +1,172 @@
+"""The identifiers on the daemon's loop: ``[[identifier]]`` entries fed from their mechanism topics.
+
+Each frame takes the latest voltage and velocity of each configured mechanism (and, for an arm, its
+position in degrees, as Catalyst publishes it), estimates the acceleration by a central difference
+over the neighbouring frames (so the sample fed is one frame old), and feeds a
+``FeedforwardIdentifier``. The battery identifier is fed from the core's power inputs
+(``battery_voltage``, ``total_current``) when both are configured and ``[power] identify_battery``
+is on. Published under the output root:
+
+``Identify/<Name>/kS``, ``kV``, ``kA`` (double; ``kG`` too for an elevator or arm),
+``Identify/<Name>/PinnedDown`` (boolean: the covariance says the fit has converged),
+``Identify/<Name>/Describe`` (string), ``Identify/<Name>/Samples`` (int), and for the battery
+``Identify/Battery/ResistanceOhms``, ``OpenCircuitVolts``, ``PinnedDown``, ``Describe``, ``Samples``.
+
+Nothing here applies a gain: these are readings for a person to review.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from typing import Any, Sequence
+
+from physics_core.config import IdentifierConfig, PhysicsConfig
+from physics_core.core.telemetry import TelemetryValue
+from physics_core.extensions import FrameContext, InputTopic
+from physics_core.identification.battery import BatteryResistanceIdentifier
+from physics_core.identification.feedforward import FeedforwardIdentifier, GravityType
+
+__all__ = ["BatteryChannel", "IdentificationExtension", "MechanismChannel", "extensions_from_config"]
+
+_GRAVITY = {"simple": GravityType.NONE, "elevator": GravityType.ELEVATOR, "arm": GravityType.ARM}
+
+
+def _number(value: Any) -> float | None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    return float(value) if math.isfinite(value) else None
+
+
+class MechanismChannel:
+    """One identifier and the three frames of history its central difference needs."""
+
+    def __init__(self, config: IdentifierConfig) -> None:
+        self.config = config
+        self.name = config.name
+        self.identifier = FeedforwardIdentifier(
+            config.name,
+            _GRAVITY[config.kind],
+            velocity_deadband=config.velocity_deadband,
+            seed=config.seed,
+        )
+        self.voltage_key = f"{config.name} voltage"
+        self.velocity_key = f"{config.name} velocity"
+        self.angle_key = f"{config.name} angle" if config.kind == "arm" else None
+        self._history: deque[tuple[float, float, float, float]] = deque(maxlen=3)
+        self._prefix = f"Identify/{config.name}/"
+
+    def input_topics(self) -> list[InputTopic]:
+        topics = [
+            InputTopic(self.voltage_key, self.config.voltage_topic, "double"),
+            InputTopic(self.velocity_key, self.config.velocity_topic, "double"),
+        ]
+        if self.angle_key is not None:
+            topics.append(InputTopic(self.angle_key, self.config.position_topic, "double"))
+        return topics
+
+    def feed(self, t_s: float, inputs: dict[str, Any] | Any) -> None:
+        volts = _number(inputs.get(self.voltage_key))
+        velocity = _number(inputs.get(self.velocity_key))
+        angle_rad = 0.0
+        if self.angle_key is not None:
+            degrees = _number(inputs.get(self.angle_key))
+            angle_rad = math.nan if degrees is None else math.radians(degrees)
+        if volts is None or velocity is None or math.isnan(angle_rad) or not math.isfinite(t_s):
+            self._history.clear()  # a gap: never difference across it
+            return
+        if self._history and t_s <= self._history[-1][0]:
+            self._history.clear()  # the robot clock went back, or a repeated frame
+        self._history.append((t_s, volts, velocity, angle_rad))
+        if len(self._history) < 3:
+            return
+        (t0, _, v0, _), (_, volts1, v1, angle1), (t2, _, v2, _) = self._history
+        acceleration = (v2 - v0) / (t2 - t0)
+        self.identifier.add_sample(
+            volts1, v1, acceleration, angle1 if self.angle_key is not None else None
+        )
+
+    def telemetry(self) -> list[TelemetryValue]:
+        ident = self.identifier
+        p = self._prefix
+        out = [
+            TelemetryValue(p + "kS", "double", ident.kS()),
+            TelemetryValue(p + "kV", "double", ident.kV()),
+            TelemetryValue(p + "kA", "double", ident.kA()),
+        ]
+        if ident.gravity is not GravityType.NONE:
+            out.append(TelemetryValue(p + "kG", "double", ident.kG()))
+        out += [
+            TelemetryValue(p + "PinnedDown", "boolean", ident.recommendation() is not None),
+            TelemetryValue(p + "Describe", "string", ident.describe()),
+            TelemetryValue(p + "Samples", "int", ident.sample_count),
+        ]
+        return out
+
+
+class BatteryChannel:
+    """The battery identifier, fed from the core's power inputs each frame both are present."""
+
+    prefix = "Identify/Battery/"
+
+    def __init__(self) -> None:
+        self.identifier = BatteryResistanceIdentifier()
+
+    def feed(self, inputs: Any) -> None:
+        volts = _number(inputs.get("battery_voltage"))
+        amps = _number(inputs.get("total_current"))
+        if volts is not None and amps is not None:
+            self.identifier.add_sample(volts, amps)
+
+    def telemetry(self) -> list[TelemetryValue]:
+        ident = self.identifier
+        p = self.prefix
+        return [
+            TelemetryValue(p + "ResistanceOhms", "double", ident.resistance_ohm()),
+            TelemetryValue(p + "OpenCircuitVolts", "double", ident.open_circuit_v(), "v"),
+            TelemetryValue(p + "PinnedDown", "boolean", ident.recommendation() is not None),
+            TelemetryValue(p + "Describe", "string", ident.describe()),
+            TelemetryValue(p + "Samples", "int", ident.sample_count),
+        ]
+
+
+class IdentificationExtension:
+    """A FrameExtension: the configured feedforward identifiers and the battery identifier."""
+
+    name = "identification"
+
+    def __init__(self, identifiers: Sequence[IdentifierConfig], battery: bool) -> None:
+        self.channels = [MechanismChannel(c) for c in identifiers]
+        self.battery = BatteryChannel() if battery else None
+
+    @staticmethod
+    def from_config(config: PhysicsConfig) -> IdentificationExtension | None:
+        """The extension for a config, or None when it asks for no identification at all."""
+        battery = (
+            config.power.identify_battery
+            and config.input_topic("battery_voltage") is not None
+            and config.input_topic("total_current") is not None
+        )
+        if not config.identifiers and not battery:
+            return None
+        return IdentificationExtension(config.identifiers, battery)
+
+    def input_topics(self) -> Sequence[InputTopic]:
+        return tuple(topic for channel in self.channels for topic in channel.input_topics())
+
+    def step(self, frame: FrameContext) -> Sequence[TelemetryValue]:
+        t_s = frame.sample.timestamp_s
+        out: list[TelemetryValue] = []
+        for channel in self.channels:
+            channel.feed(t_s, frame.inputs)
+            out.extend(channel.telemetry())
+        if self.battery is not None:
+            self.battery.feed(frame.inputs)
+            out.extend(self.battery.telemetry())
+        return out
+
+
+def extensions_from_config(config: PhysicsConfig) -> list[IdentificationExtension]:
+    """The daemon's factory: one identification extension when the config asks for any."""
+    extension = IdentificationExtension.from_config(config)
+    return [extension] if extension is not None else []
