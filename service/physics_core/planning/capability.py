@@ -140,7 +140,11 @@ class CapabilityEvaluator:
         return self._stability.tip_margin_m(to_robot_frame(field_acceleration, heading_rad))
 
     def _volts(self, expected_amps: float) -> float | None:
-        return None if self._power is None else self._power.predicted_voltage_v(expected_amps)
+        """The predicted bus voltage, or None without a power predictor or a finite reading."""
+        if self._power is None:
+            return None
+        volts = self._power.predicted_voltage_v(expected_amps)
+        return volts if math.isfinite(volts) else None
 
     def evaluate_drive_to(
         self, state: PhysicalRobotState, target_xy_m: Sequence[float], expected_amps: float
