@@ -347,6 +347,7 @@ def read_inputs(path: str | Path, config, *, keep_outputs: bool = True) -> Recor
     module_latest: list[tuple[float, float] | None] = [None] * len(module_topics)
     module_seen: set[int] = set()
     events = result.events
+    previous: tuple | None = None
     try:
         for record in reader:
             result.record_count += 1
@@ -381,6 +382,12 @@ def read_inputs(path: str | Path, config, *, keep_outputs: bool = True) -> Recor
                 continue
             kind, key, type_string, camera_kind, module = entry
             t_us = record.getTimestamp()
+            # WPILib's reader hands back the last whole record a second time at a truncated tail
+            # (a robot that lost power mid-write); a byte-identical repeat is never new data.
+            fingerprint = (record.getEntry(), t_us, bytes(record.getRaw()))
+            if fingerprint == previous:
+                continue
+            previous = fingerprint
             if kind == "marker":
                 result.batch_ends.append(len(events))
                 continue
