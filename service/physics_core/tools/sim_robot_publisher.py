@@ -10,6 +10,7 @@ wheel slips, something hits it, the camera goes dark and comes back.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import ntcore
@@ -19,7 +20,7 @@ from wpimath.kinematics import ChassisSpeeds, SwerveModuleState
 from physics_core.core.types import PhysicsSample, Pose2
 from physics_core.simulation.robot import REALISTIC_SENSORS, SimulatedRobot
 
-__all__ = ["DemoScenario", "RobotPublisher", "ScenarioStep", "robot_clock_us"]
+__all__ = ["DemoScenario", "DemoScript", "RobotPublisher", "ScenarioStep", "battery_model", "play", "robot_clock_us"]
 
 #: What robot code should use for its inputs: every value sent, repeats included.
 ROBOT_OPTIONS = ntcore.PubSubOptions(keepDuplicates=True, sendAll=True)
@@ -117,60 +118,121 @@ class ScenarioStep:
     event: str | None
 
 
+@dataclass(frozen=True, slots=True)
+class DemoScript:
+    """When things happen in the demo (robot-clock seconds from the script's start)."""
+
+    slip_start_s: float = 3.0
+    slip_end_s: float = 4.5
+    slip_module: int = 1
+    slip_extra_mps: float = 1.5
+    hit_s: float = 6.0
+    hit_mps2: float = 25.0
+    dark_start_s: float = 8.0
+    dark_end_s: float = 11.0
+    stop_s: float = 12.0
+    length_s: float = 14.0
+    vision_every_loops: int = 5
+    vision_latency_s: float = 0.03
+
+
 class DemoScenario:
-    """The demo's script on a ``SimulatedRobot`` with realistic sensors (seeded).
+    """The demo's script on a ``SimulatedRobot`` with realistic sensors (seeded): it drives at
+    2 m/s while turning, one module reads fast (a slipping wheel), a hit from the side, the camera
+    goes dark and comes back; otherwise the camera gives the true pose at 10 Hz. ``repeat``
+    restarts the script when it ends (``sim``)."""
 
-    0-2 s accelerate to 2 m/s; 3-4.5 s module 1 reads 1.5 m/s fast (a slipping wheel);
-    6 s a 25 m/s^2 hit from the side; 8-11 s the camera sees nothing; the camera otherwise gives
-    a pose at 10 Hz. ``period_s`` repeats the script (``sim``); None runs it once.
-    """
-
-    SLIP_START_S = 3.0
-    SLIP_END_S = 4.5
-    SLIP_MODULE = 1
-    HIT_S = 6.0
-    DARK_START_S = 8.0
-    DARK_END_S = 11.0
-    LENGTH_S = 14.0
-
-    def __init__(self, config, *, seed: int = 20260805, period_s: float | None = None) -> None:
+    def __init__(self, config, *, seed: int = 20260805, script: DemoScript = DemoScript(),
+                 repeat: bool = False) -> None:
         self.config = config
+        self.script = script
         self.sim = SimulatedRobot(
             config.robot_model(), config.drivetrain.module_positions_m, seed=seed, sensors=REALISTIC_SENSORS
         )
-        self.period_s = period_s
+        self.repeat = repeat
         self._loop = 0
 
     @property
     def loop_period_s(self) -> float:
         return self.sim.loop_period_s
 
+    @property
+    def done(self) -> bool:
+        return not self.repeat and self.sim.timestamp_s >= self.script.length_s - 1e-9
+
     def step(self) -> ScenarioStep:
         """Advance one robot loop and say what happened."""
-        sim = self.sim
+        sim, sc = self.sim, self.script
+        half = 0.5 * sim.loop_period_s
         t = sim.timestamp_s
-        phase = t % self.period_s if self.period_s else t
+        phase = t % sc.length_s if self.repeat else t
+        at = lambda when: abs(phase - when) < half  # noqa: E731
         event = None
-        if phase < 0.5 * sim.loop_period_s and t > 0:
+        if self.repeat and t > half and at(0.0):
             event = "script restarts"
-        sim.command(2.0 if phase < 12.0 else 0.0, 0.0, 0.3 if 2.0 <= phase < 12.0 else 0.0)
-        if abs(phase - self.SLIP_START_S) < 0.5 * sim.loop_period_s:
-            sim.set_module_slip_bias(self.SLIP_MODULE, 1.5)
-            event = f"module {self.SLIP_MODULE} starts slipping"
-        if abs(phase - self.SLIP_END_S) < 0.5 * sim.loop_period_s:
+        driving = phase < sc.stop_s
+        sim.command(2.0 if driving else 0.0, 0.0, 0.3 if (driving and phase >= 2.0) else 0.0)
+        if at(sc.slip_start_s):
+            sim.set_module_slip_bias(sc.slip_module, sc.slip_extra_mps)
+            event = f"module {sc.slip_module} starts slipping"
+        if at(sc.slip_end_s):
             sim.clear_module_slip_bias()
-            event = f"module {self.SLIP_MODULE} grips again"
-        if abs(phase - self.HIT_S) < 0.5 * sim.loop_period_s:
+            event = f"module {sc.slip_module} grips again"
+        if at(sc.hit_s):
             heading = sim.true_pose.heading_rad
-            sim.apply_impact(25.0 * -math.sin(heading), 25.0 * math.cos(heading))
-            event = "hit from the side (25 m/s^2)"
-        if abs(phase - self.DARK_START_S) < 0.5 * sim.loop_period_s:
+            sim.apply_impact(sc.hit_mps2 * -math.sin(heading), sc.hit_mps2 * math.cos(heading))
+            event = f"hit from the side ({sc.hit_mps2:g} m/s^2)"
+        if at(sc.dark_start_s):
             event = "camera goes dark"
-        if abs(phase - self.DARK_END_S) < 0.5 * sim.loop_period_s:
+        if at(sc.dark_end_s):
             event = "camera sees tags again"
+        if at(sc.stop_s):
+            event = "robot stops"
         sim.step()
         sample = sim.sample()
         self._loop += 1
-        dark = self.DARK_START_S <= phase < self.DARK_END_S
-        vision = sim.true_pose if (self._loop % 5 == 0 and not dark) else None
+        dark = sc.dark_start_s <= phase < sc.dark_end_s
+        vision = sim.true_pose if (self._loop % sc.vision_every_loops == 0 and not dark) else None
         return ScenarioStep(sample.timestamp_s, sample, vision, event)
+
+
+def battery_model(sample: PhysicsSample) -> tuple[float, float]:
+    """A plausible (battery V, total current A) for the demo: current grows with speed."""
+    s = sample.robot_speeds
+    current_a = 12.0 + 9.0 * math.hypot(s.vx_mps, s.vy_mps)
+    return 12.6 - 0.02 * current_a, current_a
+
+
+def play(
+    scenario: DemoScenario,
+    publisher: RobotPublisher,
+    *,
+    base_us: int,
+    until_s: float | None = None,
+    stop_event=None,
+    on_step=None,
+) -> None:
+    """Run the scenario in real time, one robot loop per ``loop_period_s``, publishing every
+    input stamped ``base_us`` + the simulated time (the robot's clock), flushing each loop."""
+    cameras = [c.name for c in publisher.config.vision]
+    latency_s = scenario.script.vision_latency_s
+    start_mono = time.monotonic()
+    start_t = scenario.sim.timestamp_s
+    while not scenario.done:
+        if stop_event is not None and stop_event.is_set():
+            return
+        if until_s is not None and scenario.sim.timestamp_s >= until_s - 1e-9:
+            return
+        step = scenario.step()
+        t_us = base_us + int(round(step.t_s * 1e6))
+        battery_v, current_a = battery_model(step.sample)
+        if step.vision is not None:  # first, so it travels ahead of the loop it belongs to
+            for camera in cameras:
+                publisher.publish_vision(camera, step.vision, t_us - int(latency_s * 1e6), latency_s * 1000)
+        publisher.publish(step.sample, t_us, battery_v=battery_v, current_a=current_a)
+        publisher.flush()
+        if on_step is not None:
+            on_step(step, t_us)
+        delay = start_mono + (step.t_s - start_t) - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
