@@ -90,6 +90,9 @@ CORE_KEYS = (
     "total_current",
 )
 _SCALAR_KEYS = ("yaw_rate", "battery_voltage", "total_current")
+#: An extension key with this prefix is a question robot code may never ask (a capability
+#: request): its absence is normal, so ``degraded()`` never names it.
+REQUEST_KEY_PREFIX = "request:"
 
 #: key -> the name a person reads in Health/DegradedInputs and the logs.
 _NAMES = {
@@ -338,6 +341,8 @@ class SampleAssembler:
         at_s = self._last_loop_s if at_s is None else at_s
         entries: dict[str, str] = {}
         for key in self._configured:
+            if key.startswith(REQUEST_KEY_PREFIX):
+                continue
             name = input_name(key)
             if key in self._invalid:
                 reason = self._invalid[key]
