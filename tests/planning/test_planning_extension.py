@@ -104,3 +104,13 @@ def test_switching_both_off_removes_the_extension_and_nothing_is_nan():
     for value in out.values():
         if isinstance(value.value, float):
             assert math.isfinite(value.value)
+
+
+def test_an_unasked_capability_request_is_never_a_degraded_input():
+    from physics_core.adapters.assembly import REQUEST_KEY_PREFIX, SampleAssembler
+
+    assert CAPABILITY_REQUEST_KEY.startswith(REQUEST_KEY_PREFIX)
+    assembler = SampleAssembler(module_count=4, extension_inputs={CAPABILITY_REQUEST_KEY: "double[]", "Elevator position": "double"})
+    degraded = assembler.degraded(1.0)
+    assert "Elevator position" in degraded
+    assert not any("capability" in name for name in degraded)

@@ -35,7 +35,9 @@ from physics_core.planning.power import PowerPredictor
 
 __all__ = ["CAPABILITY_REQUEST_KEY", "PlanningExtension", "extensions_from_config"]
 
-CAPABILITY_REQUEST_KEY = "capability request"
+#: The request is optional by nature: the assembler never names a key starting with its
+#: ``REQUEST_KEY_PREFIX`` ("request:") in Health/DegradedInputs.
+CAPABILITY_REQUEST_KEY = "request:capability"
 
 
 def _number(value: Any) -> float | None:
