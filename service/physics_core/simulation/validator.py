@@ -583,6 +583,7 @@ class PhysicsValidator:
         core = self._core()
         self._settle(sim, core, (2.0, 0.0, 0.0), 50)
         reboot_to_s = 0.5
+        back_by_s = sim.timestamp_s - reboot_to_s
         sim.set_time(reboot_to_s)
         sim.command(2.5, 0.3, 0.0)
         events, see = _events_counter()
@@ -620,7 +621,7 @@ class PhysicsValidator:
                 "worst velocity error (m/s)": worst_late,
                 "collision events": float(false_events),
             },
-            f"clock back {java_format(sim.timestamp_s - 2.0, 1)} s: "
+            f"clock back {java_format(back_by_s, 1)} s: "
             + ("reset announced, " if notice_seen else "no reset announced, ")
             + f"velocity within {java_format(worst_late, 2)} m/s a second later, {false_events} false event(s)",
         )
