@@ -189,7 +189,7 @@ def test_a_parent_cycle_is_rejected_rather_than_looping_forever():
         ArticulatedRobotModel(chassis(), [selfish])
     a = MechanismModel.linear("A", 1.0, Live(), child_of="B")
     b = MechanismModel.linear("B", 1.0, Live(), child_of="A")
-    with pytest.raises(ConfigurationError, match="its own ancestor"):
+    with pytest.raises(ConfigurationError, match=r"'A' is its own ancestor \(child_of chain A -> B -> A\)"):
         ArticulatedRobotModel(chassis(), [a, b])
 
 

@@ -203,9 +203,9 @@ def _topological_order(links: Sequence[MechanismModel]) -> list[MechanismModel]:
     """Parents before children, otherwise declaration order; raise on a cycle."""
     by_name = {link.name: link for link in links}
     for link in links:
+        # Every parent exists (checked before), so a chain either reaches the chassis or repeats.
         seen = {link.name}
         parent = link.parent
-        steps = 0
         while parent is not None:
             if parent in seen:
                 raise ConfigurationError(
@@ -214,9 +214,6 @@ def _topological_order(links: Sequence[MechanismModel]) -> list[MechanismModel]:
                 )
             seen.add(parent)
             parent = by_name[parent].parent
-            steps += 1
-            if steps > len(links):  # unreachable once cycles are caught; kept as a guard
-                raise ConfigurationError(f"mass tree: link {link.name!r}: child_of chain does not terminate")
     placed: set[str] = set()
     order: list[MechanismModel] = []
     while len(order) < len(links):
@@ -228,14 +225,13 @@ def _topological_order(links: Sequence[MechanismModel]) -> list[MechanismModel]:
 
 
 def _chain(by_name: dict[str, MechanismModel], link: MechanismModel) -> list[str]:
-    names: list[str] = []
+    """The parents of a link on a cycle, up to and including the first repeated name."""
+    names = [link.name]
     parent = link.parent
-    while parent is not None and parent not in names and len(names) <= len(by_name):
+    while parent is not None and parent not in names:
         names.append(parent)
         parent = by_name[parent].parent
-    if parent is not None:
-        names.append(parent)
-    return names
+    return names[1:] + ([parent] if parent is not None else [])
 
 
 def _se3(translation: Vector3) -> pin.SE3:
