@@ -31,11 +31,30 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Protocol, Sequence
 
 import numpy as np
 
-from physics_core.adapters.recordings.mechanism_log import SYSID_TESTS, MechanismRecording
+
+#: SysId's test names (the recording reader's segment names for a SysId JSON).
+SYSID_TESTS = ("slow-forward", "slow-backward", "fast-forward", "fast-backward")
+
+
+class MechanismRecording(Protocol):
+    """What the fit reads from a recording (``adapters.recordings.mechanism_log`` builds these):
+    equal-length arrays, position in ``units`` and velocity in ``units``/s, and named segments
+    ``(name, start, stop)`` inside which the rows are consecutive in time."""
+
+    name: str
+    time_s: np.ndarray
+    voltage_v: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    current_a: np.ndarray | None
+    battery_v: np.ndarray | None
+    units: str
+    segments: tuple[tuple[str, int, int], ...]
+    side: str | None
 
 __all__ = [
     "BatteryFit",
