@@ -273,8 +273,12 @@ def test_a_drivetrain_value_arriving_after_its_loop_updates_but_makes_no_second_
 
 
 def test_waiting_for_names_the_rest_of_a_loop_still_in_flight():
-    a = assembler()
-    a.push_all(loop(1.0))
+    a = assembler(optional_keys=("module_states", "acceleration", "yaw_rate"))
+    a.push(InputEvent("pose", 1.0, Pose2(0, 0, 0)))
+    # before the first loop every configured input but the cameras is expected
+    assert a.waiting_for() == {"chassis_speeds", "module_states", "acceleration", "yaw_rate"}
+    a.push_all(loop(1.0)[1:])
+    assert a.waiting_for() == frozenset()
     a.assemble()
     assert a.waiting_for() == frozenset()
     a.push(InputEvent("pose", 1.02, Pose2(0, 0, 0)))

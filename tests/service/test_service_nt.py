@@ -53,6 +53,7 @@ def config_for(tmp_path, **extra):
         "vision": [{"name": "front"}],
         "launch": {"flight_time_s": 0.8},
         "service": {"heartbeat_file": str(tmp_path / "heartbeat")},
+        "mechanism": [{"name": "Elevator", "kind": "linear", "mass_kg": 8.0, "mount_m": [0.1, 0.0, 0.2]}],
     }
     doc.update(extra)
     return parse_config(doc, source="test.toml")
@@ -69,7 +70,7 @@ def drive(tmp_path_factory):
     robot = RobotPublisher(server, config)
     client = PhysicsClient(server)
     steps = []
-    service = Service(config, server="127.0.0.1", port=port, record_dir=tmp_path / "rec", strict=True, extensions=[])
+    service = Service(config, server="127.0.0.1", port=port, record_dir=tmp_path / "rec", strict=True)
     result = {"config": config, "steps": steps, "service": service, "tmp": tmp_path}
     with service.run_in_thread():
         assert service.wait_connected(5.0), "the service never connected to the test server"
@@ -104,9 +105,17 @@ def drive(tmp_path_factory):
     return result
 
 
+EXTENSION_TOPICS = {  # CONTRACT 4.2, from the mass tree, planning and identification extensions
+    "Mass/CenterOfMass": "struct:Translation3d", "Stability/TipMarginMeters": "double",
+    "Stability/WheelLoadsNewtons": "double[]", "Mass/Links/Elevator/FieldPose": "struct:Pose3d",
+    "Constraints/SpeedScale": "double", "Constraints/AccelCapMpsSq": "double", "Constraints/Explain": "string",
+}
+
+
 def test_every_topic_appears_with_its_type_and_units(drive):
     types = drive["recorder"].types
-    for suffix, nt_type in {**CORE_TOPICS, **SERVICE_TOPICS}.items():
+    assert [e.name for e in drive["service"].extensions]  # the real extensions ran
+    for suffix, nt_type in {**CORE_TOPICS, **SERVICE_TOPICS, **EXTENSION_TOPICS}.items():
         assert types.get("/Catalyst/Physics/" + suffix) == nt_type, suffix
     props = drive["properties"]
     assert props["/Catalyst/Physics/Speed"]["unit"] == "mps"
@@ -117,7 +126,8 @@ def test_every_topic_appears_with_its_type_and_units(drive):
 
 def test_the_service_publishes_nothing_outside_its_root(drive):
     config = drive["config"]
-    inputs = {spec.topic for spec in input_specs(config)}
+    assert all(name.startswith("/Catalyst/Physics/") for name in drive["service"].outputs.topics)
+    inputs = {spec.topic for spec in input_specs(config, drive["service"]._ext_topics)}
     foreign = [
         name for name in drive["all_topics"]
         if name not in inputs and not name.startswith("/.schema/") and not name.startswith("/Catalyst/Physics/")

@@ -442,14 +442,18 @@ class SampleAssembler:
         still in flight). The daemon may wait a moment for them before ``assemble()``; an offline
         reader never needs to."""
         loops = self._find_loops(sorted((e for _, e in self._pending), key=lambda e: e.timestamp_s))
-        if not loops or not self._last_members:
+        if not loops:
             return frozenset()
+        # Before the first loop, every configured input (but cameras) is expected.
+        expected = self._last_members if self._last_loop is not None else frozenset(
+            k for k in self._configured if not k.startswith("vision:")
+        )
         newest = loops[-1]
         present = {
             e.key for _, e in self._pending
             if newest.t_s - self.loop_window_s <= e.timestamp_s <= newest.t_s + self.loop_window_s
         }
-        return self._last_members - present
+        return expected - present
 
     def _apply(self, event: InputEvent, observations: list[PoseObservation]) -> None:
         key, value = event.key, event.value

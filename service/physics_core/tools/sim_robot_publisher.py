@@ -56,6 +56,9 @@ class RobotPublisher:
         self.current = (
             inst.getDoubleTopic(topic("total_current")).publish(opts) if topic("total_current") else None
         )
+        self.mechanisms = {
+            m.name: (m.kind, inst.getDoubleTopic(m.position_topic).publish(opts)) for m in config.mechanisms
+        }
         self.cameras = {}
         for camera in config.vision:
             if camera.kind == "limelight":
@@ -84,6 +87,12 @@ class RobotPublisher:
         if self.current is not None and current_a is not None:
             self.current.set(current_a, t_us)
 
+    def publish_mechanisms(self, t_s: float, t_us: int) -> None:
+        """Each ``[[mechanism]]`` moving slowly: metres for a linear one, degrees for a rotational."""
+        for kind, publisher in self.mechanisms.values():
+            wave = math.sin(0.8 * t_s)
+            publisher.set(0.4 + 0.3 * wave if kind == "linear" else 45.0 * wave, t_us)
+
     def publish_vision(self, camera: str, pose: Pose2, capture_us: int, latency_ms: float = 0.0) -> None:
         """A camera's pose: the NT time is the capture time (a Limelight array carries latency)."""
         kind, publisher = self.cameras[camera]
@@ -103,9 +112,10 @@ class RobotPublisher:
         for publisher in (self.pose, self.speeds, self.modules, self.accel, self.yaw, self.voltage, self.current):
             if publisher is not None:
                 publisher.close()
-        for _, publisher in self.cameras.values():
+        for _, publisher in list(self.cameras.values()) + list(self.mechanisms.values()):
             publisher.close()
         self.cameras.clear()
+        self.mechanisms.clear()
 
 
 @dataclass(frozen=True, slots=True)
@@ -230,6 +240,7 @@ def play(
             for camera in cameras:
                 publisher.publish_vision(camera, step.vision, t_us - int(latency_s * 1e6), latency_s * 1000)
         publisher.publish(step.sample, t_us, battery_v=battery_v, current_a=current_a)
+        publisher.publish_mechanisms(step.t_s, t_us)
         publisher.flush()
         if on_step is not None:
             on_step(step, t_us)
