@@ -222,3 +222,27 @@ def test_an_absurd_but_finite_position_never_puts_a_non_finite_value_on_the_wire
     for value in out:
         numbers = value.value if isinstance(value.value, tuple) else (value.value,)
         assert all(math.isfinite(v) for v in numbers), value
+
+
+def test_a_centre_of_mass_past_the_edge_reads_as_tipping_not_as_the_static_margin():
+    # An arm 5 kg reaching 2 m forward puts the centre of mass past the front wheels: the tree
+    # has no positive tipping limit, and the core must not fall back to the centred figure.
+    doc = {
+        "robot": {"mass_kg": 20.0, "footprint_m": [0.6, 0.6], "com_height_m": 0.2},
+        "mechanism": [
+            {"name": "Arm", "kind": "rotational", "mass_kg": 10.0, "axis": [0.0, -1.0, 0.0],
+             "mount_m": [0.0, 0.0, 0.3], "com_m": [2.0, 0.0, 0.0]},
+        ],
+    }
+    cfg = config(doc)
+    ext = MassTreeExtension(cfg)
+    core = PhysicsCore(cfg.robot_model())
+    ext.prepare(core, {ARM_KEY: 0.0})
+    assert ext.stability.worst_case_acceleration_mps2() <= 0.0
+    assert 0.0 < core.tipping_limit_mps2 < 0.01
+    for i in range(5):
+        core.update(PhysicsSample(0.02 * (i + 1), Pose2(0.0, 0.0, 0.0),
+                                  ChassisSpeeds(0.05 * i, 0.0, 0.0), None, Vector2(2.5, 0.0), 0.0))
+    analysis = core.analyze()
+    assert analysis.is_near_tipping
+    assert analysis.describe().startswith("tipping margin")

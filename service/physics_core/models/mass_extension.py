@@ -20,6 +20,9 @@ from physics_core.models.stability import StabilityModel, to_robot_frame
 
 __all__ = ["MassTreeExtension", "extensions_from_config", "input_key", "mechanism_links"]
 
+#: The limit handed to the core once the centre of mass is at or past the support edge.
+MIN_TIPPING_LIMIT_MPS2 = 1e-3
+
 
 def input_key(mechanism_name: str) -> str:
     """The extension-input key of a mechanism's position: the words Health/DegradedInputs shows,
@@ -117,12 +120,18 @@ class MassTreeExtension:
             self._dirty = False
 
     def prepare(self, core: Any, inputs: Mapping[str, Any]) -> None:
-        """Before ``core.update``: move the tree and hand the core its live tipping limit (None,
-        meaning the static limit, when the tree gives no positive finite one)."""
+        """Before ``core.update``: move the tree and hand the core its live tipping limit.
+
+        A centre of mass at or past the support edge leaves no positive limit; the core is then
+        given a tiny one, so any acceleration reads as far over the tipping limit instead of
+        falling back to the static (centred) figure, which would claim a margin that is gone."""
         self._absorb(inputs)
         self._refresh()
         limit = self.stability.worst_case_acceleration_mps2()
-        core.set_tipping_limit_mps2(limit if limit > 0.0 and math.isfinite(limit) else None)
+        if not math.isfinite(limit):
+            core.set_tipping_limit_mps2(None)
+        else:
+            core.set_tipping_limit_mps2(max(limit, MIN_TIPPING_LIMIT_MPS2))
 
     def degraded_inputs(self) -> tuple[str, ...]:
         names = []
