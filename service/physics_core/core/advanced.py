@@ -1,0 +1,666 @@
+"""The ADVANCED estimator: a Kalman filter over field velocity, accelerometer bias and wheel scale.
+
+The complementary observer (BALANCED) weights the wheels 0.98 unless the slip evidence says
+otherwise, and that evidence is an acceleration mismatch: wheels that spin up and then hold
+their speed ahead of a chassis held back by traction look trustworthy again within a few loops.
+This filter instead carries five states, ``(vx, vy)`` true field velocity, ``(bx, by)`` the
+accelerometer's robot-frame bias and ``s`` the wheel scale (wheel reading / true speed), and
+judges the wheels by their *velocity* innovation against the IMU-propagated velocity. A wheel
+reading whose normalised innovation (NIS) leaves the chi-square gate is de-weighted for as long
+as the mismatch lasts, so a lasting velocity mismatch keeps being noticed; the wheel noise also
+grows with the core's slip evidence. The covariance drives the published velocity std and the
+slip term of the confidence.
+
+Units: the published velocity is ``s * v``, the units of the odometry pose the core passes
+through (the robot's configured wheel radius), so ``pose + velocity * t`` stays consistent and a
+wrong wheel radius is shown (health names the scale, SensorDisagreement carries the wheels'
+distance from the IMU-anchored true velocity) rather than silently corrected.
+
+BALANCED runs beside it every loop (a few microseconds): its state is published whenever the
+filter has nothing to offer (no accelerometer reading) or has diverged (the wheels rejected for
+longer than the slip budget, the accepted innovations inconsistent with the covariance over a
+window, or a non-finite number); health says so. Plain floats only: the 5x5 covariance is a flat
+list written out by hand.
+"""
+
+from __future__ import annotations
+
+import math
+
+from physics_core.core.estimator import (
+    DISAGREEMENT_PENALTY,
+    REASON_THRESHOLD,
+    SLIP_PENALTY,
+    STALENESS_PENALTY,
+    PhysicalStateEstimator,
+)
+from physics_core.core.numerics import Ema, java_format, saturate
+from physics_core.core.types import (
+    ChassisSpeeds,
+    LocalizationQuality,
+    PhysicalRobotState,
+    Pose2,
+    Vector2,
+)
+
+__all__ = ["AdvancedStateEstimator", "FilterTuning"]
+
+#: Chi-square gate for the 2-dof wheel innovation (99.9 %): beyond it the wheels are de-weighted.
+NIS_GATE_2DOF = 13.82
+#: Loops in the innovation-consistency window.
+NIS_WINDOW_LOOPS = 25
+#: Mean NIS of the accepted wheel innovations over the window above which the filter is called
+#: inconsistent (2 is expected; 6 means it claims about 1.7x less uncertainty than it has).
+NIS_WINDOW_BOUND = 6.0
+#: After a fallback, the filter must stay consistent this long before its output is used again.
+RECOVERY_S = 0.5
+#: How long (sample seconds) health keeps saying that a fallback happened.
+FALLBACK_NOTICE_HOLD_S = 2.0
+#: A learned wheel scale is named in health once this far from 1 and three sigmas clear of it.
+SCALE_NOTICE_FRACTION = 0.02
+#: A state variance below this is clamped (keeps the covariance positive definite).
+MIN_VARIANCE = 1e-12
+
+
+class FilterTuning:
+    """The filter's noise model; every figure is a 1-sigma, in SI units."""
+
+    __slots__ = (
+        "wheel_noise_mps",
+        "wheel_lag_s",
+        "slip_wheel_noise_mps",
+        "accel_noise_mps2",
+        "accel_scale_error",
+        "bias_walk_mps2_per_sqrt_s",
+        "scale_walk_per_sqrt_s",
+        "initial_bias_mps2",
+        "initial_scale",
+        "anchor_velocity_mps",
+        "budget_s",
+    )
+
+    def __init__(
+        self,
+        wheel_noise_mps: float = 0.03,
+        wheel_lag_s: float = 0.02,
+        slip_wheel_noise_mps: float = 3.0,
+        accel_noise_mps2: float = 0.35,
+        accel_scale_error: float = 0.05,
+        bias_walk_mps2_per_sqrt_s: float = 0.005,
+        scale_walk_per_sqrt_s: float = 0.002,
+        initial_bias_mps2: float = 0.15,
+        initial_scale: float = 0.05,
+        anchor_velocity_mps: float = 0.05,
+        budget_s: float = 2.0,
+    ) -> None:
+        for name, value in (
+            ("wheel_noise_mps", wheel_noise_mps),
+            ("accel_noise_mps2", accel_noise_mps2),
+            ("initial_bias_mps2", initial_bias_mps2),
+            ("initial_scale", initial_scale),
+            ("anchor_velocity_mps", anchor_velocity_mps),
+            ("budget_s", budget_s),
+        ):
+            if not (value > 0.0) or math.isinf(value):
+                raise ValueError(f"FilterTuning.{name}: must be a positive finite number, got {value!r}")
+        for name, value in (
+            ("wheel_lag_s", wheel_lag_s),
+            ("slip_wheel_noise_mps", slip_wheel_noise_mps),
+            ("accel_scale_error", accel_scale_error),
+            ("bias_walk_mps2_per_sqrt_s", bias_walk_mps2_per_sqrt_s),
+            ("scale_walk_per_sqrt_s", scale_walk_per_sqrt_s),
+        ):
+            if not (value >= 0.0) or math.isinf(value):
+                raise ValueError(f"FilterTuning.{name}: must be a finite number >= 0, got {value!r}")
+        #: Encoder noise plus unmodelled wheel behaviour at a steady speed.
+        self.wheel_noise_mps = wheel_noise_mps
+        #: Wheels vs IMU timing mismatch: adds lag * |acceleration| to the wheel noise.
+        self.wheel_lag_s = wheel_lag_s
+        #: Extra wheel noise at full slip evidence (scaled by the core's distrust).
+        self.slip_wheel_noise_mps = slip_wheel_noise_mps
+        #: White accelerometer noise per sample, plus tilt and vibration.
+        self.accel_noise_mps2 = accel_noise_mps2
+        #: Fractional error of the accelerometer's own scale (grows the noise with |a|).
+        self.accel_scale_error = accel_scale_error
+        self.bias_walk_mps2_per_sqrt_s = bias_walk_mps2_per_sqrt_s
+        self.scale_walk_per_sqrt_s = scale_walk_per_sqrt_s
+        #: Prior sigmas: a typical MEMS bias, and how far a wheel radius is usually off.
+        self.initial_bias_mps2 = initial_bias_mps2
+        self.initial_scale = initial_scale
+        #: Velocity sigma when the filter (re)starts from the wheels.
+        self.anchor_velocity_mps = anchor_velocity_mps
+        #: Longest stretch the wheels may be rejected before the filter is called diverged.
+        self.budget_s = budget_s
+
+
+class AdvancedStateEstimator:
+    """Same interface and outputs as :class:`PhysicalStateEstimator`; see the module docstring."""
+
+    def __init__(
+        self,
+        tuning: FilterTuning | None = None,
+        balanced: PhysicalStateEstimator | None = None,
+        acceleration_smoothing: float = 0.25,
+    ) -> None:
+        self.tuning = tuning or FilterTuning()
+        self._balanced = balanced or PhysicalStateEstimator()
+        self._ax = Ema(acceleration_smoothing)
+        self._ay = Ema(acceleration_smoothing)
+        self._alpha = Ema(acceleration_smoothing)
+        self._nis_window = [0.0] * NIS_WINDOW_LOOPS
+        #: Seconds spent fallen back in total, and how many separate stretches (for logs/tests).
+        self.fallback_total_s = 0.0
+        self.fallback_count = 0
+        self.reset()
+
+    # --- state ---------------------------------------------------------------------------
+
+    def reset(self) -> None:
+        """Back to the unknown state: the filter forgets velocity, bias and scale."""
+        self._balanced.reset()
+        t = self.tuning
+        self._x = [0.0, 0.0, 0.0, 0.0, 1.0]
+        self._p = [0.0] * 25
+        self._p[12] = self._p[18] = t.initial_bias_mps2 * t.initial_bias_mps2
+        self._p[24] = t.initial_scale * t.initial_scale
+        self._live = False
+        self._last_t = math.nan
+        self._last_yaw = 0.0
+        self._state = self._balanced.state
+        self._fix_t: float | None = None
+        self._disagreement = 0.0
+        self._distrust = 0.0
+        self._rejected_s = 0.0
+        self._nis_window[:] = [0.0] * NIS_WINDOW_LOOPS
+        self._nis_sum = 0.0
+        self._nis_count = 0
+        self._nis_index = 0
+        self._fallback = False
+        self._fallback_reason = ""
+        self._fallback_started_t = math.nan
+        self._consistent_since_t = math.nan
+        self._fallback_ended_t = math.nan
+        self._last_fallback_s = 0.0
+        self._using_filter = False
+        self._out_vx = 0.0
+        self._out_vy = 0.0
+        self._ax.reset()
+        self._ay.reset()
+        self._alpha.reset()
+
+    @property
+    def state(self) -> PhysicalRobotState:
+        return self._state
+
+    @property
+    def initialized(self) -> bool:
+        return self._balanced.initialized
+
+    @property
+    def sensor_disagreement_mps(self) -> float:
+        """|wheels - IMU-anchored true velocity| while the filter runs (a wrong radius shows here)."""
+        return self._disagreement if self._using_filter else self._balanced.sensor_disagreement_mps
+
+    @property
+    def wheel_scale(self) -> float:
+        """Learned wheel reading / true speed (1.06: the wheels read 6 % fast)."""
+        return self._x[4]
+
+    @property
+    def wheel_scale_std(self) -> float:
+        return math.sqrt(self._p[24])
+
+    @property
+    def accelerometer_bias_mps2(self) -> Vector2:
+        """Learned accelerometer bias, robot frame."""
+        return Vector2(self._x[2], self._x[3])
+
+    @property
+    def using_filter(self) -> bool:
+        """True when the last published state is the filter's (not BALANCED's)."""
+        return self._using_filter
+
+    @property
+    def fallen_back(self) -> bool:
+        return self._fallback
+
+    @property
+    def fallback_reason(self) -> str:
+        return self._fallback_reason
+
+    def record_absolute_fix(self, timestamp_s: float) -> None:
+        self._fix_t = timestamp_s
+        self._balanced.record_absolute_fix(timestamp_s)
+
+    def health_profile(self) -> tuple[str, str]:
+        """(the profile whose output is published, the detail for ``healthy (...)``)."""
+        t = self._last_t
+        if self._fallback:
+            since = t - self._fallback_started_t
+            return "BALANCED", (
+                f": ADVANCED fell back {java_format(since, 1)} s ago ({self._fallback_reason})"
+            )
+        if not self._using_filter:
+            return "BALANCED", ": ADVANCED needs an accelerometer reading"
+        detail = ""
+        if t - self._fallback_ended_t < FALLBACK_NOTICE_HOLD_S:
+            detail = f", fell back to BALANCED for {java_format(self._last_fallback_s, 1)} s"
+        off = self._x[4] - 1.0
+        if abs(off) >= SCALE_NOTICE_FRACTION and abs(off) > 3.0 * self.wheel_scale_std:
+            way = "fast" if off > 0.0 else "slow"
+            detail += f", wheels read {java_format(abs(off) * 100.0, 0)}% {way}"
+        return "ADVANCED", detail
+
+    # --- the filter ----------------------------------------------------------------------
+
+    def _anchor(self, zx: float, zy: float) -> None:
+        """(Re)start the velocity from the wheels; bias and scale keep what they learned."""
+        x = self._x
+        p = self._p
+        s = x[4]
+        x[0] = zx / s
+        x[1] = zy / s
+        for i in (0, 1):
+            for j in range(5):
+                p[5 * i + j] = 0.0
+                p[5 * j + i] = 0.0
+        var = self.tuning.anchor_velocity_mps ** 2
+        p[0] = p[6] = var
+        self._live = True
+
+    def _restart_filter(self, zx: float, zy: float) -> None:
+        """After a divergence: forget the bias (the likely culprit) and start from the wheels."""
+        t = self.tuning
+        p = self._p
+        self._x[2] = self._x[3] = 0.0
+        for i in (2, 3):
+            for j in range(5):
+                p[5 * i + j] = 0.0
+                p[5 * j + i] = 0.0
+        p[12] = p[18] = t.initial_bias_mps2 * t.initial_bias_mps2
+        s = self._x[4]
+        if not (0.5 < s < 2.0) or not (p[24] > 0.0) or not math.isfinite(p[24]):
+            self._x[4] = 1.0
+            for j in range(5):
+                p[20 + j] = 0.0
+                p[5 * j + 4] = 0.0
+            p[24] = t.initial_scale * t.initial_scale
+        self._anchor(zx, zy)
+
+    def _predict(self, dt: float, ax_f: float, ay_f: float, cos_h: float, sin_h: float) -> None:
+        """v += R(h) (a_m - b) dt; P = F P F^T + Q, F only couples v to b."""
+        x = self._x
+        p = self._p
+        x[0] += ax_f * dt
+        x[1] += ay_f * dt
+        g00 = -cos_h * dt
+        g01 = sin_h * dt
+        g10 = -sin_h * dt
+        g11 = -cos_h * dt
+        for j in range(5):
+            p2 = p[10 + j]
+            p3 = p[15 + j]
+            p[j] += g00 * p2 + g01 * p3
+            p[5 + j] += g10 * p2 + g11 * p3
+        for i in range(0, 25, 5):
+            a2 = p[i + 2]
+            a3 = p[i + 3]
+            p[i] += g00 * a2 + g01 * a3
+            p[i + 1] += g10 * a2 + g11 * a3
+        t = self.tuning
+        a_norm = math.hypot(ax_f, ay_f)
+        accel_sigma_sq = t.accel_noise_mps2 ** 2 + (t.accel_scale_error * a_norm) ** 2
+        q_v = accel_sigma_sq * dt * dt
+        p[0] += q_v
+        p[6] += q_v
+        q_b = t.bias_walk_mps2_per_sqrt_s ** 2 * dt
+        p[12] += q_b
+        p[18] += q_b
+        p[24] += t.scale_walk_per_sqrt_s ** 2 * dt
+
+    def _wheel_update(self, zx: float, zy: float, r: float) -> tuple[float, float]:
+        """Fuse z = s v with noise variance ``r`` per axis, de-weighted beyond the gate.
+
+        Returns (NIS against the nominal noise, the de-weighting factor applied to ``r``).
+        """
+        x = self._x
+        p = self._p
+        s = x[4]
+        vx = x[0]
+        vy = x[1]
+        nux = zx - s * vx
+        nuy = zy - s * vy
+        u = [s * p[i] + vx * p[i + 4] for i in range(0, 25, 5)]
+        w = [s * p[i + 1] + vy * p[i + 4] for i in range(0, 25, 5)]
+        s00 = s * u[0] + vx * u[4] + r
+        s01 = s * w[0] + vx * w[4]
+        s11 = s * w[1] + vy * w[4] + r
+        det = s00 * s11 - s01 * s01
+        if not (det > 0.0):
+            return math.inf, math.inf
+        nis = (s11 * nux * nux - 2.0 * s01 * nux * nuy + s00 * nuy * nuy) / det
+        factor = 1.0
+        if nis > NIS_GATE_2DOF:
+            # Beyond the gate the reading is de-weighted by (NIS/gate)^2: its pull on the state
+            # then shrinks as the mismatch grows, instead of growing with it.
+            factor = (nis / NIS_GATE_2DOF) ** 2
+            extra = r * (factor - 1.0)
+            s00 += extra
+            s11 += extra
+            det = s00 * s11 - s01 * s01
+        inv00 = s11 / det
+        inv01 = -s01 / det
+        inv11 = s00 / det
+        for i in range(5):
+            ui = u[i]
+            wi = w[i]
+            k0 = ui * inv00 + wi * inv01
+            k1 = ui * inv01 + wi * inv11
+            x[i] += k0 * nux + k1 * nuy
+            row = 5 * i
+            for j in range(5):
+                p[row + j] -= k0 * u[j] + k1 * w[j]
+        self._condition()
+        return nis, factor
+
+    def _condition(self) -> None:
+        """Symmetrise P and keep its diagonal positive (rounding must not make it indefinite)."""
+        p = self._p
+        for i in range(5):
+            for j in range(i + 1, 5):
+                m = 0.5 * (p[5 * i + j] + p[5 * j + i])
+                p[5 * i + j] = m
+                p[5 * j + i] = m
+            d = 6 * i
+            if p[d] < MIN_VARIANCE:
+                p[d] = MIN_VARIANCE
+
+    def _finite(self) -> bool:
+        x = self._x
+        p = self._p
+        total = x[0] + x[1] + x[2] + x[3] + x[4] + p[0] + p[6] + p[12] + p[18] + p[24]
+        return math.isfinite(total) and 0.2 < x[4] < 5.0
+
+    def _push_nis(self, nis: float, accepted: bool) -> None:
+        """Window of accepted innovations: rejected ones are slip, not inconsistency."""
+        i = self._nis_index
+        old = self._nis_window[i]
+        value = nis if accepted else 0.0
+        self._nis_window[i] = value
+        self._nis_sum += value - old
+        self._nis_index = (i + 1) % NIS_WINDOW_LOOPS
+        if self._nis_count < NIS_WINDOW_LOOPS:
+            self._nis_count += 1
+
+    def _window_inconsistent(self) -> bool:
+        return (
+            self._nis_count >= NIS_WINDOW_LOOPS
+            and self._nis_sum / NIS_WINDOW_LOOPS > NIS_WINDOW_BOUND
+        )
+
+    def _enter_fallback(self, t: float, reason: str, zx: float, zy: float) -> None:
+        if not self._fallback:
+            self._fallback = True
+            self._fallback_started_t = t
+            self.fallback_count += 1
+        self._fallback_reason = reason
+        self._consistent_since_t = math.nan
+        self._rejected_s = 0.0
+        self._nis_window[:] = [0.0] * NIS_WINDOW_LOOPS
+        self._nis_sum = 0.0
+        self._nis_count = 0
+        self._restart_filter(zx, zy)
+
+    # --- one step -----------------------------------------------------------------------
+
+    def update(
+        self,
+        timestamp_s: float,
+        pose: Pose2,
+        robot_speeds: ChassisSpeeds,
+        robot_acceleration_mps2: Vector2 | None,
+        yaw_rate_rad_per_s: float,
+        slip: float,
+    ) -> PhysicalRobotState:
+        """One step; ``slip`` is the core's wheel distrust in [0, 1] (NaN counts as full)."""
+        balanced = self._balanced.update(
+            timestamp_s, pose, robot_speeds, robot_acceleration_mps2, yaw_rate_rad_per_s, slip
+        )
+        if slip >= 0.0:
+            distrust = 1.0 if slip > 1.0 else slip
+        else:
+            distrust = 0.0 if slip < 0.0 else 1.0  # NaN: trust the wheels least
+        heading = pose[2]
+        cos_h = math.cos(heading)
+        sin_h = math.sin(heading)
+        rvx = robot_speeds[0]
+        rvy = robot_speeds[1]
+        zx = rvx * cos_h - rvy * sin_h
+        zy = rvx * sin_h + rvy * cos_h
+        was_live = self._live
+        dt = timestamp_s - self._last_t
+        continuous = was_live and 0.0 < dt <= self._balanced.max_sample_gap_s
+        if self._fallback:
+            self.fallback_total_s += dt if dt > 0.0 else 0.0
+        self._last_t = timestamp_s
+
+        if robot_acceleration_mps2 is None:
+            # Nothing to propagate with: publish BALANCED and restart from the wheels next time.
+            self._live = False
+            self._rejected_s = 0.0
+            self._publish_balanced(balanced, yaw_rate_rad_per_s)
+            return self._state
+
+        x = self._x
+        if not continuous:
+            self._anchor(zx, zy)
+            self._rejected_s = 0.0
+            nis = 0.0
+            rejection = 0.0
+        else:
+            rax = robot_acceleration_mps2[0] - x[2]
+            ray = robot_acceleration_mps2[1] - x[3]
+            ax_f = rax * cos_h - ray * sin_h
+            ay_f = rax * sin_h + ray * cos_h
+            self._predict(dt, ax_f, ay_f, cos_h, sin_h)
+            t = self.tuning
+            lag = t.wheel_lag_s * math.hypot(ax_f, ay_f)
+            slip_sigma = distrust * t.slip_wheel_noise_mps
+            r = t.wheel_noise_mps ** 2 + lag * lag + slip_sigma * slip_sigma
+            nis, factor = self._wheel_update(zx, zy, r)
+            accepted = nis <= NIS_GATE_2DOF
+            rejection = 1.0 - 1.0 / factor if factor > 1.0 else 0.0
+            self._push_nis(nis, accepted)
+            self._rejected_s = 0.0 if accepted else self._rejected_s + dt
+            if not self._finite():
+                self._enter_fallback(timestamp_s, "filter went non-finite", zx, zy)
+            elif self._rejected_s > t.budget_s:
+                self._enter_fallback(timestamp_s, "wheels and IMU disagreed past the slip budget", zx, zy)
+            elif self._window_inconsistent():
+                self._enter_fallback(timestamp_s, "innovations inconsistent with the covariance", zx, zy)
+
+        if self._fallback:
+            if self._rejected_s == 0.0 and not self._window_inconsistent():
+                if self._consistent_since_t != self._consistent_since_t:
+                    self._consistent_since_t = timestamp_s
+                elif timestamp_s - self._consistent_since_t >= RECOVERY_S:
+                    self._fallback = False
+                    self._fallback_ended_t = timestamp_s
+                    self._last_fallback_s = timestamp_s - self._fallback_started_t
+            else:
+                self._consistent_since_t = math.nan
+
+        s = x[4]
+        vx_true = x[0]
+        vy_true = x[1]
+        self._disagreement = math.hypot(zx - vx_true, zy - vy_true) if continuous else 0.0
+        self._distrust = distrust if distrust > rejection else rejection
+
+        if self._fallback:
+            self._publish_balanced(balanced, yaw_rate_rad_per_s)
+            return self._state
+
+        out_vx = s * vx_true
+        out_vy = s * vy_true
+        if continuous and self._using_filter:
+            ax = self._ax.update((out_vx - self._out_vx) / dt)
+            ay = self._ay.update((out_vy - self._out_vy) / dt)
+            alpha = self._alpha.update((yaw_rate_rad_per_s - self._last_yaw) / dt)
+        elif self._using_filter is False and was_live and continuous:
+            # Back from BALANCED: carry its smoothed accelerations on.
+            acc = self._state.field_acceleration_mps2
+            ax, ay = acc[0], acc[1]
+            alpha = self._state.angular_acceleration_rad_per_s2
+        else:
+            ax = ay = alpha = 0.0
+            self._ax.reset()
+            self._ay.reset()
+            self._alpha.reset()
+        self._out_vx = out_vx
+        self._out_vy = out_vy
+        self._last_yaw = yaw_rate_rad_per_s
+        self._using_filter = True
+        self._state = PhysicalRobotState(
+            timestamp_s,
+            pose,
+            ChassisSpeeds(out_vx, out_vy, yaw_rate_rad_per_s),
+            Vector2(ax, ay),
+            alpha,
+            self._quality(timestamp_s),
+        )
+        return self._state
+
+    def _publish_balanced(self, balanced: PhysicalRobotState, yaw: float) -> None:
+        self._state = balanced
+        v = balanced.field_velocity
+        self._out_vx = v[0]
+        self._out_vy = v[1]
+        self._last_yaw = yaw
+        self._using_filter = False
+        acc = balanced.field_acceleration_mps2
+        # Seed the filter's smoothing with BALANCED's, so a hand-back is not a jump to zero.
+        self._ax.reset()
+        self._ay.reset()
+        self._alpha.reset()
+        self._ax.update(acc[0])
+        self._ay.update(acc[1])
+        self._alpha.update(balanced.angular_acceleration_rad_per_s2)
+
+    # --- quality --------------------------------------------------------------------------
+
+    def _velocity_std(self) -> float:
+        """1-sigma per axis of the published velocity s*v, from the covariance."""
+        x = self._x
+        p = self._p
+        s = x[4]
+        vx = x[0]
+        vy = x[1]
+        var_x = s * s * p[0] + vx * vx * p[24] + 2.0 * s * vx * p[4]
+        var_y = s * s * p[6] + vy * vy * p[24] + 2.0 * s * vy * p[9]
+        var = 0.5 * (var_x + var_y)
+        worst = self._balanced.velocity_std_range_mps[1]
+        if not (var > 0.0):
+            return worst if var != var else 0.0
+        std = math.sqrt(var)
+        return std if std < worst else worst
+
+    def _quality(self, t: float) -> LocalizationQuality:
+        """BALANCED's penalties, with the filter's distrust and disagreement and its covariance."""
+        base = self._balanced
+        if self._fix_t is None:
+            staleness = math.inf
+        else:
+            staleness = t - self._fix_t
+            if staleness < 0.0:
+                staleness = 0.0
+        staleness_penalty = STALENESS_PENALTY * saturate(staleness / base.absolute_fix_half_life_s)
+        slip_penalty = SLIP_PENALTY * saturate(self._distrust)
+        disagreement_penalty = DISAGREEMENT_PENALTY * saturate(
+            self._disagreement / base.residual_scale_mps
+        )
+        confidence = saturate(1.0 - (staleness_penalty + slip_penalty + disagreement_penalty))
+        degradation = 1.0 - confidence
+        t_best, t_worst = base.translation_std_range_m
+        r_best, r_worst = base.rotation_std_range_rad
+        worst = max(staleness_penalty, slip_penalty, disagreement_penalty)
+        if worst < REASON_THRESHOLD:
+            reason = "nominal"
+        elif worst == staleness_penalty:
+            if math.isinf(staleness):
+                reason = "no absolute fix yet"
+            else:
+                reason = f"vision stale {java_format(staleness, 1)} s"
+        elif worst == slip_penalty:
+            reason = f"wheel slip {java_format(self._distrust * 100.0, 0)}%"
+        else:
+            reason = f"wheels vs IMU disagree {java_format(self._disagreement, 2)} m/s"
+        return LocalizationQuality(
+            confidence,
+            t_best + (t_worst - t_best) * degradation,
+            r_best + (r_worst - r_best) * degradation,
+            self._velocity_std(),
+            staleness,
+            reason,
+        )
+
+    # --- velocity observations ------------------------------------------------------------
+
+    def apply_velocity_observation(self, field_velocity_mps: Vector2 | None, std_dev_mps: float) -> bool:
+        """Fuse a field-frame true velocity (m/s, 1-sigma ``std_dev_mps``) into both estimators."""
+        applied = self._balanced.apply_velocity_observation(field_velocity_mps, std_dev_mps)
+        if not applied:
+            return False
+        if not (self._live and self._using_filter):
+            self._state = self._balanced.state
+            return True
+        x = self._x
+        p = self._p
+        r = std_dev_mps * std_dev_mps
+        nux = field_velocity_mps[0] - x[0]
+        nuy = field_velocity_mps[1] - x[1]
+        u = [p[i] for i in range(0, 25, 5)]
+        w = [p[i + 1] for i in range(0, 25, 5)]
+        s00 = u[0] + r
+        s01 = w[0]
+        s11 = w[1] + r
+        det = s00 * s11 - s01 * s01
+        if not (det > 0.0):
+            return True
+        inv00 = s11 / det
+        inv01 = -s01 / det
+        inv11 = s00 / det
+        for i in range(5):
+            k0 = u[i] * inv00 + w[i] * inv01
+            k1 = u[i] * inv01 + w[i] * inv11
+            x[i] += k0 * nux + k1 * nuy
+            for j in range(5):
+                p[5 * i + j] -= k0 * u[j] + k1 * w[j]
+        self._condition()
+        if not self._finite():
+            self._enter_fallback(self._last_t, "filter went non-finite", self._out_vx, self._out_vy)
+            self._state = self._balanced.state
+            self._using_filter = False
+            return True
+        state = self._state
+        s = x[4]
+        out_vx = s * x[0]
+        out_vy = s * x[1]
+        self._out_vx = out_vx
+        self._out_vy = out_vy
+        q = state.quality
+        self._state = PhysicalRobotState(
+            state.timestamp_s,
+            state.pose,
+            ChassisSpeeds(out_vx, out_vy, state.field_velocity.omega_rad_per_s),
+            state.field_acceleration_mps2,
+            state.angular_acceleration_rad_per_s2,
+            LocalizationQuality(
+                q.confidence,
+                q.translation_std_m,
+                q.rotation_std_rad,
+                self._velocity_std(),
+                q.seconds_since_absolute_fix,
+                q.reason,
+            ),
+        )
+        return True
