@@ -8,7 +8,7 @@ and the clamps here match it so a robot switching between the two sees the same 
 from __future__ import annotations
 
 import math
-from decimal import ROUND_HALF_UP, Decimal
+from decimal import ROUND_HALF_UP, Decimal, localcontext
 
 
 def java_format(value: float, decimals: int) -> str:
@@ -18,7 +18,14 @@ def java_format(value: float, decimals: int) -> str:
     if math.isinf(value):
         return "Infinity" if value > 0 else "-Infinity"
     quantum = Decimal(1).scaleb(-decimals)
-    rounded = Decimal(repr(float(value))).quantize(quantum, rounding=ROUND_HALF_UP)
+    exact = Decimal(repr(float(value)))
+    if abs(value) < 1e15:
+        rounded = exact.quantize(quantum, rounding=ROUND_HALF_UP)
+    else:
+        # Beyond the default 28-digit context quantize would raise; widen it for this one value.
+        with localcontext() as ctx:
+            ctx.prec = 330 + decimals
+            rounded = exact.quantize(quantum, rounding=ROUND_HALF_UP)
     text = f"{rounded:f}"
     if text.startswith("-") and rounded == 0:
         # Java keeps the sign of a negative number that rounds to zero ("-0"), as does Decimal.
