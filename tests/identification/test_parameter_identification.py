@@ -248,3 +248,56 @@ def test_bad_configuration_is_rejected():
         FeedforwardIdentifier.simple("  ")
     with pytest.raises(ValueError):
         FeedforwardIdentifier.simple("Roller", forgetting_factor=1.5)
+
+
+def _feed_rows(ff: FeedforwardIdentifier, rows: np.ndarray) -> list[bool]:
+    """Feed [t, V, x, v] rows with a central-difference acceleration; returns 'recommended' per row."""
+    recommended = []
+    for k in range(1, rows.shape[0] - 1):
+        a = (rows[k + 1, 3] - rows[k - 1, 3]) / (rows[k + 1, 0] - rows[k - 1, 0])
+        ff.add_sample(rows[k, 1], rows[k, 3], a)
+        recommended.append(ff.recommendation() is not None)
+    return recommended
+
+
+def test_with_noise_the_recommendation_waits_for_varied_data_and_then_recovers_the_gains():
+    from physics_core.identification.offline import fit_feedforward
+
+    from ._synth import sysid_tests
+
+    tests = sysid_tests(0.3, 1.2, 0.08, noise=0.02, seed=11)
+    ff = FeedforwardIdentifier.simple("Roller")
+    first = _feed_rows(ff, tests["slow-forward"])
+    # Not from the first samples of the ramp: only once the speed has varied enough.
+    assert not any(first[:200]) and any(first)
+    for name in ("fast-forward", "slow-backward", "fast-backward"):
+        _feed_rows(ff, tests[name])
+    rec = ff.recommendation()
+    assert rec is not None
+    assert rec.kV == pytest.approx(1.2, rel=0.02)
+    assert rec.kS == pytest.approx(0.3, abs=0.05)
+    # The online model has the acceleration as a regressor, so acceleration noise pulls kA low
+    # (errors in variables); SysId's form, with acceleration as the dependent variable, does not.
+    # That is why `identify` uses SysId's form, and the docs say so.
+    assert rec.kA < 0.8 * 0.08
+
+    from physics_core.adapters.recordings.mechanism_log import MechanismRecording
+
+    order = ("slow-forward", "fast-forward", "slow-backward", "fast-backward")
+    rows = np.vstack([tests[k] for k in order])
+    bounds = np.cumsum([0] + [tests[k].shape[0] for k in order])
+    rec_off = MechanismRecording(
+        "Roller", rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3], None, None, "rad",
+        tuple((k, int(bounds[i]), int(bounds[i + 1])) for i, k in enumerate(order)),
+    )
+    offline = fit_feedforward([rec_off])
+    assert offline.gains["kA"] == pytest.approx(0.08, rel=0.1)
+
+
+def test_with_noise_a_constant_speed_record_never_gets_one():
+    rng = np.random.default_rng(4)
+    ff = FeedforwardIdentifier.simple("Roller")
+    for _ in range(20000):
+        v = 5.0 + 0.02 * rng.standard_normal()
+        ff.add_sample(0.3 + 1.2 * 5.0 + 0.05 * rng.standard_normal(), v, 0.4 * rng.standard_normal())
+    assert ff.recommendation() is None

@@ -245,7 +245,7 @@ def _data_problems(
     problems: list[str] = []
     unit_text = f"{units}/s"
     velocity_span = float(np.ptp(rows.velocity)) if rows.velocity.size else 0.0
-    position_span = max((float(np.ptp(r.position)) for r in recordings if len(r)), default=0.0)
+    position_span = max((float(np.ptp(r.position)) for r in recordings if r.time_s.size), default=0.0)
     peak_volts = float(np.max(np.abs(rows.voltage_v))) if rows.voltage_v.size else 0.0
     moving_count = int(rows.moving.sum())
     if velocity_span == 0.0 and position_span == 0.0 and peak_volts >= _DEAD_ENCODER_VOLTS:
