@@ -9,11 +9,12 @@ is how ``--without accelerometer`` asks what a sensor was worth.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from physics_core.core.numerics import java_format
 from physics_core.core.telemetry import TelemetryValue
+from physics_core.extensions import FrameContext
 from physics_core.core.types import (
     PhysicalRobotState,
     PhysicsAnalysis,
@@ -26,10 +27,12 @@ __all__ = ["PhysicsReplay", "ReplayFrame", "ReplayResult", "WITHOUT_INPUTS", "wi
 
 @dataclass(frozen=True, slots=True)
 class ReplayFrame:
-    """One robot loop to replay: the sample and the observations that arrived with it."""
+    """One robot loop to replay: the sample, the observations that arrived with it, and the
+    latest values of the other inputs (power, extension topics) keyed as the assembler keys them."""
 
     sample: PhysicsSample
     observations: tuple[Any, ...] = ()
+    inputs: Mapping[str, Any] = field(default_factory=dict)
 
 
 def _strip(sample: PhysicsSample, **changes: Any) -> PhysicsSample:
@@ -47,11 +50,13 @@ def _strip(sample: PhysicsSample, **changes: Any) -> PhysicsSample:
 
 #: ``--without`` names -> the transform that removes that sensor from every frame.
 WITHOUT_INPUTS: dict[str, Callable[[ReplayFrame], ReplayFrame]] = {
-    "accelerometer": lambda f: ReplayFrame(_strip(f.sample, robot_acceleration_mps2=None), f.observations),
-    "module-states": lambda f: ReplayFrame(_strip(f.sample, module_states=None), f.observations),
-    "yaw-rate": lambda f: ReplayFrame(_strip(f.sample, yaw_rate_rad_per_s=None), f.observations),
+    "accelerometer": lambda f: ReplayFrame(
+        _strip(f.sample, robot_acceleration_mps2=None), f.observations, f.inputs
+    ),
+    "module-states": lambda f: ReplayFrame(_strip(f.sample, module_states=None), f.observations, f.inputs),
+    "yaw-rate": lambda f: ReplayFrame(_strip(f.sample, yaw_rate_rad_per_s=None), f.observations, f.inputs),
     "vision": lambda f: ReplayFrame(
-        f.sample, tuple(o for o in f.observations if not isinstance(o, PoseObservation))
+        f.sample, tuple(o for o in f.observations if not isinstance(o, PoseObservation)), f.inputs
     ),
 }
 
@@ -139,8 +144,10 @@ class PhysicsReplay:
                 converted.append(ReplayFrame(frame))
             elif isinstance(frame, ReplayFrame):
                 converted.append(frame)
-            else:  # an assembler frame: anything with .sample and .observations
-                converted.append(ReplayFrame(frame.sample, tuple(frame.observations)))
+            else:  # an assembler frame: anything with .sample, .observations and .inputs
+                converted.append(
+                    ReplayFrame(frame.sample, tuple(frame.observations), dict(getattr(frame, "inputs", {})))
+                )
         if not converted:
             raise ValueError("PhysicsReplay: there is nothing to replay (no samples)")
         self.frames: tuple[ReplayFrame, ...] = tuple(converted)
@@ -164,9 +171,17 @@ class PhysicsReplay:
         transform: Callable[[ReplayFrame], ReplayFrame] | None = None,
         *,
         keep_telemetry: bool = False,
+        extensions: Sequence[Any] = (),
+        flight_time_s: float | None = None,
         progress: Callable[[int, int], None] | None = None,
     ) -> ReplayResult:
-        """Run every frame through ``factory()``'s fresh core: observations, then the update."""
+        """Run every frame through ``factory()``'s fresh core, in the daemon's order.
+
+        Per frame: each extension's ``prepare`` (the mass tree's live tipping limit), the update,
+        the frame's observations, the analysis; with ``keep_telemetry``, the core's telemetry,
+        each extension's ``step`` and the launch values, exactly as the daemon publishes them.
+        ``extensions`` must be fresh for this run, as the core is.
+        """
         core = factory()
         states: list[PhysicalRobotState] = []
         analyses: list[PhysicsAnalysis] = []
@@ -175,20 +190,32 @@ class PhysicsReplay:
         last_collision_s = -math.inf
         total = len(self.frames)
         every = max(1, total // 200)
+        preparers = [e.prepare for e in extensions if hasattr(e, "prepare")]
         for index, frame in enumerate(self.frames):
             if transform is not None:
                 frame = transform(frame)
+            for prepare in preparers:
+                prepare(core, frame.inputs)
+            state = core.update(frame.sample)
             for observation in frame.observations:
                 core.observe(observation)
-            states.append(core.update(frame.sample))
             analysis = core.analyze()
+            states.append(state)
             analyses.append(analysis)
             event = analysis.last_collision
             if event is not None and event.timestamp_s > last_collision_s:
                 last_collision_s = event.timestamp_s
                 collisions += 1
-            if keep_telemetry:
-                telemetry.append(tuple(core.telemetry()))
+            if keep_telemetry or extensions:
+                values = core.telemetry()
+                if extensions:
+                    context = FrameContext(frame.sample, state, analysis, frame.inputs, core)
+                    for extension in extensions:
+                        values.extend(extension.step(context))
+                if keep_telemetry:
+                    if values:
+                        values.extend(launch_values(core, flight_time_s))
+                    telemetry.append(tuple(values))
             if progress is not None and index % every == 0:
                 progress(index, total)
         if progress is not None:
@@ -203,3 +230,21 @@ class PhysicsReplay:
             health.describe(),
             tuple(health.degraded_inputs),
         )
+
+
+def launch_values(core: Any, flight_time_s: float | None) -> list[TelemetryValue]:
+    """The ``Launch/*`` topics of CONTRACT 4.2 for the core's current state (as the daemon's)."""
+    launch = core.predict_launch_state()
+    pose = launch.pose
+    velocity = launch.field_velocity
+    values = [
+        TelemetryValue("Launch/Pose", "struct:Pose2d", (pose[0], pose[1], pose[2])),
+        TelemetryValue("Launch/Velocity", "struct:Translation2d", (velocity[0], velocity[1])),
+        TelemetryValue("Launch/DelaySeconds", "double", launch.release_delay_s, "s"),
+        TelemetryValue("Launch/Confidence", "double", launch.quality.confidence),
+    ]
+    if flight_time_s is not None:
+        values.append(
+            TelemetryValue("Launch/MissRadiusMeters", "double", launch.miss_radius_m(flight_time_s), "m")
+        )
+    return values

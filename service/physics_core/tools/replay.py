@@ -71,11 +71,24 @@ def core_factory(config: PhysicsConfig, drop: tuple[str, ...] = ()) -> Callable[
     return build
 
 
-def assembler_for(config: PhysicsConfig, max_pending: int = 2000):
-    """The SampleAssembler the daemon builds for this config.
+def extensions_for(config: PhysicsConfig) -> list:
+    """Fresh frame extensions for ``config`` (the mass tree, identifiers ...), as the daemon builds."""
+    from physics_core.tools.daemon import build_extensions
 
-    An offline reader assembles a whole recording at once, so it passes a ``max_pending`` that
-    holds every event (the daemon's bound only protects it from a robot with no drivetrain).
+    return build_extensions(config)
+
+
+def extension_topics(extensions) -> dict[str, tuple[str, str]]:
+    """topic -> (key, NT type) of every extra input the extensions read."""
+    return {t.topic: (t.key, t.nt_type) for e in extensions for t in e.input_topics()}
+
+
+def assembler_for(config: PhysicsConfig, extension_inputs: dict[str, str] | None = None,
+                  max_pending: int = 2000):
+    """The SampleAssembler the daemon builds for this config (``daemon.build_assembler``).
+
+    A recording without the daemon's batch markers is assembled at once, so the caller passes a
+    ``max_pending`` that holds every event (the daemon's bound only protects a live service).
     """
     from physics_core.adapters.assembly import SampleAssembler
 
@@ -87,6 +100,8 @@ def assembler_for(config: PhysicsConfig, max_pending: int = 2000):
         module_count=len(config.drivetrain.module_positions_m),
         cameras={camera.name: camera.std_dev_m for camera in config.vision},
         optional_keys=optional,
+        extension_inputs=extension_inputs or {},
+        hold_s=config.service.stale_after_s,
         max_pending=max_pending,
     )
 
@@ -109,8 +124,11 @@ def load_recording(path: str | Path, config: PhysicsConfig) -> LoadedRecording:
     from physics_core.adapters.assembly import input_name
     from physics_core.adapters.recordings.wpilog import read_inputs
 
-    recorded = read_inputs(path, config)
-    assembler = assembler_for(config, max_pending=max(2000, len(recorded.events) + 1))
+    topics = extension_topics(extensions_for(config))
+    recorded = read_inputs(path, config, extra_topics=topics)
+    extension_inputs = {key: nt_type for key, nt_type in topics.values()}
+    pending = 2000 if recorded.batch_ends else max(2000, len(recorded.events) + 1)
+    assembler = assembler_for(config, extension_inputs, max_pending=pending)
     frames = []
     problems: list[str] = []
     start = 0
@@ -133,6 +151,19 @@ def load_recording(path: str | Path, config: PhysicsConfig) -> LoadedRecording:
         problems,
         degraded,
         recorded.outputs,
+    )
+
+
+def run_like_the_daemon(replay: PhysicsReplay, config: PhysicsConfig, *, drop: tuple[str, ...] = (),
+                        keep_telemetry: bool = False, progress=None) -> ReplayResult:
+    """One replay with a fresh core and fresh extensions for ``config``; ``drop`` removes inputs."""
+    return replay.run(
+        core_factory(config, drop=drop),
+        without(*drop) if drop else None,
+        keep_telemetry=keep_telemetry,
+        extensions=extensions_for(config),
+        flight_time_s=config.launch.flight_time_s,
+        progress=progress,
     )
 
 
@@ -210,15 +241,15 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {len(loaded.problems)} value(s) dropped while assembling, first: {loaded.problems[0]}")
 
     progress = _ProgressBar("replaying") if sys.stderr.isatty() and replay.sample_count >= PROGRESS_MIN_FRAMES else None
-    result = replay.run(factory, keep_telemetry=bool(args.out), progress=progress)
+    result = run_like_the_daemon(replay, config, keep_telemetry=bool(args.out), progress=progress)
     print(result.describe())
     print(f"health at the end: {result.health_status}")
     if other_factory is not None:
-        other_result = replay.run(other_factory)
+        other_result = run_like_the_daemon(replay, other)
         print(f"vs {other.source}: {other_result.describe()}")
         print(result.compare_to(other_result))
     for name_without in args.without:
-        without_result = replay.run(core_factory(config, drop=(name_without,)), without(name_without))
+        without_result = run_like_the_daemon(replay, config, drop=(name_without,))
         print(f"without {name_without}: {without_result.describe()}")
         print(f"with vs without {name_without}: {result.compare_to(without_result)}")
     if args.out:

@@ -314,8 +314,17 @@ def _normalise(topic: str) -> str:
     return strip_entry_prefixes(topic)
 
 
-def read_inputs(path: str | Path, config, *, keep_outputs: bool = True) -> RecordedInputs:
+def read_inputs(
+    path: str | Path,
+    config,
+    *,
+    extra_topics: dict[str, tuple[str, str]] | None = None,
+    keep_outputs: bool = True,
+) -> RecordedInputs:
     """Read a .wpilog into input events for ``config``'s inputs (see the module docstring).
+
+    ``extra_topics`` maps the topics frame extensions read (mechanism positions, identifier
+    voltages) to their (key, declared NT type), so a replay feeds its extensions too.
 
     Per-module state entries (``[inputs] module_state_topics``) are combined into one
     ``module_states`` event whenever one of them changes and all of them are known; when one of
@@ -334,6 +343,10 @@ def read_inputs(path: str | Path, config, *, keep_outputs: bool = True) -> Recor
             wanted[_normalise(topic)] = (key, "pose2d")
     for camera in config.vision:
         wanted[_normalise(camera.topic)] = (f"vision:{camera.name}", camera.kind)
+    extension_types: dict[str, str] = {}
+    for topic, (key, nt_type) in (extra_topics or {}).items():
+        wanted.setdefault(_normalise(topic), (key, "pose2d"))
+        extension_types[key] = nt_type
     module_topics = tuple(getattr(config, "module_state_topics", ()) or ())
     per_module = {_normalise(t): i for i, t in enumerate(module_topics)}
     if per_module:
@@ -409,7 +422,10 @@ def read_inputs(path: str | Path, config, *, keep_outputs: bool = True) -> Recor
                 if all(m is not None for m in module_latest):
                     events.append(_event("module_states", t_s, tuple(ModuleState(*m) for m in module_latest)))
                 continue
-            event = decode_wire(key, t_s, _NT_TYPE.get(type_string, type_string), value, camera_kind=camera_kind)
+            event = decode_wire(
+                key, t_s, _NT_TYPE.get(type_string, type_string), value,
+                camera_kind=camera_kind, extension_type=extension_types.get(key),
+            )
             if event is not None:
                 events.append(event)
     except RecordingError:
