@@ -101,3 +101,24 @@ def test_nothing_to_replay_is_refused():
         PhysicsReplay.of([])
     with pytest.raises(ValueError, match="samples are required"):
         PhysicsReplay.of(None)
+
+
+def test_the_progress_bar_draws_in_place_and_ends_the_line():
+    import io
+
+    from physics_core.tools.replay import _ProgressBar
+
+    stream = io.StringIO()
+    bar = _ProgressBar("replaying", stream)
+    bar(0, 4)
+    bar(2, 4)
+    bar(4, 4)
+    text = stream.getvalue()
+    assert text.count("\r") == 3 and text.endswith("100.0%\n")
+    assert "[###############               ]  50.0%" in text
+
+
+def test_a_replay_reports_progress_to_the_end():
+    seen = []
+    PhysicsReplay.of(samples(12)).run(blind_core, progress=lambda done, total: seen.append((done, total)))
+    assert seen[0] == (0, 12) and seen[-1] == (12, 12)
