@@ -45,6 +45,8 @@ __all__ = ["PhysicsClient"]
 
 _NAN = math.nan
 _OPTIONS = ntcore.PubSubOptions(keepDuplicates=True)
+#: A sample this far ahead of the robot's now (s) is from an earlier boot, not clock-sync error.
+FUTURE_SAMPLE_TOLERANCE_S = 0.1
 
 
 class PhysicsClient:
@@ -120,6 +122,10 @@ class PhysicsClient:
         age_s = now_s - sample.value
         if age_s > self.max_sample_age_s:
             return f"lost - sample {age_s:.1f} s old"
+        if age_s < -FUTURE_SAMPLE_TOLERANCE_S:
+            # After a reboot the service's last values from the old boot are re-sent on
+            # reconnect: a sample stamped ahead of this clock belongs to another boot.
+            return "lost - sample from before the robot clock restarted"
         return None
 
     def is_lost(self) -> bool:
