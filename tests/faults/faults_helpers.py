@@ -1,0 +1,133 @@
+"""Helpers for the fault suite: loopback servers on free ports, bounded waits, and a robot side
+that publishes hand-made values (wrong types, odd bytes, chosen timestamps) and reads every
+output back."""
+
+from __future__ import annotations
+
+import math
+import socket
+import threading
+import time
+from collections import defaultdict
+
+import ntcore
+from wpimath.geometry import Pose2d, Rotation2d, Translation2d
+from wpimath.kinematics import ChassisSpeeds, SwerveModuleState
+
+ROOT = "/Catalyst/Physics/"
+ROBOT_OPTIONS = ntcore.PubSubOptions(sendAll=True, keepDuplicates=True)
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def start_server(port: int) -> ntcore.NetworkTableInstance:
+    """A robot-side NT4 server on loopback only, NT3 off, no persistent file."""
+    inst = ntcore.NetworkTableInstance.create()
+    inst.startServer("", "127.0.0.1", 0, port)
+    return inst
+
+
+def stop_server(inst: ntcore.NetworkTableInstance) -> None:
+    inst.stopServer()
+    ntcore.NetworkTableInstance.destroy(inst)
+
+
+def wait_for(condition, timeout_s: float, poll_s: float = 0.005) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(poll_s)
+    return bool(condition())
+
+
+def non_finite(value) -> bool:
+    values = value if isinstance(value, (list, tuple)) else [value]
+    return any(isinstance(v, float) and not math.isfinite(v) for v in values)
+
+
+class Outputs:
+    """Every value the service publishes under its root, with server times (listener closed in
+    ``close``: a live listener at exit aborts the process)."""
+
+    def __init__(self, inst: ntcore.NetworkTableInstance, prefix: str = ROOT) -> None:
+        self.prefix = prefix
+        self.values: dict[str, list[tuple[int, object]]] = defaultdict(list)
+        self.types: dict[str, str] = {}
+        self.lock = threading.Lock()
+        self._sub = ntcore.MultiSubscriber(
+            inst, [prefix], ntcore.PubSubOptions(sendAll=True, keepDuplicates=True, pollStorage=1000)
+        )
+        self._listener = ntcore.NetworkTableListener.createListener(
+            self._sub, ntcore.EventFlags.kValueAll, self._on_value
+        )
+
+    def _on_value(self, event: ntcore.Event) -> None:
+        data = event.data
+        with self.lock:
+            self.values[data.topic.getName()].append((data.value.server_time(), data.value.value()))
+            self.types[data.topic.getName()] = data.topic.getTypeString()
+
+    def series(self, suffix: str) -> list:
+        with self.lock:
+            return [v for _, v in self.values.get(self.prefix + suffix, [])]
+
+    def last(self, suffix: str):
+        series = self.series(suffix)
+        return series[-1] if series else None
+
+    def non_finite(self) -> list[str]:
+        with self.lock:
+            return sorted({name for name, series in self.values.items() for _, v in series if non_finite(v)})
+
+    def close(self) -> None:
+        self._listener.close()
+        del self._sub
+
+
+class HandRobot:
+    """Robot code publishing the drivetrain (and whatever else a test asks for) with explicit
+    capture times on the server's own clock, one flush per loop."""
+
+    def __init__(self, inst: ntcore.NetworkTableInstance) -> None:
+        self.inst = inst
+        self.pose = inst.getStructTopic("/Catalyst/Swerve/Pose", Pose2d).publish(ROBOT_OPTIONS)
+        self.speeds = inst.getStructTopic("/Catalyst/Swerve/ChassisSpeeds", ChassisSpeeds).publish(ROBOT_OPTIONS)
+        self.modules = inst.getStructArrayTopic("/Catalyst/Swerve/ModuleStates", SwerveModuleState).publish(ROBOT_OPTIONS)
+        self.accel = inst.getStructTopic("/Catalyst/IMU/Acceleration", Translation2d).publish(ROBOT_OPTIONS)
+        self.yaw = inst.getDoubleTopic("/Catalyst/IMU/YawRate").publish(ROBOT_OPTIONS)
+        self.camera = inst.getStructTopic("/Catalyst/Vision/front/Pose", Pose2d).publish(ROBOT_OPTIONS)
+        self._extra: dict[str, object] = {}
+        self.x_m = 0.0
+
+    def generic(self, topic: str, type_string: str):
+        """A publisher of any type on any topic (kept for the life of the robot)."""
+        key = topic + "|" + type_string
+        if key not in self._extra:
+            self._extra[key] = self.inst.getTopic(topic).genericPublish(type_string, ROBOT_OPTIONS)
+        return self._extra[key]
+
+    def loop(self, t_us: int, *, vx_mps: float = 1.0, accel=(0.0, 0.0), yaw: float | None = 0.0,
+             camera: bool = False, modules: bool = True, flush: bool = True) -> None:
+        self.x_m += vx_mps * 0.02
+        self.pose.set(Pose2d(self.x_m, 0.0, Rotation2d(0.0)), t_us)
+        self.speeds.set(ChassisSpeeds(vx_mps, 0.0, 0.0), t_us)
+        if modules:
+            self.modules.set([SwerveModuleState(vx_mps, Rotation2d(0.0))] * 4, t_us)
+        if accel is not None:
+            self.accel.set(Translation2d(*accel), t_us)
+        if yaw is not None:
+            self.yaw.set(yaw, t_us)
+        if camera:
+            self.camera.set(Pose2d(self.x_m, 0.0, Rotation2d(0.0)), t_us - 20_000)
+        if flush:
+            self.inst.flush()
+
+    def close(self) -> None:
+        for publisher in (self.pose, self.speeds, self.modules, self.accel, self.yaw, self.camera):
+            publisher.close()
+        self._extra.clear()
