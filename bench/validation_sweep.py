@@ -60,7 +60,20 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=50)
     parser.add_argument("--profile", default="BALANCED")
+    parser.add_argument("--reference-robot-only", action="store_true",
+                        help="only scenario 1 and the hard-launch guard on the reference's robot (quick, for 200 seeds)")
     args = parser.parse_args()
+    if args.reference_robot_only:
+        robot, modules, delay = robots()["reference validator (55 kg, 0.70 m, mu 1.0)"]
+        improvements, launches = [], 0
+        for seed in range(args.seeds):
+            validator = PhysicsValidator(robot, modules, seed=seed, release_delay_s=delay, profile=args.profile)
+            improvements.append(validator.fused_velocity_beats_encoders().metrics["improvement"])
+            launches += validator.hard_launch_is_not_a_collision().passed
+        print(f"reference robot, seeds 0-{args.seeds - 1}: fused-velocity improvement "
+              f"{min(improvements):.4f} / {statistics.fmean(improvements):.4f} / {max(improvements):.4f} "
+              f"(reference 0.4106 / 0.4578 / 0.5166); hard launch guard passes on {launches}/{args.seeds}")
+        return
     for label, (robot, modules, delay) in robots().items():
         started = time.perf_counter()
         all_pass = 0
