@@ -408,7 +408,7 @@ def test_profiles_parse_from_their_names(core_robot, name):
     assert make(core_robot, profile=name).profile.value == name.upper()
 
 
-@pytest.mark.parametrize("profile", ["BALANCED", "ADVANCED", "SYSTEMCORE"])
+@pytest.mark.parametrize("profile", ["BALANCED", "SYSTEMCORE"])  # ADVANCED: tests/advanced
 def test_the_reserved_profiles_behave_as_balanced(core_robot, profile):
     runs = []
     for p in ("BALANCED", profile):

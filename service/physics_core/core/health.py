@@ -60,6 +60,8 @@ class PhysicsHealth:
     degraded_inputs: tuple[str, ...] = ()
     notice: str | None = None
     dropped_samples: int = 0
+    #: Appended inside ``healthy (...)`` after the profile, e.g. ", fell back to BALANCED for 0.4 s".
+    profile_detail: str = ""
 
     @property
     def is_healthy(self) -> bool:
@@ -81,7 +83,7 @@ class PhysicsHealth:
                 parts.append("missing " + ", ".join(missing))
             parts.extend(other)
             return "degraded - " + "; ".join(parts)
-        return f"healthy ({self.profile})"
+        return f"healthy ({self.profile}{self.profile_detail})"
 
 
 class InputWatch:
@@ -90,7 +92,6 @@ class InputWatch:
     __slots__ = (
         "expected",
         "last_seen_s",
-        "ever_seen",
         "problems",
         "_zero_accel_loops",
         "_zero_yaw_loops",
@@ -98,8 +99,8 @@ class InputWatch:
 
     def __init__(self, expected_inputs: frozenset[str]) -> None:
         self.expected = frozenset(expected_inputs)
+        #: input -> robot time of its last good value; an input never seen has no key.
         self.last_seen_s: dict[str, float] = {}
-        self.ever_seen: set[str] = set()
         #: input -> qualifier ("invalid", "frozen", "wrong count") while the problem lasts.
         self.problems: dict[str, str] = {}
         self._zero_accel_loops = 0
@@ -108,7 +109,6 @@ class InputWatch:
     def arrived(self, name: str, t_s: float) -> None:
         """A good value of ``name`` arrived with the sample at ``t_s``."""
         self.last_seen_s[name] = t_s
-        self.ever_seen.add(name)
         problem = self.problems.get(name)
         if problem is not None and problem != "frozen":
             del self.problems[name]
@@ -164,7 +164,7 @@ class InputWatch:
             problem = self.problems.get(name)
             if problem is not None:
                 out.append(f"{name} ({problem})")
-            elif name not in self.ever_seen:
+            elif name not in self.last_seen_s:
                 if name in self.expected:
                     out.append(name)
             elif name != VISION and latest_sample_s is not None:

@@ -14,6 +14,7 @@ from typing import Iterable
 
 from physics_core.core import health as _health
 from physics_core.core.disturbance import CollisionDetector, DisturbanceEstimator
+from physics_core.core.advanced import AdvancedStateEstimator
 from physics_core.core.estimator import PhysicalStateEstimator
 from physics_core.core.health import InputWatch, PhysicsHealth, sample_age_s
 from physics_core.core.numerics import Ema
@@ -55,7 +56,8 @@ _DEG_PER_RAD = 180.0 / math.pi
 
 
 class Profile(enum.Enum):
-    """How much of the pipeline runs. ADVANCED and SYSTEMCORE behave as BALANCED (reserved)."""
+    """How much of the pipeline runs. ADVANCED adds the Kalman estimator (core/advanced.py);
+    SYSTEMCORE behaves as BALANCED (reserved) and says so in health."""
 
     MINIMAL = "MINIMAL"
     BALANCED = "BALANCED"
@@ -143,7 +145,9 @@ class PhysicsCore:
         self._static_tipping_limit_mps2 = self._drivetrain.max_tipping_acceleration_mps2()
         self._tipping_limit_mps2 = self._static_tipping_limit_mps2
 
-        self._estimator = PhysicalStateEstimator()
+        self._estimator: PhysicalStateEstimator | AdvancedStateEstimator = (
+            AdvancedStateEstimator() if self.profile is Profile.ADVANCED else PhysicalStateEstimator()
+        )
         self._predictor = StatePredictor()
         self._launch_predictor = LaunchStatePredictor(self.release_delay_s)
         self._slip = (
@@ -482,10 +486,19 @@ class PhysicsCore:
             if last_t - self._notice_t < _health.NOTICE_HOLD_S:
                 notice = _health.CLOCK_WENT_BACK
         now = _bounded(now_s, math.inf)
+        if isinstance(self._estimator, AdvancedStateEstimator):
+            profile, detail = self._estimator.health_profile()
+        else:
+            # SYSTEMCORE is reserved and runs BALANCED: health names what actually runs.
+            if self.profile is Profile.SYSTEMCORE:
+                profile, detail = Profile.BALANCED.value, ", SYSTEMCORE is reserved"
+            else:
+                profile, detail = self.profile.value, ""
         return PhysicsHealth(
             running=self._estimator.initialized,
             sample_age_s=sample_age_s(now if now is not None else math.nan, last_t),
-            profile=self.profile.value,
+            profile=profile,
+            profile_detail=detail,
             degraded_inputs=self._watch.degraded(last_t),
             notice=notice,
             dropped_samples=self.dropped_sample_count,
