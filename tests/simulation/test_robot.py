@@ -206,3 +206,22 @@ def test_bad_construction_is_refused_with_one_line():
         SensorModel(wheel_radius_error=-1.0)
     with pytest.raises(ValueError, match="at least one module"):
         SimulatedRobot(VALIDATOR_ROBOT, ())
+
+
+def test_friction_scale_is_clamped_at_zero_and_refuses_nan():
+    s = sim()
+    s.set_friction_scale(-1.0)
+    assert s.friction_scale == 0.0 and s.traction_limit_mps2 == 0.0
+    with pytest.raises(ValueError, match="set_friction_scale: must be a finite number, got nan"):
+        s.set_friction_scale(float("nan"))
+
+
+def test_velocity_controlled_wheels_hold_their_speed_through_a_hit():
+    s = sim(wheel_model=WheelModel.VELOCITY_CONTROLLED)
+    s.command(2.0)
+    s.step(40)
+    s.apply_push(0.0, -20.0)
+    s.step()
+    assert s.true_velocity_mps.y == pytest.approx(-0.4)
+    assert s.wheel_velocity_mps.y == pytest.approx(0.0, abs=1e-9)
+    assert s.wheel_velocity_mps.x == pytest.approx(2.0, abs=1e-6)

@@ -259,7 +259,10 @@ class SimulatedRobot:
 
     def set_friction_scale(self, scale: float) -> None:
         """Multiplies the traction limit (clamped at 0): a slick patch slips every wheel alike."""
-        self._friction_scale = max(0.0, float(scale)) if scale == scale else 1.0
+        scale = float(scale)
+        if not math.isfinite(scale):
+            raise ValueError(f"SimulatedRobot.set_friction_scale: must be a finite number, got {scale!r}")
+        self._friction_scale = max(0.0, scale)
 
     @property
     def friction_scale(self) -> float:
@@ -310,7 +313,6 @@ class SimulatedRobot:
             tau = self.velocity_time_constant_s
             desired_x = (target_x - self._vx) / tau
             desired_y = (target_y - self._vy) / tau
-            wheel_x = wheel_y = 0.0  # set below
 
         desired = math.hypot(desired_x, desired_y)
         if desired > limit and desired > _EPS:
@@ -330,13 +332,12 @@ class SimulatedRobot:
         self._vy += self._ay * dt
 
         if self.wheel_model is WheelModel.VELOCITY_CONTROLLED:
-            if not self._slipping and not pushed:
-                # Gripping: the wheels roll with the chassis.
-                wheel_x, wheel_y = self._vx, self._vy
-            elif pushed and not self._slipping:
-                # A hit moves the chassis; the controllers hold the wheels at their speed.
-                pass
-            self._wheel_vx, self._wheel_vy = wheel_x, wheel_y
+            # Slipping, the wheels run at their controlled speed ahead of the chassis; a hit moves
+            # the chassis while the controllers hold the wheels' speed; otherwise they roll with it.
+            if self._slipping or pushed:
+                self._wheel_vx, self._wheel_vy = wheel_x, wheel_y
+            else:
+                self._wheel_vx, self._wheel_vy = self._vx, self._vy
         elif self._slipping:
             self._wheel_vx += desired_x * dt
             self._wheel_vy += desired_y * dt
