@@ -114,3 +114,38 @@ def test_replay_cli_says_what_is_wrong_with_a_bad_file(tmp_path, capsys):
         log.append_double("NT:/Other", 1, 1.0)
     assert cli.main(["replay", str(empty)]) == 2
     assert "no drivetrain samples to replay" in capsys.readouterr().err
+
+
+def test_bad_values_in_a_recording_are_dropped_and_named_never_replayed_as_nan(tmp_path, capsys):
+    from physics_core.adapters.recordings.wpilog import WpilogRecorder
+
+    path = tmp_path / "bad.wpilog"
+    nan = float("nan")
+    with WpilogRecorder(path) as log:
+        for i in range(60):
+            t = 1_000_000 + 20_000 * i
+            pose = (0.04 * i, 0.0, 0.0) if i != 20 else (nan, 0.0, 0.0)
+            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", pose)
+            speeds = b"\x00" * 8 if i == 30 else (2.0, 0.0, 0.0)
+            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", speeds)
+            modules = [(2.0, 0.0)] * (3 if 40 <= i < 45 else 4)
+            log.append_struct("NT:/Catalyst/Swerve/ModuleStates", t + 200, "struct:SwerveModuleState[]", modules)
+            accel = (float("inf"), 0.0) if i == 50 else (0.0, 0.0)
+            log.append_struct("NT:/Catalyst/IMU/Acceleration", t + 300, "struct:Translation2d", accel)
+            log.append_double("NT:/Catalyst/IMU/YawRate", t + 400 if i != 10 else t - 500_000, 0.0)
+    out = tmp_path / "out.wpilog"
+    assert cli.main(["replay", str(path), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "value(s) dropped while assembling" in printed
+    entries = {}
+    for record in DataLogReader(str(out)):
+        if record.isStart():
+            entries[record.getStartData().entry] = record.getStartData().type
+            continue
+        if record.isControl():
+            continue
+        kind = entries[record.getEntry()]
+        if kind == "double":
+            assert math.isfinite(record.getDouble())
+        elif kind == "double[]":
+            assert all(math.isfinite(v) for v in record.getDoubleArray())
