@@ -149,3 +149,10 @@ def test_bad_values_in_a_recording_are_dropped_and_named_never_replayed_as_nan(t
             assert math.isfinite(record.getDouble())
         elif kind == "double[]":
             assert all(math.isfinite(v) for v in record.getDoubleArray())
+
+
+def test_replay_lists_a_recordings_entries_to_map_them(capsys):
+    assert cli.main(["replay", REAL_LOG, "--list-entries"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    pose = next(line for line in lines if line.startswith("/Chassis/Pose "))
+    assert pose.split() == ["/Chassis/Pose", "struct:Pose2d", "3212"]

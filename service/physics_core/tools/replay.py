@@ -34,6 +34,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="also replay without this input, to see what it was worth: " + ", ".join(WITHOUT_INPUTS),
     )
     parser.add_argument("--out", metavar="OUT.wpilog", help="write the replayed outputs to this .wpilog")
+    parser.add_argument("--list-entries", action="store_true",
+                        help="list the recording's entries (name, type, values) to map them in [inputs], and stop")
 
 
 def expected_inputs(config: PhysicsConfig) -> frozenset[str]:
@@ -197,6 +199,20 @@ class _ProgressBar:
         self.stream.flush()
 
 
+def _list_entries(path: str) -> int:
+    from physics_core.adapters.recordings.wpilog import read_entries
+
+    try:
+        entries = read_entries(path)
+    except RecordingError as exc:
+        print(str(exc), file=sys.stderr)
+        return 2
+    width = min(60, max((len(e.name) for e in entries), default=4))
+    for entry in sorted(entries, key=lambda e: e.name):
+        print(f"{entry.name:<{width}}  {entry.type_string:<28} {entry.count:>7}")
+    return 0
+
+
 def _load_config(path: str | None) -> PhysicsConfig:
     return load_config(path) if path else default_config()
 
@@ -217,6 +233,8 @@ def run(args: argparse.Namespace) -> int:
     except (ConfigurationError, ValueError) as exc:
         print(f"{args.config or 'built-in example robot'}: {exc}", file=sys.stderr)
         return 2
+    if args.list_entries:
+        return _list_entries(args.log)
     try:
         loaded = load_recording(args.log, config)
     except RecordingError as exc:
