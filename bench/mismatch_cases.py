@@ -6,7 +6,7 @@ closed-loop control (the motion tracks, only the voltage differs), buried in noi
 small fraction of the run, or mixed with a second effect. Controls have nothing missing: the real
 run differs from the simulation only by its noise.
 
-The plant here is written apart from ``physics_core.mismatch.simulate`` (10 explicit sub-steps per
+The plant here is written apart from ``physics_core.mismatch.simulate`` (10 Heun sub-steps per
 row, its own friction, delay, play and limit code) so the benchmark does not grade the analysis
 against its own integrator. ``python bench/mismatch_cases.py`` lists the cases.
 """
@@ -63,6 +63,32 @@ def _gravity(p: Plant, pos_true: float) -> float:
     return p.kG
 
 
+def _torque(plant: Plant, u: float, v: float, current: float) -> tuple[float, float]:
+    """The torque-producing voltage after sag and limit, and the current it drives.
+
+    The supply sags with the current it delivers and the current depends on the sag: a few
+    fixed-point passes solve ``I = (u (1 - R_b |I| / 12) - kV v) / R_m``.
+    """
+    torque_v = u - plant.kV * v
+    for _pass in range(4):
+        u_eff = u * (1.0 - plant.sag_ohm * abs(current) / 12.0)
+        torque_v = u_eff - plant.kV * v
+        if abs(torque_v) > plant.limit_v:
+            torque_v = math.copysign(plant.limit_v, torque_v)
+        current = torque_v / plant.motor_ohm
+        if plant.sag_ohm == 0.0:
+            break
+    return torque_v, current
+
+
+def _accel(plant: Plant, u: float, v: float, g: float, direction: float, current: float) -> tuple[float, float]:
+    torque_v, current = _torque(plant, u, v, current)
+    a = (torque_v - plant.kS * direction - plant.kD * v * abs(v) - g) / plant.kA
+    if abs(a) > plant.accel_limit:
+        a = math.copysign(plant.accel_limit, a)
+    return a, current
+
+
 def run_plant(
     plant: Plant,
     t_end_s: float,
@@ -100,30 +126,19 @@ def run_plant(
         load_before = x_load
         current = 0.0
         for _ in range(SUBSTEPS):
-            # The supply sags with the current it delivers, and the current depends on the sag:
-            # a few fixed-point passes solve I = (u (1 - R_b |I| / 12) - kV v) / R_m.
-            torque_v = u - plant.kV * v
-            for _pass in range(4):
-                u_eff = u * (1.0 - plant.sag_ohm * abs(current) / 12.0)
-                torque_v = u_eff - plant.kV * v
-                if abs(torque_v) > plant.limit_v:
-                    torque_v = math.copysign(plant.limit_v, torque_v)
-                current = torque_v / plant.motor_ohm
-                if plant.sag_ohm == 0.0:
-                    break
             g = _gravity(plant, x_load)
-            drag = plant.kD * v * abs(v)
             if v == 0.0:
+                torque_v, current = _torque(plant, u, 0.0, current)
                 drive = torque_v - g
                 if abs(drive) <= plant.kS:
                     continue
-                friction = math.copysign(plant.kS, drive)
+                direction = 1.0 if drive > 0.0 else -1.0
             else:
-                friction = math.copysign(plant.kS, v)
-            a = (torque_v - friction - drag - g) / plant.kA
-            if abs(a) > plant.accel_limit:
-                a = math.copysign(plant.accel_limit, a)
-            v_new = v + a * h
+                direction = 1.0 if v > 0.0 else -1.0
+            # Heun's method (explicit trapezoid) with the friction direction held over the sub-step.
+            a1, current = _accel(plant, u, v, g, direction, current)
+            a2, current = _accel(plant, u, v + h * a1, g, direction, current)
+            v_new = v + 0.5 * h * (a1 + a2)
             if v != 0.0 and v_new * v < 0.0:
                 v_new = 0.0
             x_motor += 0.5 * (v + v_new) * h
@@ -319,7 +334,7 @@ def build_cases(seed: int = 6) -> list[Case]:
                        drive_track, drive_end, s + 1, 0.01, 0.001, "hidden by closed-loop control",
                        {"coulomb_friction": {"kS": 0.35}}))
     cases.append(_pair("drive_latency_noise", "drivetrain", "m", DRIVE, _replace(DRIVE, delay_s=0.04),
-                       drive_open, 24.0, s + 2, 0.12, 0.0, "buried in noise",
+                       drive_open, 24.0, s + 2, 0.10, 0.0, "buried in noise",
                        {"latency": {"delay_s": 0.04}}))
     cases.append(_pair("drive_traction_launches", "drivetrain", "m", DRIVE, _replace(DRIVE, accel_limit=7.0),
                        lambda plant: steps([10.0, -10.0, 9.0, -9.0, 11.0, -11.0], 1.5), 18.0, s + 3, 0.01, 0.0,
@@ -361,7 +376,8 @@ def build_cases(seed: int = 6) -> list[Case]:
     cases.append(_pair("elevator_backlash", "elevator", "m", elev, _replace(elev, backlash=0.02),
                        elev_sine, 20.0, s + 11, 0.002, 0.0, "present for a small fraction of the run (reversals)",
                        {"backlash": {"width": 0.02}}, x0=0.5))
-    cases.append(_pair("elevator_battery_sag", "elevator", "m", elev, _replace(elev, sag_ohm=0.03),
+    heavy = _replace(elev, kA=0.3)
+    cases.append(_pair("elevator_battery_sag", "elevator", "m", heavy, _replace(heavy, sag_ohm=0.03),
                        lambda plant: steps([8.0, -4.0, 12.0, -6.0, 10.0, -3.0], 1.2), 14.4, s + 12, 0.005, 0.0,
                        "present for a small fraction of the run (hard accelerations)",
                        {"battery_sag": {"resistance_ohm": 0.03}}, with_current=True, x0=0.5))

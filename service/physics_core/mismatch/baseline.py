@@ -2,8 +2,10 @@
 
 From a simulation recording the baseline is the feedforward ``V = kS sgn v + kV v + kA a [+ kG |
 + kG cos(theta + offset)]`` fitted by least squares on the simulation's own motion, with every term
-the fit cannot tell from zero (under four standard errors, or under 1 % of the voltage) left out, so
-the comparison is the simulation's physics against reality and never a fit to the real data.
+the fit cannot tell from zero (under four standard errors, or under 1 % of the acceleration) left
+out, so the comparison is the simulation's physics against reality and never a fit to the real data.
+The least-squares gains are then polished on the simulation's forward-simulated velocity (output
+error), because on smooth motion a noisy velocity biases an equation-error kA badly.
 """
 
 from __future__ import annotations
@@ -13,7 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from physics_core.mismatch.simulate import MechanismData, MechanismModel, Prepared, prepare
+from dataclasses import replace
+
+from physics_core.mismatch.simulate import MechanismData, MechanismModel, Prepared, prepare, simulate_rows
 
 __all__ = ["MOTORS", "MotorSpec", "BaselineFit", "identify_baseline", "parse_baseline_terms", "spec_sheet_baseline"]
 
@@ -133,6 +137,10 @@ def identify_baseline(sim: MechanismData) -> BaselineFit:
     model = MechanismModel(
         kind=sim.kind, kS=max(0.0, values["kS"]), kV=values["kV"], kA=values["kA"], kG=kg, offset_rad=offset
     )
+    free = ["kV", "kA"] + [name for name in ("kS", "kG") if name not in dropped and (name != "kG" or kg != 0.0)]
+    if sim.kind == "arm" and kg != 0.0:
+        free.append("offset_rad")
+    model = refine_output_error(model, prep, tuple(free))
     return BaselineFit(
         model=model,
         source="identified from the simulation recording",
@@ -239,3 +247,74 @@ def spec_sheet_baseline(
     if kind == "arm" and mass_kg is not None and arm_com_m is not None:
         kG = mass_kg * GRAVITY_MPS2 * arm_com_m / torque_per_volt
     return MechanismModel(kind=kind, kS=0.0, kV=kV, kA=kA, kG=kG)
+
+
+def _training_subset(prep: Prepared, max_rows: int) -> tuple[tuple[int, int, bool], ...]:
+    """Training blocks, thinned evenly to at most ``max_rows`` rows (as held-out-free blocks)."""
+    train = [(b0, b1, False) for b0, b1, held in prep.blocks if not held]
+    total = sum(b1 - b0 for b0, b1, _ in train)
+    if total <= max_rows or not train:
+        return tuple(train)
+    step = total / max_rows
+    return tuple(train[int(i * step)] for i in range(max(1, int(len(train) / step))))
+
+
+def refine_output_error(
+    model: MechanismModel, prep: Prepared, free: tuple[str, ...], iterations: int = 6, max_rows: int = 6000
+) -> MechanismModel:
+    """Levenberg-Marquardt on the forward-simulated velocity of the training blocks.
+
+    ``kV`` and ``kA`` move in log space (they stay positive); ``kS`` stays non-negative. Returns
+    the starting model unchanged if no step improves the fit.
+    """
+    sub = replace(prep, blocks=_training_subset(prep, max_rows))
+    positive = {"kV", "kA"}
+
+    def vector(m: MechanismModel) -> np.ndarray:
+        return np.array([math.log(getattr(m, f)) if f in positive else getattr(m, f) for f in free])
+
+    def build(x: np.ndarray) -> MechanismModel:
+        values = {f: (math.exp(v) if f in positive else float(v)) for f, v in zip(free, x)}
+        if "kS" in values:
+            values["kS"] = max(0.0, values["kS"])
+        return replace(model, **values)
+
+    def residual(m: MechanismModel) -> np.ndarray:
+        predicted = simulate_rows(m, sub, "all")
+        ok = np.isfinite(predicted)
+        return sub.velocity_s[ok] - predicted[ok]
+
+    x = vector(model)
+    r = residual(model)
+    cost = float(r @ r)
+    damping = 1e-3
+    for _ in range(iterations):
+        jac = np.empty((r.size, x.size))
+        for j in range(x.size):
+            h = 1e-4 * max(1.0, abs(x[j])) if free[j] in positive else 1e-4 * max(0.05, abs(x[j]))
+            xh = x.copy()
+            xh[j] += h
+            rh = residual(build(xh))
+            if rh.size != r.size:
+                return build(x)
+            jac[:, j] = (r - rh) / h  # d(prediction)/dx
+        jtj = jac.T @ jac
+        grad = jac.T @ r
+        improved = False
+        for _attempt in range(4):
+            try:
+                step = np.linalg.solve(jtj + damping * np.diag(np.diag(jtj) + 1e-12), grad)
+            except np.linalg.LinAlgError:
+                break
+            trial = x + step
+            rt = residual(build(trial))
+            cost_t = float(rt @ rt) if rt.size == r.size else math.inf
+            if cost_t < cost:
+                x, r, cost = trial, rt, cost_t
+                damping = max(1e-6, damping / 3.0)
+                improved = True
+                break
+            damping *= 10.0
+        if not improved:
+            break
+    return build(x)

@@ -47,13 +47,18 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Parameter:
-    """One fitted quantity: its contract key, unit, bounds and the value meaning "absent"."""
+    """One fitted quantity: its contract key, unit, bounds and the value meaning "absent".
+
+    ``negligible`` is the smallest departure from ``initial`` that is a physical finding rather
+    than the baseline's own identification error or the controller's resolution.
+    """
 
     key: str
     unit: str
     lower: float
     upper: float
     initial: float
+    negligible: float = 0.0
 
     def __post_init__(self) -> None:
         if not self.lower <= self.initial <= self.upper:
@@ -92,12 +97,51 @@ def _accel_cost(prep: Prepared, model: MechanismModel, rows: np.ndarray) -> floa
     return float(np.mean(r * r)) if r.size else math.inf
 
 
+def _velocity_cost(prep: Prepared, model: MechanismModel) -> float:
+    """Mean squared error of the forward-simulated velocity on the training blocks."""
+    predicted = simulate_rows(model, prep, "train")
+    ok = ~prep.heldout & np.isfinite(predicted)
+    r = prep.velocity_s[ok] - predicted[ok]
+    return float(np.mean(r * r)) if r.size else math.inf
+
+
+def polish_output_error(
+    prep: Prepared, build: Callable[[float], MechanismModel], param: Parameter, start: float, iterations: int = 2
+) -> float:
+    """Gauss-Newton steps on the forward-simulated training velocity, from ``start``.
+
+    The equation error weighs every row by its acceleration, which on real data is mostly the
+    differentiation's noise; the velocity the simulation is scored on is the fairer judge.
+    """
+    theta = start
+    predicted = simulate_rows(build(theta), prep, "train")
+    ok = ~prep.heldout & np.isfinite(predicted)
+    r = prep.velocity_s[ok] - predicted[ok]
+    cost = float(r @ r)
+    span = param.upper - param.lower if math.isfinite(param.upper - param.lower) else max(1.0, abs(theta))
+    for _ in range(iterations):
+        h = 1e-3 * max(abs(theta), 1e-3 * span) if theta != 0 else 1e-4 * span
+        probe = simulate_rows(build(theta + h), prep, "train")[ok]
+        column = (probe - predicted[ok]) / h
+        denom = float(column @ column)
+        if denom <= 0.0 or not math.isfinite(denom):
+            break
+        trial = min(param.upper, max(param.lower, theta + float(column @ r) / denom))
+        trial_pred = simulate_rows(build(trial), prep, "train")
+        rt = prep.velocity_s[ok] - trial_pred[ok]
+        cost_t = float(rt @ rt)
+        if not cost_t < cost:
+            break
+        theta, predicted, r, cost = trial, trial_pred, rt, cost_t
+    return theta
+
+
 def fit_linear(
     prep: Prepared,
     model: MechanismModel,
     build: Callable[[float], MechanismModel],
     param: Parameter,
-    iterations: int = 3,
+    iterations: int = 4,
 ) -> float | None:
     """Gauss-Newton on the training equation error for one parameter, clamped to its bounds."""
     rows = _train_rows(prep)
@@ -111,10 +155,10 @@ def fit_linear(
         step_theta = theta + h if theta + h <= param.upper else theta - h
         a1 = predict_acceleration(build(step_theta), prep)[rows]
         column = (a1 - a0) / (step_theta - theta)  # the regressor: d(acceleration)/d(parameter)
+        r = prep.accel_s[rows] - a0
         denom = float(column @ column)
         if denom <= 0.0 or not math.isfinite(denom):
             return None
-        r = prep.accel_s[rows] - a0
         theta_new = min(param.upper, max(param.lower, theta + float(column @ r) / denom))
         if abs(theta_new - theta) <= 1e-9 * max(1.0, abs(theta)):
             theta = theta_new
@@ -190,8 +234,11 @@ class _LinearEffect:
 
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
         param = self.parameter(prep, model)
-        value = fit_linear(prep, model, lambda x: self.apply(model, {self.key: x}), param)
-        return None if value is None else {self.key: value}
+        build = lambda x: self.apply(model, {self.key: x})  # noqa: E731
+        value = fit_linear(prep, model, build, param)
+        if value is None:
+            return None
+        return {self.key: polish_output_error(prep, build, param, value)}
 
 
 class CoulombFriction(_LinearEffect):
@@ -201,7 +248,7 @@ class CoulombFriction(_LinearEffect):
     key = "kS"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("kS", "V", -abs(model.kS), 6.0, 0.0)
+        return Parameter("kS", "V", -abs(model.kS), 6.0, 0.0, negligible=0.02)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
         return replace(model, kS=model.kS + params["kS"])
@@ -217,7 +264,7 @@ class ViscousFriction(_LinearEffect):
     key = "kV_extra"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("kV_extra", "V per unit/s", -0.9 * model.kV, 5.0 * model.kV, 0.0)
+        return Parameter("kV_extra", "V per unit/s", -0.9 * model.kV, 5.0 * model.kV, 0.0, negligible=0.02 * model.kV)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
         return replace(model, kV=model.kV + params["kV_extra"])
@@ -234,7 +281,7 @@ class QuadraticDrag(_LinearEffect):
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
         vmax = max(float(np.max(np.abs(prep.velocity_s))), 1e-6)
-        return Parameter("kD", "V per (unit/s)^2", 0.0, 12.0 / (vmax * vmax), 0.0)
+        return Parameter("kD", "V per (unit/s)^2", 0.0, 12.0 / (vmax * vmax), 0.0, negligible=0.02 * model.kV / vmax)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
         return replace(model, kD=model.kD + params["kD"])
@@ -250,7 +297,7 @@ class Gravity(_LinearEffect):
     key = "kG"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("kG", "V", -12.0, 12.0, 0.0)
+        return Parameter("kG", "V", -12.0, 12.0, 0.0, negligible=0.02)
 
     def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
         if model.kind not in ("elevator", "arm", "simple"):
@@ -271,7 +318,7 @@ class BatterySag(_LinearEffect):
     key = "resistance_ohm"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("resistance_ohm", "ohm", 0.0, 0.5, 0.0)
+        return Parameter("resistance_ohm", "ohm", 0.0, 0.5, 0.0, negligible=0.002)
 
     def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
         if prep.data.current_a is None:
@@ -292,7 +339,7 @@ class Inertia(_LinearEffect):
     key = "kA_scale"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("kA_scale", "", 0.2, 5.0, 1.0)
+        return Parameter("kA_scale", "", 0.2, 5.0, 1.0, negligible=0.05)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
         return replace(model, inertia_scale=model.inertia_scale * params["kA_scale"])
@@ -300,8 +347,11 @@ class Inertia(_LinearEffect):
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
         # Linear in 1/scale: fit w = 1/scale - 1 and convert, so Gauss-Newton is exact.
         wparam = Parameter("w", "", 1.0 / 5.0 - 1.0, 1.0 / 0.2 - 1.0, 0.0)
-        w = fit_linear(prep, model, lambda x: self.apply(model, {"kA_scale": 1.0 / (1.0 + x)}), wparam)
-        return None if w is None else {"kA_scale": 1.0 / (1.0 + w)}
+        build = lambda x: self.apply(model, {"kA_scale": 1.0 / (1.0 + x)})  # noqa: E731
+        w = fit_linear(prep, model, build, wparam)
+        if w is None:
+            return None
+        return {"kA_scale": 1.0 / (1.0 + polish_output_error(prep, build, wparam, w))}
 
     def describe(self, params: dict[str, float], units: str) -> str:
         return f"{params['kA_scale']:.2f} times the simulated inertia (kA_scale = {params['kA_scale']:.3f})"
@@ -340,7 +390,7 @@ class GravityOffset(_SearchEffect):
     key = "offset_deg"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("offset_deg", "deg", -60.0, 60.0, 0.0)
+        return Parameter("offset_deg", "deg", -60.0, 60.0, 0.0, negligible=1.0)
 
     def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
         if model.kind != "arm":
@@ -355,6 +405,7 @@ class GravityOffset(_SearchEffect):
     def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
         return np.linspace(-60.0, 60.0, 25)
 
+
     def describe(self, params: dict[str, float], units: str) -> str:
         return f"the arm's centre of mass sits {params['offset_deg']:.1f} deg off its assumed angle"
 
@@ -362,15 +413,15 @@ class GravityOffset(_SearchEffect):
 class Latency(_SearchEffect):
     """A delay between command and response: the motor sees the voltage ``delay_s`` late.
 
-    A delay shorter than 1.5 recording periods cannot be told from the sampling itself, so it is
-    not offered as a finding.
+    A delay shorter than 1.5 recording periods cannot be told from the sampling itself, so that
+    is its ``negligible`` size.
     """
 
     name = "latency"
     key = "delay_s"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("delay_s", "s", 0.0, 0.25, 0.0)
+        return Parameter("delay_s", "s", 0.0, 0.25, 0.0, negligible=1.5 * prep.dt_s)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
         return replace(model, delay_s=model.delay_s + params["delay_s"])
@@ -378,11 +429,6 @@ class Latency(_SearchEffect):
     def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
         return np.arange(0.0, 0.25 + 1e-9, prep.dt_s)
 
-    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
-        found = super().fit(prep, model)
-        if found is None or found["delay_s"] < 1.5 * prep.dt_s:
-            return None
-        return found
 
     def describe(self, params: dict[str, float], units: str) -> str:
         return f"a delay between command and response: delay_s = {params['delay_s']:.3f} s"
@@ -437,13 +483,14 @@ class Gain(_SearchEffect):
     key = "scale"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("scale", "", 0.5, 2.0, 1.0)
+        return Parameter("scale", "", 0.5, 2.0, 1.0, negligible=0.01)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
         return replace(model, gain_scale=model.gain_scale * params["scale"])
 
     def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
         return np.geomspace(0.5, 2.0, 29)
+
 
     def describe(self, params: dict[str, float], units: str) -> str:
         return f"measured motion {params['scale']:.3f} times the true motion (wheel radius, gearing or encoder conversion)"
@@ -500,9 +547,13 @@ class Backlash(_SearchEffect):
         return Parameter("width", "unit", 0.0, math.inf, 0.0)
 
     def _reversals(self, prep: Prepared) -> int:
-        moving = np.abs(prep.velocity_s) > 3.0 * prep.motion_floor
-        signs = np.sign(prep.velocity_s[moving])
-        return int(np.count_nonzero(np.diff(signs)))
+        """Sign changes of the clearly-moving velocity, counted inside each segment."""
+        count = 0
+        for _, start, stop in prep.data.segments:
+            v = prep.velocity_s[start:stop]
+            signs = np.sign(v[np.abs(v) > 3.0 * prep.motion_floor])
+            count += int(np.count_nonzero(np.diff(signs)))
+        return count
 
     def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
         if self._reversals(prep) < 2:
@@ -527,7 +578,7 @@ class Backlash(_SearchEffect):
             r = measured[ok] - predicted[ok]
             return float(np.mean(r * r)) if r.size else math.inf
 
-        grid = np.concatenate([[0.0], np.geomspace(stroke * 1e-3, stroke * 0.3, 10)])
+        grid = np.concatenate([[0.0], np.geomspace(stroke * 1e-3, stroke, 20)])
         value = fit_search(cost, grid, refine_steps=8)
         return None if value is None else {"width": max(0.0, value)}
 

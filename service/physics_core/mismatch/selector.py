@@ -34,7 +34,7 @@ __all__ = [
 ]
 
 Z_THRESHOLD = 4.0
-MIN_RELATIVE_GAIN = 0.03
+MIN_RELATIVE_GAIN = 0.01
 #: Two corrections this correlated, whose held-out fits differ by fewer noise spreads than
 #: ``LOOKALIKE_Z``, are look-alikes: the data cannot say which one is there.
 LOOKALIKE_CORRELATION = 0.9
@@ -138,6 +138,7 @@ class _Trial:
     rmse: float
     gain: float
     z: float
+    chosen: tuple[tuple[Effect, dict[str, float]], ...]
 
 
 def _heldout_rmse(prep: Prepared, predicted: np.ndarray) -> float:
@@ -165,6 +166,25 @@ def _build(base: MechanismModel, chosen: list[tuple[Effect, dict[str, float]]], 
         if i != skip:
             model = effect.apply(model, params)
     return model
+
+
+def _joint_refit(
+    baseline: MechanismModel, chosen: list[tuple[Effect, dict[str, float]]], prep: Prepared, passes: int = 1
+) -> list[tuple[Effect, dict[str, float]]]:
+    """Backfitting: refit each chosen effect with the others held, ``passes`` times.
+
+    Like orthogonal matching pursuit re-solving every selected coefficient, this lets an effect
+    chosen early give back what it absorbed of one chosen later (inertia standing in for a delay).
+    """
+    out = list(chosen)
+    if len(out) < 2:
+        return out
+    for _pass in range(passes):
+        for i, (effect, params) in enumerate(out):
+            refit = effect.fit(prep, _build(baseline, out, skip=i))
+            if refit is not None:
+                out[i] = (effect, refit)
+    return out
 
 
 def select(
@@ -202,13 +222,21 @@ def select(
             params = effect.fit(prep, current)
             if params is None:
                 continue
-            model = effect.apply(current, params)
+            param = effect.parameter(prep, current)
+            if abs(params[param.key] - param.initial) <= param.negligible:
+                continue
+            trial_chosen = _joint_refit(baseline, chosen + [(effect, params)], prep, passes=1)
+            params = trial_chosen[-1][1]
+            model = _build(baseline, trial_chosen)
             predicted = simulate_rows(model, prep, "heldout")
             rmse = _heldout_rmse(prep, predicted)
             if not math.isfinite(rmse):
                 continue
             trials.append(
-                _Trial(effect, params, model, predicted, rmse, current_rmse - rmse, _z(prep, current_pred, predicted, floor))
+                _Trial(
+                    effect, params, model, predicted, rmse, current_rmse - rmse,
+                    _z(prep, current_pred, predicted, floor), tuple(trial_chosen),
+                )
             )
         passing = [
             t for t in trials if t.z > Z_THRESHOLD and t.gain > MIN_RELATIVE_GAIN * current_rmse
@@ -228,7 +256,7 @@ def select(
             corr = float(c_best @ c_other) / denom if denom > 0 else 0.0
             if corr >= LOOKALIKE_CORRELATION and corr > twin_corr:
                 twin, twin_corr = other, corr
-        chosen.append((best.effect, best.params))
+        chosen = list(best.chosen)
         pool = [e for e in pool if e is not best.effect]
         if twin is not None:
             pool = [e for e in pool if e is not twin.effect]
@@ -243,16 +271,29 @@ def select(
                     stand_in=best.effect.name,
                 )
             )
-        # Refit every chosen effect with the others held (two passes of backfitting).
-        for _pass in range(2 if len(chosen) > 1 else 0):
-            for i, (effect, _params) in enumerate(chosen):
-                others = _build(baseline, chosen, skip=i)
-                refit = effect.fit(prep, others)
-                if refit is not None:
-                    chosen[i] = (effect, refit)
+        chosen = _joint_refit(baseline, chosen, prep, passes=1)
         current = _build(baseline, chosen)
         current_pred = simulate_rows(current, prep, "heldout")
         current_rmse = _heldout_rmse(prep, current_pred)
+
+    # Backward check: an effect that, with the final parameters of the others, no longer beats
+    # noise on its own contribution is dropped (backfitting can leave one with nothing to do).
+    pruned = True
+    while pruned and len(chosen) > 1:
+        pruned = False
+        full_pred = simulate_rows(_build(baseline, chosen), prep, "heldout")
+        for i in range(len(chosen)):
+            without = simulate_rows(_build(baseline, chosen, skip=i), prep, "heldout")
+            rmse_without = _heldout_rmse(prep, without)
+            gain = rmse_without - _heldout_rmse(prep, full_pred)
+            if _z(prep, without, full_pred, floor) <= Z_THRESHOLD or gain <= MIN_RELATIVE_GAIN * rmse_without:
+                if chosen[i][0].name in stand_ins:
+                    continue
+                del chosen[i]
+                pruned = True
+                break
+    current = _build(baseline, chosen)
+    current_rmse = _heldout_rmse(prep, simulate_rows(current, prep, "heldout"))
 
     # Each finding's share, re-measured in the order found with the final parameters.
     findings: list[EffectFit] = []

@@ -326,7 +326,10 @@ def simulate_velocity(
     out = [0.0] * n
     v = v0 / scale
     motor_x = 0.0
+    # Engaged on the side the motion pulls; from rest the side is unknown, so the load engages
+    # with the first motion and the dead band acts only at reversals.
     load_x = -math.copysign(0.5 * width, v) if v != 0.0 else 0.0
+    engaged = v != 0.0
     out[0] = v0
     exp = math.exp
     for k in range(n - 1):
@@ -366,6 +369,9 @@ def simulate_velocity(
                 v_new = v - cap
         if width > 0.0:
             motor_x += 0.5 * (v + v_new) * dt
+            if not engaged and v_new != 0.0:
+                load_x = motor_x - math.copysign(0.5 * width, v_new)
+                engaged = True
             lo, hi = motor_x - 0.5 * width, motor_x + 0.5 * width
             new_load = min(max(load_x, lo), hi)
             out[k + 1] = (new_load - load_x) / dt * scale
