@@ -58,7 +58,9 @@ __all__ = [
     "team_to_address",
 ]
 
-log = structlog.get_logger().bind(component="daemon")
+# Lazy, with its context: bound at import it would freeze structlog's defaults (console
+# lines, no level filter) before logging_setup.configure() runs.
+log = structlog.get_logger(component="daemon")
 
 #: Health/* and Heartbeat are refreshed this often when no sample arrives (s).
 STALE_REFRESH_S = 0.1
