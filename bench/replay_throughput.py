@@ -40,7 +40,7 @@ def replay_figures(label: str, path: Path, config) -> None:
     replay = loaded.replay
     n = replay.sample_count
     factory = core_factory(config)
-    core_s = best_of(3, lambda: replay.run(factory))
+    core_s = best_of(5, lambda: replay.run(factory))
     whole_s = best_of(2, lambda: load_recording(path, config).replay.run(factory))
     print(f"{label}: {n} samples ({replay.duration_s():.0f} s of robot time)")
     print(f"  core replay (BALANCED):       {n / core_s:10,.0f} samples/s  ({n / core_s * 0.02:,.0f}x real time)")
