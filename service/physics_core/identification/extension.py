@@ -89,6 +89,7 @@ class MechanismChannel:
     def telemetry(self) -> list[TelemetryValue]:
         ident = self.identifier
         p = self._prefix
+        rec = ident.recommendation()  # once a frame: describe() would build it again
         out = [
             TelemetryValue(p + "kS", "double", ident.kS()),
             TelemetryValue(p + "kV", "double", ident.kV()),
@@ -97,8 +98,8 @@ class MechanismChannel:
         if ident.gravity is not GravityType.NONE:
             out.append(TelemetryValue(p + "kG", "double", ident.kG()))
         out += [
-            TelemetryValue(p + "PinnedDown", "boolean", ident.recommendation() is not None),
-            TelemetryValue(p + "Describe", "string", ident.describe()),
+            TelemetryValue(p + "PinnedDown", "boolean", rec is not None),
+            TelemetryValue(p + "Describe", "string", rec.describe() if rec is not None else ident.describe()),
             TelemetryValue(p + "Samples", "int", ident.sample_count),
         ]
         return out
@@ -121,11 +122,12 @@ class BatteryChannel:
     def telemetry(self) -> list[TelemetryValue]:
         ident = self.identifier
         p = self.prefix
+        rec = ident.recommendation()
         return [
             TelemetryValue(p + "ResistanceOhms", "double", ident.resistance_ohm()),
             TelemetryValue(p + "OpenCircuitVolts", "double", ident.open_circuit_v(), "v"),
-            TelemetryValue(p + "PinnedDown", "boolean", ident.recommendation() is not None),
-            TelemetryValue(p + "Describe", "string", ident.describe()),
+            TelemetryValue(p + "PinnedDown", "boolean", rec is not None),
+            TelemetryValue(p + "Describe", "string", rec.describe() if rec is not None else ident.describe()),
             TelemetryValue(p + "Samples", "int", ident.sample_count),
         ]
 

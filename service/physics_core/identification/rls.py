@@ -16,6 +16,7 @@ more than the arithmetic.
 from __future__ import annotations
 
 import math
+from operator import mul
 from typing import Sequence
 
 __all__ = ["RecursiveLeastSquares", "MINIMUM_SAMPLES_FOR_CONVERGENCE"]
@@ -99,26 +100,25 @@ class RecursiveLeastSquares:
         self._check_length(regressors, "add")
         x = [float(v) for v in regressors]
         y = float(measurement)
-        if not math.isfinite(y) or not all(math.isfinite(v) for v in x):
+        # One sum catches any NaN or infinity (inf - inf is NaN too).
+        if not math.isfinite(y + sum(x)):
             return self._last_residual
-        n = self._n
         p = self._p
-        px = [sum(p[i][j] * x[j] for j in range(n)) for i in range(n)]
-        denominator = self._lambda + sum(x[i] * px[i] for i in range(n))
+        px = [sum(map(mul, row, x)) for row in p]
+        denominator = self._lambda + sum(map(mul, x, px))
         if not (denominator > _DENOMINATOR_FLOOR) or math.isinf(denominator):
             return self._last_residual
-        residual = y - sum(self._theta[i] * x[i] for i in range(n))
-        gain = [v / denominator for v in px]
-        new_theta = [self._theta[i] + gain[i] * residual for i in range(n)]
+        residual = y - sum(map(mul, self._theta, x))
+        scale = residual / denominator
+        new_theta = [t + v * scale for t, v in zip(self._theta, px)]
         inv_lambda = 1.0 / self._lambda
-        new_p = [[(p[i][j] - gain[i] * px[j]) * inv_lambda for j in range(n)] for i in range(n)]
-        # Keep P exactly symmetric so rounding cannot drift it into an indefinite matrix.
-        for i in range(n):
-            for j in range(i + 1, n):
-                mean = 0.5 * (new_p[i][j] + new_p[j][i])
-                new_p[i][j] = mean
-                new_p[j][i] = mean
-        if not all(math.isfinite(v) for v in new_theta) or not all(math.isfinite(v) for row in new_p for v in row):
+        inv_denominator = 1.0 / denominator
+        # px_i * px_j is px_j * px_i exactly, so P stays exactly symmetric.
+        new_p = [
+            [(pij - pxi * pxj * inv_denominator) * inv_lambda for pij, pxj in zip(row, px)]
+            for row, pxi in zip(p, px)
+        ]
+        if not math.isfinite(sum(new_theta) + sum(map(sum, new_p))):
             return self._last_residual
         self._theta = new_theta
         self._p = new_p

@@ -147,6 +147,15 @@ class PhysicsConstraints:
 
     def explain(self) -> str:
         """One sentence naming every binding limit, or that none binds."""
+        return self.evaluate()[2]
+
+    def evaluate(self) -> tuple[float, float, str]:
+        """``(speed_scale(), max_acceleration_mps2(), explain())``, each computed once."""
+        scale = self.speed_scale()
+        cap = self.max_acceleration_mps2()
+        return scale, cap, self._sentence(scale, cap)
+
+    def _sentence(self, scale: float, cap: float) -> str:
         reasons = []
         if self._confidence_scaling:
             level = self._level()
@@ -164,6 +173,6 @@ class PhysicsConstraints:
         if not reasons:
             return "no limit binding - full speed and acceleration available"
         return (
-            f"speed scaled to {java_format(self.speed_scale() * 100.0, 0)}%, accel capped at "
-            f"{java_format(self.max_acceleration_mps2(), 1)} m/s^2: " + "; ".join(reasons)
+            f"speed scaled to {java_format(scale * 100.0, 0)}%, accel capped at "
+            f"{java_format(cap, 1)} m/s^2: " + "; ".join(reasons)
         )

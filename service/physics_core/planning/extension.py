@@ -146,11 +146,11 @@ class PlanningExtension:
                 usable_fraction=c.usable_fraction,
                 minimum_speed_scale=c.minimum_speed_scale,
             )
-        limits = self._constraints
+        scale, cap, sentence = self._constraints.evaluate()
         return [
-            TelemetryValue("Constraints/SpeedScale", "double", limits.speed_scale()),
-            TelemetryValue("Constraints/AccelCapMpsSq", "double", limits.max_acceleration_mps2(), "mps2"),
-            TelemetryValue("Constraints/Explain", "string", limits.explain()),
+            TelemetryValue("Constraints/SpeedScale", "double", scale),
+            TelemetryValue("Constraints/AccelCapMpsSq", "double", cap, "mps2"),
+            TelemetryValue("Constraints/Explain", "string", sentence),
         ]
 
     def _evaluator(self, core: Any, speed_fraction: float) -> CapabilityEvaluator:

@@ -1,0 +1,111 @@
+"""Per-frame cost of the identification and planning extensions, and the offline identify fit.
+
+Prints microseconds per call (median and 99th percentile) for: one RecursiveLeastSquares add
+(3 parameters), the identification extension's step with two identifiers and the battery, the
+planning extension's step with a capability request (constraints + one drive evaluation), and the
+whole offline fit of the real team 581 SysId recording. Figures only; no pass/fail.
+Run: ``python bench/identification_planning.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+from pathlib import Path
+
+from physics_core.config import parse_config
+from physics_core.core.physics_core import PhysicsCore
+from physics_core.core.types import ChassisSpeeds, PhysicsSample, Pose2, Vector2
+from physics_core.extensions import FrameContext
+from physics_core.identification.extension import IdentificationExtension
+from physics_core.identification.rls import RecursiveLeastSquares
+from physics_core.planning.extension import CAPABILITY_REQUEST_KEY, PlanningExtension
+
+REAL_SYSID = Path("/work/shared/data/real/team581-2022-compbot-drivetrain-sysid.json")
+
+
+def _summary(name: str, samples_us: list[float]) -> None:
+    ordered = sorted(samples_us)
+    p99 = ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))]
+    print(f"{name:<46} median {statistics.median(ordered):8.1f} us   p99 {p99:8.1f} us   ({len(ordered)} calls)")
+
+
+def bench_rls(loops: int) -> None:
+    rls = RecursiveLeastSquares(3, 1.0, 1000.0, 0.01)
+    times = []
+    for i in range(loops):
+        x = (math.sin(0.37 * i), math.cos(0.21 * i), 1.0)
+        start = time.perf_counter_ns()
+        rls.add(x, 2.0 * x[0] - x[1] + 0.5)
+        times.append((time.perf_counter_ns() - start) / 1000.0)
+    _summary("RecursiveLeastSquares.add (n=3)", times)
+
+
+def _frames(extension, config, inputs_for, loops: int, name: str) -> None:
+    core = PhysicsCore(config.robot_model())
+    times = []
+    for i in range(loops):
+        t = 1.0 + 0.02 * i
+        sample = PhysicsSample(t, Pose2(0.0, 0.0, 0.0), ChassisSpeeds(1.0, 0.0, 0.0), None, Vector2(0.5, 0.0), 0.0)
+        state = core.update(sample)
+        frame = FrameContext(sample, state, core.analyze(), inputs_for(i), core)
+        start = time.perf_counter_ns()
+        extension.step(frame)
+        times.append((time.perf_counter_ns() - start) / 1000.0)
+    _summary(name, times)
+
+
+def bench_extensions(loops: int) -> None:
+    config = parse_config(
+        {
+            "robot": {"mass_kg": 55.0},
+            "identifier": [{"name": "Flywheel"}, {"name": "Elevator", "kind": "elevator"}],
+            "mechanism": [{"name": "Elevator", "kind": "linear", "mass_kg": 8.0, "mount_m": [0.0, 0.0, 0.15]}],
+        },
+        "bench.toml",
+    )
+
+    def inputs(i: int) -> dict:
+        return {
+            "Flywheel voltage": 6.0 * math.sin(0.05 * i), "Flywheel velocity": 5.0 * math.sin(0.05 * i - 0.2),
+            "Elevator voltage": 3.0 * math.sin(0.03 * i), "Elevator velocity": 0.8 * math.sin(0.03 * i - 0.1),
+            "Elevator position": 0.6 + 0.5 * math.sin(0.03 * i),
+            "battery_voltage": 12.3 - 0.02 * (40 + 30 * math.sin(0.1 * i)), "total_current": 40 + 30 * math.sin(0.1 * i),
+            CAPABILITY_REQUEST_KEY: (3.0, 1.0, 0.0, 0.8, 40.0),
+        }
+
+    _frames(IdentificationExtension.from_config(config), config, inputs, loops, "identification step (2 identifiers + battery)")
+    _frames(PlanningExtension(config), config, inputs, loops, "planning step (constraints + capability)")
+
+
+def bench_offline() -> None:
+    from physics_core.adapters.recordings.mechanism_log import load_mechanism_recordings
+    from physics_core.identification.offline import fit_drivetrain
+
+    if not REAL_SYSID.exists():
+        print("offline identify: the real SysId recording is not here; skipped")
+        return
+    start = time.perf_counter()
+    sides = load_mechanism_recordings(REAL_SYSID)
+    loaded = time.perf_counter()
+    fit = fit_drivetrain(sides)
+    done = time.perf_counter()
+    print(
+        f"{'offline identify, team 581 drivetrain':<46} load {1000 * (loaded - start):6.0f} ms   "
+        f"fit {1000 * (done - loaded):6.0f} ms   ({fit.sample_count} rows, kV {fit.gains['kV']:.4f} V/(rad/s))"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--loops", type=int, default=3000)
+    args = parser.parse_args()
+    bench_rls(args.loops * 10)
+    bench_extensions(args.loops)
+    bench_offline()
+
+
+if __name__ == "__main__":
+    main()
