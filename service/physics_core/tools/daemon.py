@@ -302,7 +302,10 @@ class Service:
             ntcore.NetworkTableInstance.destroy(self.inst)
             self.inst = None
         if self.recorder is not None:
-            self.recorder.close()
+            try:
+                self.recorder.close()
+            except OSError as error:
+                self._recording_failed(error)
             self.recorder = None
         log.info("service_stopped", frames=self.frames_published, heartbeat=self.heartbeat)
 
@@ -374,7 +377,10 @@ class Service:
             self.assembler.push_all(more)
             raw.extend(more_raw)
         if raw and self.recorder is not None:
-            self._record_inputs(raw)
+            try:
+                self._record_inputs(raw)
+            except OSError as error:
+                self._recording_failed(error)
         assembly = self.assembler.assemble()
         if assembly.problems:
             self._log_problems(assembly.problems, now_mono)
@@ -511,12 +517,15 @@ class Service:
         if self.recorder is not None:
             record_us = int(round(sample_s * 1e6)) if sample_s is not None else self._record_now_us()
             prefix = "NT:" + self.root
-            for value in values:
-                if value.suffix not in skipped:
-                    try:
-                        self.recorder.append_telemetry(prefix, record_us, value)
-                    except ValueError:
-                        pass  # a type the recording cannot hold; the NT value went out anyway
+            try:
+                for value in values:
+                    if value.suffix not in skipped:
+                        try:
+                            self.recorder.append_telemetry(prefix, record_us, value)
+                        except ValueError:
+                            pass  # a type the recording cannot hold; the NT value went out anyway
+            except OSError as error:
+                self._recording_failed(error)
 
     def _refresh_stale(self, now_mono: float) -> None:
         stale_for = None if self._last_frame_mono is None else now_mono - self._last_frame_mono
@@ -589,7 +598,10 @@ class Service:
             self._touch_heartbeat_file()
             self._last_heartbeat_file_mono = now_mono
         if self.recorder is not None:
-            self.recorder.flush()
+            try:
+                self.recorder.flush()
+            except OSError as error:
+                self._recording_failed(error)
         if now_mono - self._summary_mono >= self.config.service.summary_interval_s:
             self._log_summary(now_mono)
 
@@ -636,12 +648,33 @@ class Service:
     # --- recording ---------------------------------------------------------------------------
 
     def _open_recording(self) -> None:
+        """Start the recording; a directory or file that cannot be made costs the recording only."""
+        from physics_core.adapters.recordings.errors import RecordingError
         from physics_core.adapters.recordings.wpilog import WpilogRecorder
 
-        self.record_dir.mkdir(parents=True, exist_ok=True)
         stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
-        self.recording_path = self.record_dir / f"physics-core-{stamp}.wpilog"
-        self.recorder = WpilogRecorder(self.recording_path, extra_header=f"physics-core {self.identity}")
+        path = self.record_dir / f"physics-core-{stamp}.wpilog"
+        try:
+            self.record_dir.mkdir(parents=True, exist_ok=True)
+            self.recorder = WpilogRecorder(path, extra_header=f"physics-core {self.identity}")
+        except (OSError, RecordingError) as error:
+            log.error("recording_unavailable", path=str(path),
+                      reason=getattr(error, "strerror", None) or str(error),
+                      detail="the service runs without recording")
+            return
+        self.recording_path = path
+
+    def _recording_failed(self, error: OSError) -> None:
+        """A write to the recording failed (disk full, file too large, device gone): stop
+        recording, say so once, and carry on publishing."""
+        recorder, self.recorder = self.recorder, None
+        log.error("recording_stopped", path=str(self.recording_path), reason=error.strerror or str(error),
+                  detail="the service carries on without recording")
+        if recorder is not None:
+            try:
+                recorder.close()
+            except OSError:
+                pass  # the same failure again: the file holds what the disk took
 
     def _record_now_us(self) -> int:
         now_s = self.robot_now_s()
