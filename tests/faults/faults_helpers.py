@@ -131,3 +131,92 @@ class HandRobot:
         for publisher in (self.pose, self.speeds, self.modules, self.accel, self.yaw, self.camera):
             publisher.close()
         self._extra.clear()
+
+
+def write_config(tmp, **sections) -> "Path":
+    """A config file for ``physics-core run``: a front camera, the heartbeat file in ``tmp``."""
+    from pathlib import Path
+
+    lines = ['[[vision]]', 'name = "front"', '', '[service]', f'heartbeat_file = "{Path(tmp) / "heartbeat"}"']
+    for key, value in sections.get("service", {}).items():
+        lines.append(f"{key} = {value!r}" if not isinstance(value, str) else f'{key} = "{value}"')
+    path = Path(tmp) / "physics-core.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+class ServiceProcess:
+    """``physics-core run`` as a subprocess (the way systemd runs it), its stdout kept line by line."""
+
+    def __init__(self, config_path, port: int, *, record=None, preexec_fn=None, extra=()) -> None:
+        import subprocess
+        import sys
+
+        argv = [sys.executable, "-m", "physics_core.tools.cli", "run", "--config", str(config_path),
+                "--server", "127.0.0.1", "--port", str(port), *extra]
+        if record is not None:
+            argv += ["--record", str(record)]
+        self.proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                     preexec_fn=preexec_fn)
+        self.lines: list[str] = []
+        self.stderr: list[str] = []
+        self._threads = [threading.Thread(target=self._read, args=(self.proc.stdout, self.lines), daemon=True),
+                         threading.Thread(target=self._read, args=(self.proc.stderr, self.stderr), daemon=True)]
+        for thread in self._threads:
+            thread.start()
+
+    @staticmethod
+    def _read(stream, into: list) -> None:
+        for line in stream:
+            into.append(line.rstrip("\n"))
+
+    def events(self) -> list[dict]:
+        """Every stdout line as JSON (a line that is not JSON fails the caller's parse)."""
+        import json
+
+        return [json.loads(line) for line in list(self.lines) if line.strip()]
+
+    def stop(self, signum=None, timeout_s: float = 10.0) -> int:
+        import signal
+        import subprocess
+
+        if self.proc.poll() is None:
+            self.proc.send_signal(signum or signal.SIGTERM)
+        try:
+            code = self.proc.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            code = self.proc.wait()
+        for thread in self._threads:
+            thread.join(timeout=2.0)
+        return code
+
+
+class RobotLoop:
+    """``HandRobot`` driven in a thread at ``period_s``, stamped with the server's own clock."""
+
+    def __init__(self, robot: HandRobot, period_s: float = 0.01) -> None:
+        self.robot = robot
+        self.period_s = period_s
+        self.loops = 0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self) -> None:
+        next_t = time.monotonic()
+        while not self._stop.is_set():
+            self.robot.loop(ntcore._now(), vx_mps=1.0 + 0.5 * math.sin(self.loops * 0.05),
+                            camera=self.loops % 5 == 0)
+            self.loops += 1
+            next_t += self.period_s
+            delay = next_t - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+
+    def __enter__(self) -> "RobotLoop":
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)

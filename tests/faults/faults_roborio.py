@@ -200,12 +200,33 @@ class EmulatedRobot:
         if step.vision is not None and self.camera_on:
             latency_us = 30_000
             self.publisher.publish_vision("front", step.vision, t_us - latency_us, 30.0)
-        self.publisher.publish(sample, t_us, battery_v=battery_v, current_a=current_a)
-        if bad == "short_pose":
-            self._raw_pose.setRaw(b"\x00" * 10, t_us)
+        pose_publisher = self.publisher.pose
+        if bad == "short_pose":  # this loop's pose goes out as 10 bytes under struct:Pose2d
+            self.publisher.pose = _ShortStruct(self._raw_pose)
+        try:
+            self.publisher.publish(sample, t_us, battery_v=battery_v, current_a=current_a)
+        finally:
+            self.publisher.pose = pose_publisher
         self.publisher.flush()
         self.last_t_us = t_us
+        self._last = (sample, t_us, battery_v, current_a)
         return t_us
+
+    def repeat_last(self) -> None:
+        """The last loop's inputs published again, same values and time (a duplicate)."""
+        sample, t_us, battery_v, current_a = self._last
+        self.publisher.publish(sample, t_us, battery_v=battery_v, current_a=current_a)
+        self.publisher.flush()
+
+
+class _ShortStruct:
+    """Stands in for a struct publisher and sends 10 bytes instead of the value."""
+
+    def __init__(self, raw) -> None:
+        self.raw = raw
+
+    def set(self, _value, t_us: int) -> None:
+        self.raw.setRaw(b"\x00" * 10, t_us)
 
 
 def _with(sample: PhysicsSample, **changes) -> PhysicsSample:
