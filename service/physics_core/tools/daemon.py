@@ -486,6 +486,7 @@ class Service:
             TelemetryValue("Health/DegradedInputs", "string[]", list(merged.degraded_inputs)),
             TelemetryValue("Health/Profile", "string", health.profile),
             TelemetryValue("Health/LatencyMs", "double", latency_ms, "ms"),
+            TelemetryValue("Health/RejectedInputs", "int", self.problem_count),
         ]
 
     def _launch_values(self) -> list[TelemetryValue]:
@@ -546,6 +547,7 @@ class Service:
             TelemetryValue("Health/Status", "string", status),
             TelemetryValue("Health/DegradedInputs", "string[]", degraded),
             TelemetryValue("Health/Profile", "string", health.profile),
+            TelemetryValue("Health/RejectedInputs", "int", self.problem_count),
         ]
         self._publish(values, None)
         self.stale_refreshes += 1
