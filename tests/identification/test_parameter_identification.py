@@ -301,3 +301,10 @@ def test_with_noise_a_constant_speed_record_never_gets_one():
         v = 5.0 + 0.02 * rng.standard_normal()
         ff.add_sample(0.3 + 1.2 * 5.0 + 0.05 * rng.standard_normal(), v, 0.4 * rng.standard_normal())
     assert ff.recommendation() is None
+
+
+def test_an_arm_sample_with_an_infinite_angle_is_skipped_not_raised():
+    # Found by the fuzz test: math.cos(inf) raised ValueError out of add_sample.
+    ff = FeedforwardIdentifier.arm("Arm")
+    assert ff.add_sample(1.0, 1.0, 0.0, math.inf)
+    assert ff.sample_count == 0

@@ -144,7 +144,8 @@ class FeedforwardIdentifier:
         if self._gravity is GravityType.ELEVATOR:
             regressors.append(1.0)
         elif self._gravity is GravityType.ARM:
-            regressors.append(math.cos(angle_rad))  # type: ignore[arg-type]
+            # cos(inf) raises; a non-finite angle becomes a NaN regressor, which the fit skips.
+            regressors.append(math.cos(angle_rad) if math.isfinite(angle_rad) else math.nan)  # type: ignore[arg-type]
         self._rls.add(regressors, volts)
         return True
 
