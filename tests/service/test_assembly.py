@@ -285,3 +285,16 @@ def test_waiting_for_names_the_rest_of_a_loop_still_in_flight():
     assert a.waiting_for() == {"chassis_speeds", "module_states", "acceleration", "yaw_rate"}
     a.push_all(loop(1.02)[1:])
     assert a.waiting_for() == frozenset()
+
+
+def test_vision_joins_the_first_loop_that_arrived_after_it_even_when_loops_bunch_up():
+    a = assembler()
+    a.push_all(loop(1.0))
+    a.push(InputEvent("vision:front", 0.99, Pose2(1, 1, 0)))  # captured before loop 1.0, sent after it
+    a.push_all(loop(1.02))
+    frames = a.assemble().frames
+    assert [len(f.observations) for f in frames] == [0, 1]
+    a.push(InputEvent("vision:front", 1.03, Pose2(1, 1, 0)))
+    assert a.assemble().frames == ()  # waits for the next loop
+    a.push_all(loop(1.04))
+    assert len(a.assemble().frames[0].observations) == 1

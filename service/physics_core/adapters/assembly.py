@@ -36,7 +36,8 @@ once per drain of its NT queues; an offline reader calls it once at the end, or 
 ``BATCH_MARKER_ENTRY`` record of a daemon recording to reproduce the daemon's batches exactly.
 
 Grouping (CONTRACT section 2): a pose or chassis-speeds value starts a robot loop at its time
-``t``; the other drivetrain value within ``loop_window_s`` joins it. Every other value whose time
+``t``; a vision value (stamped with its capture time) joins the first loop whose drivetrain value
+arrived after it, so feed events in arrival order (a recording's order); the other drivetrain value within ``loop_window_s`` joins it. Every other value whose time
 is at most ``t + loop_window_s`` counts for that loop; values later than that wait for the next
 loop; a drivetrain value of the other kind arriving after its loop was assembled only updates
 the held value (it never makes a second sample with the same time). Each loop gives one sample
@@ -177,6 +178,7 @@ class _Loop:
     kinds: set[str] = field(default_factory=set)
     bad: bool = False
     emitted: bool = False  # the loop already assembled: a late drivetrain value only updates
+    first_order: int = 1 << 62  # arrival order of its first drivetrain value
 
 
 def _finite(*values: float) -> bool:
@@ -306,19 +308,29 @@ class SampleAssembler:
     # --- output --------------------------------------------------------------------------
 
     def assemble(self) -> Assembly:
-        """Every robot loop complete among the queued events, in time order, and the problems."""
-        events = sorted(self._pending, key=lambda item: (item[1].timestamp_s, item[0]))
-        loops = self._find_loops([e for _, e in events])
+        """Every robot loop complete among the queued events, in time order, and the problems.
+
+        Values join loops by their time; vision joins the first loop whose drivetrain value
+        arrived after it (arrival order), because its time is the capture time, not its loop's.
+        """
+        items = sorted(self._pending, key=lambda item: (item[1].timestamp_s, item[0]))
+        events = [item for item in items if not item[1].key.startswith("vision:")]
+        vision = sorted((item for item in items if item[1].key.startswith("vision:")), key=lambda item: item[0])
+        loops = self._find_loops(events)
         frames: list[AssembledFrame] = []
         index = 0
         consumed_until = 0
+        seen = 0
         for loop in loops:
             end_s = loop.t_s + self.loop_window_s
             observations: list[PoseObservation] = []
             members: set[str] = set()
+            while seen < len(vision) and vision[seen][0] < loop.first_order:
+                self._apply(vision[seen][1], observations)
+                seen += 1
             while index < len(events) and events[index][1].timestamp_s <= end_s:
                 event = events[index][1]
-                if event.timestamp_s >= loop.t_s - self.loop_window_s and not event.key.startswith("vision:"):
+                if event.timestamp_s >= loop.t_s - self.loop_window_s:
                     members.add(event.key)
                 self._apply(event, observations)
                 index += 1
@@ -329,7 +341,7 @@ class SampleAssembler:
             self._last_members = frozenset(members)
             if frame is not None:
                 frames.append(frame)
-        self._pending = events[consumed_until:]
+        self._pending = sorted(events[consumed_until:] + vision[seen:], key=lambda item: item[0])
         problems = tuple(self._problems)
         self._problems = []
         return Assembly(tuple(frames), problems)
@@ -415,12 +427,13 @@ class SampleAssembler:
             return float(value) if _finite(value) else Invalid(f"expected a finite number, got {_show(value)}")
         return _validate_declared(self.extension_inputs[key], value)
 
-    def _find_loops(self, events: list[InputEvent]) -> list[_Loop]:
+    def _find_loops(self, items: list[tuple[int, InputEvent]]) -> list[_Loop]:
+        """The robot loops among queued (arrival order, event) pairs sorted by time."""
         loops: list[_Loop] = []
         last = self._last_loop
         if last is not None:
             loops.append(_Loop(last.t_s, set(last.kinds), emitted=True))
-        for event in events:
+        for order, event in items:
             if event.key not in DRIVETRAIN_KEYS:
                 continue
             current = loops[-1] if loops else None
@@ -431,8 +444,9 @@ class SampleAssembler:
             ):
                 current.kinds.add(event.key)
             else:
-                current = _Loop(event.timestamp_s, {event.key})
+                current = _Loop(event.timestamp_s, {event.key}, first_order=order)
                 loops.append(current)
+            current.first_order = min(current.first_order, order)
             if isinstance(event.value, Invalid) and not current.emitted:
                 current.bad = True
         return [loop for loop in loops if not loop.emitted]
@@ -441,12 +455,12 @@ class SampleAssembler:
         """Inputs the newest queued loop still lacks that the last loop had (the rest of a loop
         still in flight). The daemon may wait a moment for them before ``assemble()``; an offline
         reader never needs to."""
-        loops = self._find_loops(sorted((e for _, e in self._pending), key=lambda e: e.timestamp_s))
+        loops = self._find_loops(sorted(self._pending, key=lambda item: (item[1].timestamp_s, item[0])))
         if not loops:
             return frozenset()
-        # Before the first loop, every configured input (but cameras) is expected.
+        # Before the first loop, every configured input (but cameras and requests) is expected.
         expected = self._last_members if self._last_loop is not None else frozenset(
-            k for k in self._configured if not k.startswith("vision:")
+            k for k in self._configured if not k.startswith(("vision:", REQUEST_KEY_PREFIX))
         )
         newest = loops[-1]
         present = {

@@ -65,7 +65,7 @@ log = structlog.get_logger(component="daemon")
 #: Health/* and Heartbeat are refreshed this often when no sample arrives (s).
 STALE_REFRESH_S = 0.1
 #: How long a loop's first value waits for the rest of that loop still in flight (s).
-LOOP_SETTLE_S = 0.002
+LOOP_SETTLE_S = 0.005
 #: The heartbeat file is touched this often (s); Docker's HEALTHCHECK reads its age.
 HEARTBEAT_FILE_PERIOD_S = 1.0
 #: A repeated problem with the same input is logged at most this often (s), with a count.
@@ -336,8 +336,9 @@ class Service:
             self._wake.set()
             thread.join(timeout=5.0)
             self.stop()
-        if self._thread_error is not None:
-            raise self._thread_error
+            if self._thread_error is not None:
+                # The loop's own failure explains whatever the body saw; it goes first.
+                raise self._thread_error
 
     def wait_connected(self, timeout_s: float) -> bool:
         """Wait (bounded) until connected and clock-synced to the server."""

@@ -64,9 +64,12 @@ class NtInputs:
     def __init__(self, inst: ntcore.NetworkTableInstance, specs: Sequence[InputSpec]) -> None:
         self.inst = inst
         self.specs = tuple(specs)
-        # Held for the life of the service: a dropped subscriber stops receiving.
+        # Held for the life of the service: a dropped subscriber stops receiving. Cameras are
+        # drained first: a drain cannot tell arrival order across topics, and a pose captured
+        # before a loop's drivetrain value belongs with that loop (the assembler's rule).
+        ordered = sorted(self.specs, key=lambda spec: not spec.key.startswith("vision:"))
         self._subs = [
-            (spec, inst.getTopic(spec.topic).genericSubscribe(INPUT_OPTIONS)) for spec in self.specs
+            (spec, inst.getTopic(spec.topic).genericSubscribe(INPUT_OPTIONS)) for spec in ordered
         ]
         self._listeners: list[ntcore.NetworkTableListener] = []
 
