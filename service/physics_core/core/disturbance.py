@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 
-from physics_core.core.numerics import Ema
 from physics_core.core.types import CollisionEvent
 from physics_core.errors import ConfigurationError
 from physics_core.models.robot import DrivetrainModel
@@ -24,28 +23,29 @@ class DisturbanceEstimator:
 
     __slots__ = (
         "drivetrain",
+        "smoothing",
         "_limit_mps2",
         "_mass_kg",
+        "_started",
         "_rx",
         "_ry",
         "_slip",
         "_impact",
         "slip_evidence",
         "impact_evidence",
+        "magnitude_mps2",
+        "direction_rad",
     )
 
     def __init__(self, drivetrain: DrivetrainModel, smoothing: float = 0.4) -> None:
         if drivetrain is None:
             raise ValueError("DisturbanceEstimator.drivetrain: a DrivetrainModel is required, got None")
         self.drivetrain = drivetrain
+        # Four EMAs (residual x and y, slip and impact evidence) with one alpha, reset together.
+        self.smoothing = min(1.0, max(0.001, smoothing))
         self._limit_mps2 = drivetrain.max_traction_acceleration_mps2()
         self._mass_kg = drivetrain.robot.mass_kg
-        self._rx = Ema(smoothing)
-        self._ry = Ema(smoothing)
-        self._slip = Ema(smoothing)
-        self._impact = Ema(smoothing)
-        self.slip_evidence = 0.0
-        self.impact_evidence = 0.0
+        self.reset()
 
     def update(
         self,
@@ -55,8 +55,10 @@ class DisturbanceEstimator:
         """Both accelerations in the field frame, m/s^2; None counts as zero."""
         wx, wy = wheel_acceleration_mps2 if wheel_acceleration_mps2 is not None else (0.0, 0.0)
         mx, my = measured_acceleration_mps2 if measured_acceleration_mps2 is not None else (0.0, 0.0)
-        self._rx.update(mx - wx)
-        self._ry.update(my - wy)
+        self.update_xy(wx, wy, mx, my)
+
+    def update_xy(self, wx: float, wy: float, mx: float, my: float) -> None:
+        """``update`` with plain floats: wheel (wx, wy) and IMU (mx, my), field frame, m/s^2."""
         wheel_norm = math.hypot(wx, wy)
         if wheel_norm < 1e-6:
             raw_slip = 0.0
@@ -73,41 +75,46 @@ class DisturbanceEstimator:
             ux = mx - dx * explained
             uy = my - dy * explained
         limit = self._limit_mps2
-        slip = self._slip.update(raw_slip / limit)
-        impact = self._impact.update(math.hypot(ux, uy) / limit)
+        raw_slip /= limit
+        raw_impact = math.hypot(ux, uy) / limit
+        if self._started:
+            k = self.smoothing
+            keep = 1.0 - k
+            rx = self._rx = k * (mx - wx) + keep * self._rx
+            ry = self._ry = k * (my - wy) + keep * self._ry
+            slip = self._slip = k * raw_slip + keep * self._slip
+            impact = self._impact = k * raw_impact + keep * self._impact
+        else:
+            rx = self._rx = mx - wx
+            ry = self._ry = my - wy
+            slip = self._slip = raw_slip
+            impact = self._impact = raw_impact
+            self._started = True
         self.slip_evidence = slip if slip > 0.0 else 0.0
         self.impact_evidence = impact if impact > 0.0 else 0.0
+        magnitude = self.magnitude_mps2 = math.hypot(rx, ry)
+        self.direction_rad = 0.0 if magnitude < DIRECTION_FLOOR_MPS2 else math.atan2(ry, rx)
 
     @property
     def residual_mps2(self) -> tuple[float, float]:
-        return (self._rx.value, self._ry.value)
-
-    @property
-    def magnitude_mps2(self) -> float:
-        return math.hypot(self._rx.value, self._ry.value)
+        return (self._rx, self._ry)
 
     @property
     def normalized_magnitude(self) -> float:
         return self.magnitude_mps2 / self._limit_mps2
 
     @property
-    def direction_rad(self) -> float:
-        """Field-frame direction of the residual, 0 when it is below 0.05 m/s^2."""
-        if self.magnitude_mps2 < DIRECTION_FLOOR_MPS2:
-            return 0.0
-        return math.atan2(self._ry.value, self._rx.value)
-
-    @property
     def external_force_n(self) -> float:
         return self.magnitude_mps2 * self._mass_kg
 
     def reset(self) -> None:
-        self._rx.reset()
-        self._ry.reset()
-        self._slip.reset()
-        self._impact.reset()
+        self._started = False
+        self._rx = self._ry = self._slip = self._impact = 0.0
         self.slip_evidence = 0.0
         self.impact_evidence = 0.0
+        self.magnitude_mps2 = 0.0
+        #: Field-frame direction of the residual, 0 while it is below 0.05 m/s^2.
+        self.direction_rad = 0.0
 
 
 class CollisionDetector:

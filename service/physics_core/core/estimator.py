@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from physics_core.core.numerics import Ema, clamp01, java_format, saturate
+from physics_core.core.numerics import clamp01, java_format, saturate
 from physics_core.core.types import (
     UNKNOWN_STATE,
     ChassisSpeeds,
@@ -80,9 +80,8 @@ class PhysicalStateEstimator:
         self._velocity_noise_variance_rate = velocity_process_noise_mps_per_sqrt_s**2
         self.slip_budget_s = slip_budget_s
         self.has_accelerometer = has_accelerometer
-        self._ax = Ema(acceleration_smoothing)
-        self._ay = Ema(acceleration_smoothing)
-        self._alpha = Ema(acceleration_smoothing)
+        # The three acceleration EMAs (x, y, angular) share alpha and always restart together.
+        self._smoothing = min(1.0, max(0.001, acceleration_smoothing))
         # Survives reset() on purpose (the reference does not clear it either).
         self.slip_seconds = 0.0
         self.reset()
@@ -101,9 +100,8 @@ class PhysicalStateEstimator:
         self._vy = 0.0
         #: The variance left by the last velocity observation, or None once its benefit is gone.
         self._observed_variance: float | None = None
-        self._ax.reset()
-        self._ay.reset()
-        self._alpha.reset()
+        self._smoothing_started = False
+        self._ax = self._ay = self._alpha = 0.0
 
     @property
     def state(self) -> PhysicalRobotState:
@@ -181,9 +179,21 @@ class PhysicalStateEstimator:
             vx = w * wx + (1.0 - w) * imu_x
             vy = w * wy + (1.0 - w) * imu_y
             self._disagreement = math.hypot(wx - imu_x, wy - imu_y)
-            ax = self._ax.update((vx - prev_x) / dt)
-            ay = self._ay.update((vy - prev_y) / dt)
-            alpha = self._alpha.update((yaw_rate_rad_per_s - self._last_yaw) / dt)
+            raw_ax = (vx - prev_x) / dt
+            raw_ay = (vy - prev_y) / dt
+            raw_alpha = (yaw_rate_rad_per_s - self._last_yaw) / dt
+            if self._smoothing_started:
+                k = self._smoothing
+                keep = 1.0 - k
+                ax = self._ax = k * raw_ax + keep * self._ax
+                ay = self._ay = k * raw_ay + keep * self._ay
+                alpha = self._alpha = k * raw_alpha + keep * self._alpha
+            else:
+                # An EMA's first value passes through unchanged.
+                ax = self._ax = raw_ax
+                ay = self._ay = raw_ay
+                alpha = self._alpha = raw_alpha
+                self._smoothing_started = True
             if self._observed_variance is not None:
                 self._observed_variance += self._velocity_noise_variance_rate * dt
         else:
@@ -191,9 +201,8 @@ class PhysicalStateEstimator:
             vy = wy
             ax = ay = alpha = 0.0
             self._disagreement = 0.0
-            self._ax.reset()
-            self._ay.reset()
-            self._alpha.reset()
+            self._smoothing_started = False
+            self._ax = self._ay = self._alpha = 0.0
 
         self._vx = vx
         self._vy = vy
@@ -220,10 +229,13 @@ class PhysicalStateEstimator:
             staleness = t - self._fix_t
             if staleness < 0.0:
                 staleness = 0.0
-        staleness_penalty = STALENESS_PENALTY * saturate(staleness / self.absolute_fix_half_life_s)
-        slip_penalty = SLIP_PENALTY * saturate(slip)
-        disagreement_penalty = DISAGREEMENT_PENALTY * saturate(
-            self._disagreement / self.residual_scale_mps
+        # saturate(): NaN counts as fully saturated; inlined because this runs every loop.
+        x = staleness / self.absolute_fix_half_life_s
+        staleness_penalty = STALENESS_PENALTY * (1.0 if not x <= 1.0 else (x if x > 0.0 else 0.0))
+        slip_penalty = SLIP_PENALTY * (1.0 if not slip <= 1.0 else (slip if slip > 0.0 else 0.0))
+        x = self._disagreement / self.residual_scale_mps
+        disagreement_penalty = DISAGREEMENT_PENALTY * (
+            1.0 if not x <= 1.0 else (x if x > 0.0 else 0.0)
         )
         confidence = saturate(1.0 - (staleness_penalty + slip_penalty + disagreement_penalty))
         degradation = 1.0 - confidence

@@ -17,8 +17,16 @@ def java_format(value: float, decimals: int) -> str:
         return "NaN"
     if math.isinf(value):
         return "Infinity" if value > 0 else "-Infinity"
+    shortest = repr(float(value))
+    if "e" not in shortest:
+        digits = shortest.partition(".")[2]
+        if len(digits) != decimals + 1 or digits[-1] != "5":
+            # Not a tie on the shortest representation: rounding the exact binary value (what
+            # Python does) gives the same digits as HALF_UP on the shortest one, and is ~10x
+            # cheaper, which matters because the Reason text is formatted on every update.
+            return f"{value:.{decimals}f}"
     quantum = Decimal(1).scaleb(-decimals)
-    exact = Decimal(repr(float(value)))
+    exact = Decimal(shortest)
     if abs(value) < 1e15:
         rounded = exact.quantize(quantum, rounding=ROUND_HALF_UP)
     else:

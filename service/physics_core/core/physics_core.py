@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import enum
 import math
-from typing import Iterable
+from typing import Iterable, Sequence
 
 from physics_core.core import health as _health
 from physics_core.core.disturbance import CollisionDetector, DisturbanceEstimator
@@ -92,6 +92,76 @@ def _bounded(value: object, limit: float) -> float | None:
     if -limit <= x <= limit:  # False for NaN
         return x
     return None
+
+
+def _check_pose(pose: object) -> Pose2 | None:
+    """The pose when it is three finite, plausible numbers; None otherwise."""
+    try:
+        x, y, heading = pose  # type: ignore[misc]
+        if (
+            -MAX_ABS_POSITION_M <= x <= MAX_ABS_POSITION_M
+            and -MAX_ABS_POSITION_M <= y <= MAX_ABS_POSITION_M
+            and -MAX_ABS_ANGLE_RAD <= heading <= MAX_ABS_ANGLE_RAD
+        ):
+            if type(pose) is Pose2:
+                return pose
+            return Pose2(float(x), float(y), float(heading))
+    except (TypeError, ValueError):
+        pass
+    return None
+
+
+def _check_speeds(speeds: object) -> ChassisSpeeds | None:
+    """The chassis speeds when they are three finite, plausible numbers; None otherwise."""
+    try:
+        vx, vy, omega = speeds  # type: ignore[misc]
+        if (
+            -MAX_ABS_SPEED_MPS <= vx <= MAX_ABS_SPEED_MPS
+            and -MAX_ABS_SPEED_MPS <= vy <= MAX_ABS_SPEED_MPS
+            and -MAX_ABS_TURN_RATE_RAD_PER_S <= omega <= MAX_ABS_TURN_RATE_RAD_PER_S
+        ):
+            if type(speeds) is ChassisSpeeds:
+                return speeds
+            return ChassisSpeeds(float(vx), float(vy), float(omega))
+    except (TypeError, ValueError):
+        pass
+    return None
+
+
+def _check_acceleration(accel: object) -> Vector2 | None:
+    try:
+        ax, ay = accel  # type: ignore[misc]
+        if (
+            -MAX_ABS_ACCELERATION_MPS2 <= ax <= MAX_ABS_ACCELERATION_MPS2
+            and -MAX_ABS_ACCELERATION_MPS2 <= ay <= MAX_ABS_ACCELERATION_MPS2
+        ):
+            if type(accel) is Vector2:
+                return accel
+            return Vector2(float(ax), float(ay))
+    except (TypeError, ValueError):
+        pass
+    return None
+
+
+def _check_modules(modules: object, expected_count: int) -> Sequence[ModuleState] | str | None:
+    """The module states, None for an empty array, or why they cannot be used ("invalid",
+    "wrong count"). Each state only has to unpack to (speed m/s, angle rad)."""
+    try:
+        count = 0
+        for speed, angle in modules:  # type: ignore[union-attr, misc]
+            if not (
+                -MAX_ABS_SPEED_MPS <= speed <= MAX_ABS_SPEED_MPS
+                and -MAX_ABS_ANGLE_RAD <= angle <= MAX_ABS_ANGLE_RAD
+            ):
+                return "invalid"
+            count += 1
+    except (TypeError, ValueError):
+        return "invalid"
+    if count == 0:
+        return None
+    if expected_count and count != expected_count:
+        return "wrong count"
+    return modules if type(modules) is tuple else tuple(modules)  # type: ignore[arg-type]
 
 
 class PhysicsCore:
@@ -191,7 +261,8 @@ class PhysicsCore:
         self._last_diagnostics_t: float | None = None
         self._prev_kin_x = 0.0
         self._prev_kin_y = 0.0
-        self._prev_wheel: tuple[float, float, float] | None = None  # (t, vx, vy) field frame
+        self._last_kin_x = 0.0  # the last sample's wheel velocity, field frame, m/s
+        self._last_kin_y = 0.0
 
     def reset(self) -> None:
         """Back to the unknown state. The rejection count and the input history are kept."""
@@ -203,15 +274,27 @@ class PhysicsCore:
     def update(self, sample: PhysicsSample) -> PhysicalRobotState:
         """Run one loop; a bad sample is dropped (and named in health), never raised."""
         watch = self._watch
-        t = _bounded(getattr(sample, "timestamp_s", None), MAX_ABS_TIMESTAMP_S)
-        if t is None:
-            return self._drop(None, "timestamp")
-        pose = self._check_pose(getattr(sample, "pose", None))
+        try:
+            t = sample.timestamp_s
+            raw_pose = sample.pose
+            raw_speeds = sample.robot_speeds
+            raw_modules = sample.module_states
+            raw_accel = sample.robot_acceleration_mps2
+            raw_yaw = sample.yaw_rate_rad_per_s
+        except AttributeError:
+            return self._drop(_health.TIMESTAMP)
+        try:
+            if not (-MAX_ABS_TIMESTAMP_S <= t <= MAX_ABS_TIMESTAMP_S):  # False for NaN
+                return self._drop(_health.TIMESTAMP)
+        except (TypeError, ValueError):
+            return self._drop(_health.TIMESTAMP)
+        t = float(t)
+        pose = _check_pose(raw_pose)
         if pose is None:
-            return self._drop(t, "pose")
-        speeds = self._check_speeds(getattr(sample, "robot_speeds", None))
+            return self._drop(_health.POSE)
+        speeds = _check_speeds(raw_speeds)
         if speeds is None:
-            return self._drop(t, "chassis speeds")
+            return self._drop(_health.CHASSIS_SPEEDS)
         last_t = self._last_sample_t
         if last_t is not None:
             gap = t - last_t
@@ -221,7 +304,8 @@ class PhysicsCore:
                 # The same loop delivered twice: not a restart, just dropped and counted.
                 self.dropped_sample_count += 1
                 return self._estimator.state
-        if watch.problems:
+        problems = watch.problems
+        if problems:
             watch.sample_accepted()
 
         heading = pose[2]
@@ -230,25 +314,58 @@ class PhysicsCore:
         rvx, rvy, romega = speeds
         kin_x = rvx * cos_h - rvy * sin_h
         kin_y = rvx * sin_h + rvy * cos_h
-        prev = self._prev_wheel
         wheel_accel_mps2 = 0.0
-        if prev is not None:
-            dt = t - prev[0]
+        if last_t is not None:
+            dt = t - last_t
             if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
-                wheel_accel_mps2 = math.hypot(kin_x - prev[1], kin_y - prev[2]) / dt
-        self._prev_wheel = (t, kin_x, kin_y)
+                # Raw, for the frozen-input checks only (the diagnostics smooth their own).
+                wheel_accel_mps2 = math.hypot(kin_x - self._last_kin_x, kin_y - self._last_kin_y) / dt
+        self._last_kin_x = kin_x
+        self._last_kin_y = kin_y
 
-        modules = self._check_modules(getattr(sample, "module_states", None), t)
-        accel = self._check_acceleration(getattr(sample, "robot_acceleration_mps2", None), t)
-        if accel is not None and watch.check_accelerometer_frozen(
-            accel[0] == 0.0 and accel[1] == 0.0, wheel_accel_mps2
-        ):
-            accel = None  # a frozen accelerometer would hold the estimate still: ignore it
-        yaw = self._check_yaw_rate(getattr(sample, "yaw_rate_rad_per_s", None), t)
-        if yaw is None:
-            yaw = 0.0
-        elif watch.check_yaw_rate_frozen(yaw == 0.0, romega):
-            yaw = romega  # the wheels' turn rate is a better guess than a stuck gyro
+        seen = watch.last_seen_s
+        modules = None
+        if raw_modules is not None:
+            modules = _check_modules(raw_modules, self._module_count)
+            if modules is None:
+                pass  # an empty array: no module states this loop
+            elif type(modules) is str:
+                watch.rejected(_health.MODULE_STATES, modules)
+                modules = None
+            else:
+                seen[_health.MODULE_STATES] = t
+                if problems:
+                    watch.arrived(_health.MODULE_STATES, t)
+        accel = None
+        if raw_accel is not None:
+            accel = _check_acceleration(raw_accel)
+            if accel is None:
+                watch.rejected(_health.ACCELEROMETER, "invalid")
+            else:
+                seen[_health.ACCELEROMETER] = t
+                if problems:
+                    watch.arrived(_health.ACCELEROMETER, t)
+                exactly_zero = accel[0] == 0.0 and accel[1] == 0.0
+                if (exactly_zero or problems) and watch.check_accelerometer_frozen(
+                    exactly_zero, wheel_accel_mps2
+                ):
+                    accel = None  # a frozen accelerometer would hold the estimate still
+        yaw = 0.0
+        if raw_yaw is not None:
+            try:
+                valid = -MAX_ABS_TURN_RATE_RAD_PER_S <= raw_yaw <= MAX_ABS_TURN_RATE_RAD_PER_S
+            except (TypeError, ValueError):
+                valid = False
+            if not valid:
+                watch.rejected(_health.YAW_RATE, "invalid")
+            else:
+                yaw = float(raw_yaw)
+                seen[_health.YAW_RATE] = t
+                if problems:
+                    watch.arrived(_health.YAW_RATE, t)
+                exactly_zero = yaw == 0.0
+                if (exactly_zero or problems) and watch.check_yaw_rate_frozen(exactly_zero, romega):
+                    yaw = romega  # the wheels' turn rate is a better guess than a stuck gyro
 
         # Slip stage: scored against the raw sample speeds, as the reference does.
         slip = self._slip
@@ -274,8 +391,13 @@ class PhysicsCore:
             if last_diag is not None:
                 dt = t - last_diag
                 if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
-                    wheel_ax = self._wheel_ax.update((kin_x - self._prev_kin_x) / dt)
-                    wheel_ay = self._wheel_ay.update((kin_y - self._prev_kin_y) / dt)
+                    raw_ax = (kin_x - self._prev_kin_x) / dt
+                    raw_ay = (kin_y - self._prev_kin_y) / dt
+                    if isinstance(self._estimator, AdvancedStateEstimator):
+                        # ADVANCED knows when slipping wheels are re-gaining grip (core/advanced.py).
+                        raw_ax, raw_ay = self._estimator.diagnostic_wheel_acceleration(raw_ax, raw_ay)
+                    wheel_ax = self._wheel_ax.update(raw_ax)
+                    wheel_ay = self._wheel_ay.update(raw_ay)
                     has_history = True
             if not has_history:
                 self._wheel_ax.reset()
@@ -284,14 +406,15 @@ class PhysicsCore:
             self._prev_kin_y = kin_y
             self._last_diagnostics_t = t
             rax, ray = accel
-            measured = (rax * cos_h - ray * sin_h, rax * sin_h + ray * cos_h)
+            mx = rax * cos_h - ray * sin_h
+            my = rax * sin_h + ray * cos_h
             if has_history:
-                disturbance.update((wheel_ax, wheel_ay), measured)
+                disturbance.update_xy(wheel_ax, wheel_ay, mx, my)
             else:
                 # No wheel history (first IMU sample, or after a gap): nothing to compare the
                 # IMU against, so it is taken to agree with the wheels for this one loop. The
                 # reference compared it with zero, which reported a launch from rest as a hit.
-                disturbance.update(measured, measured)
+                disturbance.update_xy(mx, my, mx, my)
             event = self._collisions.update(t)  # type: ignore[union-attr]
 
         accel_vec = state.field_acceleration_mps2
@@ -327,87 +450,10 @@ class PhysicsCore:
 
     # --- input checks (each drops only its own field) ---------------------------------------
 
-    def _drop(self, t: float | None, name: str) -> PhysicalRobotState:
+    def _drop(self, name: str) -> PhysicalRobotState:
         self.dropped_sample_count += 1
         self._watch.rejected(name, "invalid")
         return self._estimator.state
-
-    @staticmethod
-    def _check_pose(pose: object) -> Pose2 | None:
-        try:
-            x, y, heading = pose  # type: ignore[misc]
-        except (TypeError, ValueError):
-            return None
-        x = _bounded(x, MAX_ABS_POSITION_M)
-        y = _bounded(y, MAX_ABS_POSITION_M)
-        heading = _bounded(heading, MAX_ABS_ANGLE_RAD)
-        if x is None or y is None or heading is None:
-            return None
-        return pose if type(pose) is Pose2 else Pose2(x, y, heading)  # type: ignore[return-value]
-
-    @staticmethod
-    def _check_speeds(speeds: object) -> ChassisSpeeds | None:
-        try:
-            vx, vy, omega = speeds  # type: ignore[misc]
-        except (TypeError, ValueError):
-            return None
-        vx = _bounded(vx, MAX_ABS_SPEED_MPS)
-        vy = _bounded(vy, MAX_ABS_SPEED_MPS)
-        omega = _bounded(omega, MAX_ABS_TURN_RATE_RAD_PER_S)
-        if vx is None or vy is None or omega is None:
-            return None
-        if type(speeds) is ChassisSpeeds:
-            return speeds  # type: ignore[return-value]
-        return ChassisSpeeds(vx, vy, omega)
-
-    def _check_modules(self, modules: object, t: float) -> tuple[ModuleState, ...] | None:
-        if not modules:
-            return None
-        watch = self._watch
-        try:
-            count = len(modules)  # type: ignore[arg-type]
-            checked = []
-            for module in modules:  # type: ignore[union-attr]
-                speed, angle = module
-                speed = _bounded(speed, MAX_ABS_SPEED_MPS)
-                angle = _bounded(angle, MAX_ABS_ANGLE_RAD)
-                if speed is None or angle is None:
-                    watch.rejected(_health.MODULE_STATES, "invalid")
-                    return None
-                checked.append(module if type(module) is ModuleState else ModuleState(speed, angle))
-        except (TypeError, ValueError):
-            watch.rejected(_health.MODULE_STATES, "invalid")
-            return None
-        if self._module_count and count != self._module_count:
-            watch.rejected(_health.MODULE_STATES, "wrong count")
-            return None
-        watch.arrived(_health.MODULE_STATES, t)
-        return tuple(checked)
-
-    def _check_acceleration(self, accel: object, t: float) -> Vector2 | None:
-        if accel is None:
-            return None
-        try:
-            ax, ay = accel  # type: ignore[misc]
-        except (TypeError, ValueError):
-            ax = ay = None
-        ax = _bounded(ax, MAX_ABS_ACCELERATION_MPS2)
-        ay = _bounded(ay, MAX_ABS_ACCELERATION_MPS2)
-        if ax is None or ay is None:
-            self._watch.rejected(_health.ACCELEROMETER, "invalid")
-            return None
-        self._watch.arrived(_health.ACCELEROMETER, t)
-        return accel if type(accel) is Vector2 else Vector2(ax, ay)  # type: ignore[return-value]
-
-    def _check_yaw_rate(self, yaw: object, t: float) -> float | None:
-        if yaw is None:
-            return None
-        value = _bounded(yaw, MAX_ABS_TURN_RATE_RAD_PER_S)
-        if value is None:
-            self._watch.rejected(_health.YAW_RATE, "invalid")
-            return None
-        self._watch.arrived(_health.YAW_RATE, t)
-        return value
 
     def _restart_after_clock_reset(self, t: float) -> None:
         """The robot clock went backwards (a reboot): start over from this sample, and say so."""
@@ -438,7 +484,7 @@ class PhysicsCore:
                 return False
             return estimator.apply_velocity_observation(Vector2(vx, vy), std)
         if isinstance(observation, PoseObservation):
-            pose = self._check_pose(observation.pose)
+            pose = _check_pose(observation.pose)
             if pose is None:
                 return False
             self._watch.arrived(_health.VISION, stamp)

@@ -26,6 +26,9 @@ class SlipEstimator:
         "smoothing",
         "_scores",
         "_initialized",
+        "slip_factor",
+        "peak_slip",
+        "worst_module",
     )
 
     def __init__(
@@ -51,8 +54,7 @@ class SlipEstimator:
         self.slip_threshold_mps = slip_threshold_mps
         self.minimum_speed_mps = minimum_speed_mps
         self.smoothing = min(1.0, max(0.001, smoothing))
-        self._scores = [0.0] * len(self.module_positions_m)
-        self._initialized = False
+        self.reset()
 
     @property
     def module_count(self) -> int:
@@ -75,7 +77,11 @@ class SlipEstimator:
         keep = 1.0 - alpha
         scores = self._scores
         first = not self._initialized
-        for i, (mx, my) in enumerate(positions):
+        total = 0.0
+        peak = 0.0
+        worst = -1
+        i = 0
+        for mx, my in positions:
             if moving:
                 px = vx - omega * my
                 py = vy + omega * mx
@@ -87,29 +93,19 @@ class SlipEstimator:
                     raw = 1.0
             else:
                 raw = 0.0
-            scores[i] = raw if first else alpha * raw + keep * scores[i]
-        self._initialized = True
-        return sum(scores) / len(scores)
-
-    @property
-    def slip_factor(self) -> float:
-        scores = self._scores
-        return sum(scores) / len(scores) if scores else 0.0
-
-    @property
-    def peak_slip(self) -> float:
-        return max(self._scores) if self._scores else 0.0
-
-    @property
-    def worst_module(self) -> int:
-        """The first index holding the largest score, or -1 when every score is exactly 0."""
-        worst = -1
-        best = 0.0
-        for i, score in enumerate(self._scores):
-            if score > best:
-                best = score
+            score = raw if first else alpha * raw + keep * scores[i]
+            scores[i] = score
+            total += score
+            if score > peak:  # the first index holding the largest score strictly above 0
+                peak = score
                 worst = i
-        return worst
+            i += 1
+        self._initialized = True
+        mean = total / len(scores)
+        self.slip_factor = mean
+        self.peak_slip = peak
+        self.worst_module = worst
+        return mean
 
     @property
     def module_scores(self) -> tuple[float, ...]:
@@ -118,3 +114,7 @@ class SlipEstimator:
     def reset(self) -> None:
         self._scores = [0.0] * len(self.module_positions_m)
         self._initialized = False
+        #: Mean of the scores (0 with none), the largest score, and its module (-1 while all are 0).
+        self.slip_factor = 0.0
+        self.peak_slip = 0.0
+        self.worst_module = -1

@@ -1,0 +1,136 @@
+"""Microseconds per BALANCED ``PhysicsCore.update()`` over a long driving stream.
+
+Builds a seeded synthetic stream of 50,000 samples at 50 Hz (about 17 minutes of driving: swerve
+module states, robot-relative IMU acceleration with noise, yaw rate, a turning figure-of-eight
+with speed changes, now and then a slipping module and a hit), times each ``update()`` with
+``perf_counter_ns`` and prints the median and p99 against the targets (median <= 30 us,
+p99 <= 100 us) and the ratio to the Java reference's ~0.9 us per update (JIT-compiled).
+
+    python bench/core_update.py [--samples N] [--seed S] [--passes P]
+
+On a shared machine other processes preempt some updates; the first-pass figures include that,
+the per-sample best-of-P figures (each sample's fastest of P replays) do not. Both are printed.
+
+The real recording in /work/shared/data/real has no IMU and only 3 of 4 module states, so it
+would not exercise the BALANCED diagnostics; this stream does.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import math
+import os
+import random
+import statistics
+import sys
+import time
+
+from physics_core.core.physics_core import PhysicsCore
+from physics_core.core.types import ChassisSpeeds, ModuleState, PhysicsSample, Pose2, Vector2
+from physics_core.models.robot import RobotModel
+
+MODULES = ((0.37, 0.37), (0.37, -0.37), (-0.37, 0.37), (-0.37, -0.37))
+TARGET_MEDIAN_US = 30.0
+TARGET_P99_US = 100.0
+JAVA_REFERENCE_US = 0.9
+
+
+def build_stream(count: int, seed: int) -> list[PhysicsSample]:
+    rng = random.Random(seed)
+    samples = []
+    x = y = heading = 0.0
+    prev_vx = prev_vy = 0.0
+    dt = 0.02
+    for i in range(count):
+        t = i * dt
+        phase = t * 0.4
+        vx = 3.0 * math.sin(phase) + 0.5 * math.sin(3.1 * phase)
+        vy = 1.5 * math.sin(0.7 * phase)
+        omega = 1.2 * math.cos(0.5 * phase)
+        ax_robot = (vx - prev_vx) / dt + rng.gauss(0.0, 0.25)
+        ay_robot = (vy - prev_vy) / dt + rng.gauss(0.0, 0.25)
+        if i % 997 == 500:
+            ay_robot -= 18.0  # a hit now and then
+        prev_vx, prev_vy = vx, vy
+        modules = []
+        for k, (mx, my) in enumerate(MODULES):
+            px = vx - omega * my
+            py = vy + omega * mx
+            speed = math.hypot(px, py) + rng.gauss(0.0, 0.015)
+            if i % 1500 < 20 and k == 1:
+                speed += 1.5  # a slipping module
+            modules.append(ModuleState(speed, math.atan2(py, px)))
+        cos_h, sin_h = math.cos(heading), math.sin(heading)
+        x += (vx * cos_h - vy * sin_h) * dt
+        y += (vx * sin_h + vy * cos_h) * dt
+        heading += omega * dt
+        samples.append(
+            PhysicsSample(
+                t,
+                Pose2(x, y, heading),
+                ChassisSpeeds(vx, vy, omega),
+                tuple(modules),
+                Vector2(ax_robot, ay_robot),
+                omega + rng.gauss(0.0, 0.004),
+            )
+        )
+    return samples
+
+
+def measure(samples: list[PhysicsSample]) -> list[float]:
+    robot = RobotModel(mass_kg=54.4, track_width_m=0.74, wheelbase_m=0.74)
+    core = PhysicsCore(robot, MODULES, profile="BALANCED", release_delay_s=0.12)
+    update = core.update
+    clock = time.perf_counter_ns
+    timings = []
+    append = timings.append
+    gc_was_enabled = gc.isenabled()
+    gc.disable()  # the daemon's loop allocates little; keep collector pauses out of the figure
+    try:
+        for s in samples:
+            start = clock()
+            update(s)
+            append(clock() - start)
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+    return [ns / 1000.0 for ns in timings]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=50_000)
+    parser.add_argument("--seed", type=int, default=2026)
+    parser.add_argument("--passes", type=int, default=3,
+                        help="replays of the stream; the best-of figure takes each sample's fastest")
+    args = parser.parse_args(argv)
+    samples = build_stream(args.samples, args.seed)
+    measure(samples[:2000])  # warm-up: imports, caches, branch history
+    passes = [measure(samples) for _ in range(max(1, args.passes))]
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"PhysicsCore.update() BALANCED, {len(samples)} samples x {len(passes)} passes "
+          f"(python {sys.version.split()[0]}, {os.cpu_count()} cores, load average {load:.1f})")
+    report("first pass, as measured", passes[0])
+    if len(passes) > 1:
+        # Each sample's fastest pass: the cost of the code without other processes' preemption.
+        report(f"per-sample best of {len(passes)}", [min(ts) for ts in zip(*passes)])
+    return 0
+
+
+def report(label: str, us: list[float]) -> None:
+    us_sorted = sorted(us)
+    median = statistics.median(us_sorted)
+    p99 = us_sorted[min(len(us_sorted) - 1, int(0.99 * len(us_sorted)))]
+    print(f"  {label}:")
+    print(f"    median {median:7.2f} us   target <= {TARGET_MEDIAN_US:.0f} us   "
+          f"{'OK' if median <= TARGET_MEDIAN_US else 'OVER'}")
+    print(f"    p99    {p99:7.2f} us   target <= {TARGET_P99_US:.0f} us  "
+          f"{'OK' if p99 <= TARGET_P99_US else 'OVER'}")
+    print(f"    mean   {statistics.fmean(us):7.2f} us   max {us_sorted[-1]:.1f} us")
+    print(f"    {median / JAVA_REFERENCE_US:.0f}x the Java reference's ~{JAVA_REFERENCE_US} us per "
+          f"update (JIT-compiled); {median / 20_000 * 100:.3f}% of a 20 ms robot loop")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
