@@ -93,14 +93,17 @@ class HandRobot:
     """Robot code publishing the drivetrain (and whatever else a test asks for) with explicit
     capture times on the server's own clock, one flush per loop."""
 
-    def __init__(self, inst: ntcore.NetworkTableInstance) -> None:
+    CAMERA_TOPIC = "/Catalyst/Vision/front/Pose"
+
+    def __init__(self, inst: ntcore.NetworkTableInstance, *,
+                 modules_topic: str = "/Catalyst/Swerve/ModuleStates", yaw: bool = True) -> None:
         self.inst = inst
         self.pose = inst.getStructTopic("/Catalyst/Swerve/Pose", Pose2d).publish(ROBOT_OPTIONS)
         self.speeds = inst.getStructTopic("/Catalyst/Swerve/ChassisSpeeds", ChassisSpeeds).publish(ROBOT_OPTIONS)
-        self.modules = inst.getStructArrayTopic("/Catalyst/Swerve/ModuleStates", SwerveModuleState).publish(ROBOT_OPTIONS)
+        self.modules = inst.getStructArrayTopic(modules_topic, SwerveModuleState).publish(ROBOT_OPTIONS)
         self.accel = inst.getStructTopic("/Catalyst/IMU/Acceleration", Translation2d).publish(ROBOT_OPTIONS)
-        self.yaw = inst.getDoubleTopic("/Catalyst/IMU/YawRate").publish(ROBOT_OPTIONS)
-        self.camera = inst.getStructTopic("/Catalyst/Vision/front/Pose", Pose2d).publish(ROBOT_OPTIONS)
+        self.yaw = inst.getDoubleTopic("/Catalyst/IMU/YawRate").publish(ROBOT_OPTIONS) if yaw else None
+        self.camera = inst.getStructTopic(self.CAMERA_TOPIC, Pose2d).publish(ROBOT_OPTIONS)
         self._extra: dict[str, object] = {}
         self.x_m = 0.0
 
@@ -120,16 +123,25 @@ class HandRobot:
             self.modules.set([SwerveModuleState(vx_mps, Rotation2d(0.0))] * 4, t_us)
         if accel is not None:
             self.accel.set(Translation2d(*accel), t_us)
-        if yaw is not None:
+        if yaw is not None and self.yaw is not None:
             self.yaw.set(yaw, t_us)
-        if camera:
+        if camera and self.camera is not None:
             self.camera.set(Pose2d(self.x_m, 0.0, Rotation2d(0.0)), t_us - 20_000)
         if flush:
             self.inst.flush()
 
+    def unplug_camera(self) -> None:
+        """The camera's publisher goes away (a coprocessor or camera unplugged)."""
+        self.camera.close()
+        self.camera = None
+
+    def plug_camera(self) -> None:
+        self.camera = self.inst.getStructTopic(self.CAMERA_TOPIC, Pose2d).publish(ROBOT_OPTIONS)
+
     def close(self) -> None:
         for publisher in (self.pose, self.speeds, self.modules, self.accel, self.yaw, self.camera):
-            publisher.close()
+            if publisher is not None:
+                publisher.close()
         self._extra.clear()
 
 
