@@ -162,3 +162,10 @@ def test_bad_configuration_is_rejected():
     for bad in (dict(max_speed_mps=0.0), dict(usable_fraction=0.0), dict(minimum_speed_scale=1.5), dict(acceleration_current_a_per_mps2=-1.0)):
         with pytest.raises(ConfigurationError):
             PhysicsConstraints(snapshot(), **bad)
+
+
+def test_an_absurd_battery_reading_is_no_limit_rather_than_infinity_in_the_sentence():
+    # Found by the fuzz test: -3.6e306 V gave "over the current budget by Infinity A".
+    power = PowerPredictor(lambda: 0.0, lambda: -3.6e306)
+    limits = PhysicsConstraints(snapshot(), power=power, acceleration_current_a_per_mps2=5.0)
+    assert "Infinity" not in limits.explain() and limits.speed_scale() == 1.0

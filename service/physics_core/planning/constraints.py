@@ -90,7 +90,8 @@ class PhysicsConstraints:
         if self._power is None:
             return None
         headroom = self._power.headroom_a()
-        return headroom if not math.isnan(headroom) else None
+        # NaN (no reading) or infinite (an absurd reading) headroom is unknown, not a limit.
+        return headroom if math.isfinite(headroom) else None
 
     def _tip_margin_now_m(self) -> float | None:
         if self._stability is None:
