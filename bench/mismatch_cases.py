@@ -321,95 +321,99 @@ def _replace(p: Plant, **kw) -> Plant:
     return Plant(**fields)
 
 
-def build_cases(seed: int = 6) -> list[Case]:
-    """All cases, deterministic for a seed."""
+def build_cases(seed: int = 6, names: tuple[str, ...] | None = None) -> list[Case]:
+    """All cases (or those named in ``names``), deterministic for a seed."""
     cases: list[Case] = []
     s = seed * 100
+
+    def add(name: str, *args, **kwargs) -> None:
+        if names is None or name in names:
+            cases.append(_pair(name, *args, **kwargs))
 
     # Drivetrain side (metres).
     drive_ref, drive_end = trapezoid_moves([0.0, 3.0, 0.5, 4.0, 1.0, 3.5, 0.0, 2.5, -0.5], 3.0, 4.0, 0.6)
     drive_track = lambda plant: tracking(plant, drive_ref, kp=30.0, kd=4.0)  # noqa: E731
     drive_open = lambda plant: sysid_like(7.0, 7.0, 0.8, 3.0)  # noqa: E731
-    cases.append(_pair("drive_coulomb_closed_loop", "drivetrain", "m", DRIVE, _replace(DRIVE, kS=0.35),
+    add("drive_coulomb_closed_loop", "drivetrain", "m", DRIVE, _replace(DRIVE, kS=0.35),
                        drive_track, drive_end, s + 1, 0.01, 0.001, "hidden by closed-loop control",
-                       {"coulomb_friction": {"kS": 0.35}}))
-    cases.append(_pair("drive_latency_noise", "drivetrain", "m", DRIVE, _replace(DRIVE, delay_s=0.04),
+                       {"coulomb_friction": {"kS": 0.35}})
+    add("drive_latency_noise", "drivetrain", "m", DRIVE, _replace(DRIVE, delay_s=0.04),
                        drive_open, 24.0, s + 2, 0.10, 0.0, "buried in noise",
-                       {"latency": {"delay_s": 0.04}}))
-    cases.append(_pair("drive_traction_launches", "drivetrain", "m", DRIVE, _replace(DRIVE, accel_limit=7.0),
+                       {"latency": {"delay_s": 0.04}})
+    add("drive_traction_launches", "drivetrain", "m", DRIVE, _replace(DRIVE, accel_limit=7.0),
                        lambda plant: steps([10.0, -10.0, 9.0, -9.0, 11.0, -11.0], 1.5), 18.0, s + 3, 0.01, 0.0,
                        "present for a small fraction of the run (launches)",
-                       {"traction_limit": {"accel_limit": 7.0}}, with_current=True))
-    cases.append(_pair("drive_current_limit_and_friction", "drivetrain", "m", DRIVE,
+                       {"traction_limit": {"accel_limit": 7.0}}, with_current=True)
+    add("drive_current_limit_and_friction", "drivetrain", "m", DRIVE,
                        _replace(DRIVE, limit_v=4.0, kS=0.3),
                        lambda plant: steps([9.0, -9.0, 3.0, -3.0, 12.0, -12.0, 6.0, -6.0], 1.5), 24.0, s + 4, 0.01,
                        0.0, "mixed with a second effect",
-                       {"current_limit": {"limit_V": 4.0}, "coulomb_friction": {"kS": 0.3}}, with_current=True))
+                       {"current_limit": {"limit_V": 4.0}, "coulomb_friction": {"kS": 0.3}}, with_current=True)
 
     # Flywheel (rad/s).
     fly_ref = speed_schedule([200.0, 350.0, 150.0, 450.0, 300.0, 0.0, 250.0, 400.0], 2.5, 0.5)
     fly_track = lambda plant: tracking(plant, fly_ref, kp=0.05, kd=0.0, position_loop=False)  # noqa: E731
     fly_open = lambda plant: steps([4.0, 8.0, 12.0, 6.0, 10.0, 3.0], 2.0)  # noqa: E731
-    cases.append(_pair("flywheel_viscous_closed_loop", "flywheel", "rad", FLYWHEEL,
+    add("flywheel_viscous_closed_loop", "flywheel", "rad", FLYWHEEL,
                        _replace(FLYWHEEL, kV=0.02 + 0.004), fly_track, 20.0, s + 5, 0.5, 0.0,
-                       "hidden by closed-loop control", {"viscous_friction": {"kV_extra": 0.004}}))
-    cases.append(_pair("flywheel_quadratic_drag", "flywheel", "rad", FLYWHEEL, _replace(FLYWHEEL, kD=1.0e-5),
+                       "hidden by closed-loop control", {"viscous_friction": {"kV_extra": 0.004}})
+    add("flywheel_quadratic_drag", "flywheel", "rad", FLYWHEEL, _replace(FLYWHEEL, kD=1.0e-5),
                        fly_open, 24.0, s + 6, 0.5, 0.0, "mixed with the speed dependence the simulation has",
-                       {"quadratic_drag": {"kD": 1.0e-5}}))
-    cases.append(_pair("flywheel_inertia_noise", "flywheel", "rad", FLYWHEEL, _replace(FLYWHEEL, kA=0.004 * 1.6),
-                       fly_open, 24.0, s + 7, 6.0, 0.0, "buried in noise", {"inertia": {"kA_scale": 1.6}}))
-    cases.append(_pair("flywheel_current_limit_spinup", "flywheel", "rad", FLYWHEEL,
+                       {"quadratic_drag": {"kD": 1.0e-5}})
+    add("flywheel_inertia_noise", "flywheel", "rad", FLYWHEEL, _replace(FLYWHEEL, kA=0.004 * 1.6),
+                       fly_open, 24.0, s + 7, 6.0, 0.0, "buried in noise", {"inertia": {"kA_scale": 1.6}})
+    add("flywheel_current_limit_spinup", "flywheel", "rad", FLYWHEEL,
                        _replace(FLYWHEEL, limit_v=5.0), fly_open, 24.0, s + 8, 0.5, 0.0,
-                       "present for a small fraction of the run (spin-up)", {"current_limit": {"limit_V": 5.0}}))
+                       "present for a small fraction of the run (spin-up)", {"current_limit": {"limit_V": 5.0}})
 
     # Elevator (metres; the simulation already models gravity except where the case removes it).
     elev = _replace(ELEVATOR, kG=0.5)
     elev_ref, elev_end = trapezoid_moves([0.1, 1.0, 0.3, 1.2, 0.2, 0.8, 0.1, 1.1, 0.4], 1.2, 3.0, 0.5)
     elev_track = lambda plant: tracking(plant, elev_ref, kp=60.0, kd=2.0)  # noqa: E731
     elev_sine = lambda plant: sine_voltage(4.0, 2.0, bias_v=0.5)  # noqa: E731
-    cases.append(_pair("elevator_gravity_closed_loop", "elevator", "m", ELEVATOR, _replace(ELEVATOR, kG=0.6),
+    add("elevator_gravity_closed_loop", "elevator", "m", ELEVATOR, _replace(ELEVATOR, kG=0.6),
                        elev_track, elev_end, s + 9, 0.005, 0.0005, "hidden by closed-loop control",
-                       {"gravity": {"kG": 0.6}}, x0=0.1))
-    cases.append(_pair("elevator_friction_noise", "elevator", "m", elev, _replace(elev, kS=0.25),
+                       {"gravity": {"kG": 0.6}}, x0=0.1)
+    add("elevator_friction_noise", "elevator", "m", elev, _replace(elev, kS=0.25),
                        elev_sine, 20.0, s + 10, 0.05, 0.0, "buried in noise",
-                       {"coulomb_friction": {"kS": 0.25}}, x0=0.5))
-    cases.append(_pair("elevator_backlash", "elevator", "m", elev, _replace(elev, backlash=0.02),
+                       {"coulomb_friction": {"kS": 0.25}}, x0=0.5)
+    add("elevator_backlash", "elevator", "m", elev, _replace(elev, backlash=0.02),
                        elev_sine, 20.0, s + 11, 0.002, 0.0, "present for a small fraction of the run (reversals)",
-                       {"backlash": {"width": 0.02}}, x0=0.5))
+                       {"backlash": {"width": 0.02}}, x0=0.5)
     heavy = _replace(elev, kA=0.3)
-    cases.append(_pair("elevator_battery_sag", "elevator", "m", heavy, _replace(heavy, sag_ohm=0.03),
+    add("elevator_battery_sag", "elevator", "m", heavy, _replace(heavy, sag_ohm=0.03),
                        lambda plant: steps([8.0, -4.0, 12.0, -6.0, 10.0, -3.0], 1.2), 14.4, s + 12, 0.005, 0.0,
                        "present for a small fraction of the run (hard accelerations)",
-                       {"battery_sag": {"resistance_ohm": 0.03}}, with_current=True, x0=0.5))
+                       {"battery_sag": {"resistance_ohm": 0.03}}, with_current=True, x0=0.5)
 
     # Arm (radians; the simulation models gravity with the centre of mass on the arm's axis).
     arm = _replace(ARM, kG=0.8)
     arm_ref, arm_end = trapezoid_moves([-0.5, 1.2, 0.0, 1.8, -0.3, 0.9, 2.2, 0.4], 2.5, 6.0, 0.5)
     arm_track = lambda plant: tracking(plant, arm_ref, kp=25.0, kd=1.5)  # noqa: E731
     arm_sine = lambda plant: sine_voltage(3.0, 3.0, bias_v=0.8)  # noqa: E731
-    cases.append(_pair("arm_offset_closed_loop", "arm", "rad", arm, _replace(arm, offset_rad=math.radians(15.0)),
+    add("arm_offset_closed_loop", "arm", "rad", arm, _replace(arm, offset_rad=math.radians(15.0)),
                        arm_track, arm_end, s + 13, 0.01, 0.0005, "hidden by closed-loop control",
-                       {"gravity_offset": {"offset_deg": 15.0}}, x0=-0.5))
-    cases.append(_pair("arm_gain", "arm", "rad", arm, _replace(arm, gain=1.15),
+                       {"gravity_offset": {"offset_deg": 15.0}}, x0=-0.5)
+    add("arm_gain", "arm", "rad", arm, _replace(arm, gain=1.15),
                        arm_sine, 18.0, s + 14, 0.01, 0.0, "mixed with gravity (the angle it reads is off too)",
-                       {"gain": {"scale": 1.15}}, x0=0.0))
-    cases.append(_pair("arm_latency_and_friction", "arm", "rad", arm, _replace(arm, delay_s=0.05, kS=0.3),
+                       {"gain": {"scale": 1.15}}, x0=0.0)
+    add("arm_latency_and_friction", "arm", "rad", arm, _replace(arm, delay_s=0.05, kS=0.3),
                        lambda plant: steps([3.0, -1.5, 4.0, -2.0, 3.5, -1.0, 4.5, -2.5], 1.0), 16.0, s + 15, 0.02,
                        0.0, "mixed with a second effect",
-                       {"latency": {"delay_s": 0.05}, "coulomb_friction": {"kS": 0.3}}, x0=0.0))
-    cases.append(_pair("elevator_latency_closed_loop", "elevator", "m", elev, _replace(elev, delay_s=0.03),
+                       {"latency": {"delay_s": 0.05}, "coulomb_friction": {"kS": 0.3}}, x0=0.0)
+    add("elevator_latency_closed_loop", "elevator", "m", elev, _replace(elev, delay_s=0.03),
                        lambda plant: tracking(plant, elev_ref, kp=30.0, kd=1.0), elev_end, s + 16, 0.005, 0.0005,
-                       "hidden by closed-loop control", {"latency": {"delay_s": 0.03}}, x0=0.1))
+                       "hidden by closed-loop control", {"latency": {"delay_s": 0.03}}, x0=0.1)
 
     # Controls: nothing missing.
-    cases.append(_pair("control_drive_closed_loop", "drivetrain", "m", DRIVE, DRIVE, drive_track, drive_end,
-                       s + 21, 0.01, 0.001, "control"))
-    cases.append(_pair("control_flywheel_noise", "flywheel", "rad", FLYWHEEL, FLYWHEEL, fly_open, 24.0, s + 22,
-                       4.0, 0.0, "control"))
-    cases.append(_pair("control_elevator", "elevator", "m", elev, elev, elev_sine, 20.0, s + 23, 0.005, 0.0,
-                       "control", x0=0.5))
-    cases.append(_pair("control_arm_closed_loop", "arm", "rad", arm, arm, arm_track, arm_end, s + 24, 0.01,
-                       0.0005, "control", x0=-0.5))
+    add("control_drive_closed_loop", "drivetrain", "m", DRIVE, DRIVE, drive_track, drive_end,
+                       s + 21, 0.01, 0.001, "control")
+    add("control_flywheel_noise", "flywheel", "rad", FLYWHEEL, FLYWHEEL, fly_open, 24.0, s + 22,
+                       4.0, 0.0, "control")
+    add("control_elevator", "elevator", "m", elev, elev, elev_sine, 20.0, s + 23, 0.005, 0.0,
+                       "control", x0=0.5)
+    add("control_arm_closed_loop", "arm", "rad", arm, arm, arm_track, arm_end, s + 24, 0.01,
+                       0.0005, "control", x0=-0.5)
     return cases
 
 

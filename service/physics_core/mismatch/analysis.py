@@ -47,6 +47,7 @@ class MismatchResult:
     sim_velocity: np.ndarray
     corrected_velocity: np.ndarray
     heldout: np.ndarray
+    segments: tuple[tuple[str, int, int], ...] = ()
 
     @property
     def improvement(self) -> float:
@@ -120,4 +121,5 @@ def analyse(
         sim_velocity=sim_all,
         corrected_velocity=corrected_all,
         heldout=prep.heldout,
+        segments=real.segments,
     )

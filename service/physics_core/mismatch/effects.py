@@ -426,6 +426,21 @@ class Latency(_SearchEffect):
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
         return replace(model, delay_s=model.delay_s + params["delay_s"])
 
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        """The equation-error search, then a search on the forward-simulated training velocity.
+
+        A delay shows only in the first few rows after a step, where a differentiated (and on a
+        robot often sample-and-held) velocity says least; the re-simulated velocity shows it whole.
+        """
+        found = super().fit(prep, model)
+        if found is None:
+            return None
+        guess = found["delay_s"]
+        half = max(4.0 * prep.dt_s, 0.5 * guess)
+        grid = np.linspace(max(0.0, guess - half), min(0.25, guess + half), 7)
+        polished = fit_search(lambda x: _velocity_cost(prep, self.apply(model, {"delay_s": x})), grid, refine_steps=6)
+        return found if polished is None else {"delay_s": polished}
+
     def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
         return np.arange(0.0, 0.25 + 1e-9, prep.dt_s)
 

@@ -1,0 +1,1 @@
+"""Tests of physics-core mismatch (issue 6)."""
