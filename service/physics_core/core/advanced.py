@@ -58,6 +58,9 @@ RECOVERY_S = 0.5
 FALLBACK_NOTICE_HOLD_S = 2.0
 #: A learned wheel scale is named in health once this far from 1 and three sigmas clear of it.
 SCALE_NOTICE_FRACTION = 0.02
+#: After the wheels were last rejected, how long a fall in their speed is read as re-gaining
+#: grip rather than the chassis slowing (the reference's wheels re-sync over about 0.15 s).
+RESYNC_HOLD_S = 0.3
 #: A state variance below this is clamped (keeps the covariance positive definite).
 MIN_VARIANCE = 1e-12
 
@@ -84,7 +87,7 @@ class FilterTuning:
         wheel_noise_mps: float = 0.03,
         wheel_lag_s: float = 0.02,
         slip_wheel_noise_mps: float = 3.0,
-        accel_noise_mps2: float = 0.35,
+        accel_noise_mps2: float = 0.6,
         accel_scale_error: float = 0.05,
         bias_walk_mps2_per_sqrt_s: float = 0.005,
         scale_walk_per_sqrt_s: float = 0.002,
@@ -184,6 +187,11 @@ class AdvancedStateEstimator:
         self._using_filter = False
         self._out_vx = 0.0
         self._out_vy = 0.0
+        self._last_rejected_t = -math.inf
+        self._slip_dir_x = 0.0
+        self._slip_dir_y = 0.0
+        self._imu_ax = 0.0
+        self._imu_ay = 0.0
         self._ax.reset()
         self._ay.reset()
         self._alpha.reset()
@@ -318,10 +326,11 @@ class AdvancedStateEstimator:
         p[18] += q_b
         p[24] += t.scale_walk_per_sqrt_s ** 2 * dt
 
-    def _wheel_update(self, zx: float, zy: float, r: float) -> tuple[float, float]:
-        """Fuse z = s v with noise variance ``r`` per axis, de-weighted beyond the gate.
+    def _wheel_update(self, zx: float, zy: float, r: float, r_slip: float) -> tuple[float, float]:
+        """Fuse z = s v with noise variance ``r + r_slip`` per axis, de-weighted beyond the gate.
 
-        Returns (NIS against the nominal noise, the de-weighting factor applied to ``r``).
+        The gate is judged on the nominal noise ``r`` alone, so a mismatch is noticed whatever
+        the slip evidence says. Returns (that NIS, the de-weighting factor on the noise).
         """
         x = self._x
         p = self._p
@@ -344,7 +353,8 @@ class AdvancedStateEstimator:
             # Beyond the gate the reading is de-weighted by (NIS/gate)^2: its pull on the state
             # then shrinks as the mismatch grows, instead of growing with it.
             factor = (nis / NIS_GATE_2DOF) ** 2
-            extra = r * (factor - 1.0)
+        extra = (r + r_slip) * factor - r
+        if extra > 0.0:
             s00 += extra
             s11 += extra
             det = s00 * s11 - s01 * s01
@@ -448,6 +458,7 @@ class AdvancedStateEstimator:
             # Nothing to propagate with: publish BALANCED and restart from the wheels next time.
             self._live = False
             self._rejected_s = 0.0
+            self._last_rejected_t = -math.inf
             self._publish_balanced(balanced, yaw_rate_rad_per_s)
             return self._state
 
@@ -455,6 +466,7 @@ class AdvancedStateEstimator:
         if not continuous:
             self._anchor(zx, zy)
             self._rejected_s = 0.0
+            self._last_rejected_t = -math.inf
             nis = 0.0
             rejection = 0.0
         else:
@@ -466,9 +478,20 @@ class AdvancedStateEstimator:
             t = self.tuning
             lag = t.wheel_lag_s * math.hypot(ax_f, ay_f)
             slip_sigma = distrust * t.slip_wheel_noise_mps
-            r = t.wheel_noise_mps ** 2 + lag * lag + slip_sigma * slip_sigma
-            nis, factor = self._wheel_update(zx, zy, r)
+            r = t.wheel_noise_mps ** 2 + lag * lag
+            nux = zx - x[4] * x[0]
+            nuy = zy - x[4] * x[1]
+            innovation = math.hypot(nux, nuy)
+            nis, factor = self._wheel_update(zx, zy, r, slip_sigma * slip_sigma)
             accepted = nis <= NIS_GATE_2DOF
+            if not accepted and innovation > 0.0:
+                # Remember which way the wheels ran ahead (see diagnostic_wheel_acceleration).
+                self._slip_dir_x = nux / innovation
+                self._slip_dir_y = nuy / innovation
+                self._last_rejected_t = timestamp_s
+            s_now = x[4]
+            self._imu_ax = s_now * ax_f
+            self._imu_ay = s_now * ay_f
             rejection = 1.0 - 1.0 / factor if factor > 1.0 else 0.0
             self._push_nis(nis, accepted)
             self._rejected_s = 0.0 if accepted else self._rejected_s + dt
@@ -545,6 +568,24 @@ class AdvancedStateEstimator:
         self._ax.update(acc[0])
         self._ay.update(acc[1])
         self._alpha.update(balanced.angular_acceleration_rad_per_s2)
+
+    def diagnostic_wheel_acceleration(self, wheel_ax_mps2: float, wheel_ay_mps2: float) -> tuple[float, float]:
+        """The wheel acceleration (field frame) the disturbance residual should compare the IMU with.
+
+        Normally the wheels' own. Within ``RESYNC_HOLD_S`` of the wheels being rejected for
+        running ahead, wheels that fall back (accelerate less than the IMU along the way they
+        ran ahead) are re-gaining grip: their fall in speed is the wheel catching the ground, not
+        the chassis slowing, and the IMU's forward acceleration against it is what made BALANCED
+        report a collision at the end of a hard launch. Then the filter's own (IMU-propagated,
+        bias-corrected) acceleration stands in. A hit from behind inside that window is masked
+        the same way; a hit from the front (against the way the wheels ran) is not.
+        """
+        if self._using_filter and self._last_t - self._last_rejected_t <= RESYNC_HOLD_S:
+            dx = self._slip_dir_x
+            dy = self._slip_dir_y
+            if wheel_ax_mps2 * dx + wheel_ay_mps2 * dy < self._imu_ax * dx + self._imu_ay * dy:
+                return self._imu_ax, self._imu_ay
+        return wheel_ax_mps2, wheel_ay_mps2
 
     # --- quality --------------------------------------------------------------------------
 
