@@ -34,7 +34,7 @@ from physics_core.simulation.robot import (
     WheelModel,
 )
 
-__all__ = ["PhysicsValidator", "ScenarioResult", "ValidationReport", "REFERENCE_FIGURES"]
+__all__ = ["PhysicsValidator", "ScenarioResult", "ValidationReport", "REFERENCE_FIGURES", "describe_side_by_side"]
 
 #: The loop period the reference hard-codes when turning the release delay into loops.
 _REFERENCE_LOOP_S = 0.02
@@ -147,6 +147,38 @@ class ValidationReport:
 
     def to_json(self, indent: int | None = 2) -> str:
         return json.dumps(self.to_dict(), indent=indent)
+
+
+def describe_side_by_side(reports: Sequence[ValidationReport]) -> str:
+    """Several profiles' reports of the same run, one column of figures per profile.
+
+    Scenarios are matched by position (the run order is fixed); a scenario whose name carries the
+    profile (the velocity-controlled one) is named after the first report's.
+    """
+    first = reports[0]
+    width = 14
+    header = " ".join(f"{r.profile:>{width}}" for r in reports)
+    lines = [
+        "Physics Core simulation validation, side by side: "
+        + ", ".join(f"{r.profile} {r.passed_count}/{len(r.judged)} passed" for r in reports),
+        f"  {'':<50}{header}",
+    ]
+    for index, result in enumerate(first.results):
+        row = [r.results[index] for r in reports if index < len(r.results)]
+        verdicts = " ".join(
+            f"{('INFO' if x.informational else ('PASS' if x.passed else 'FAIL')):>{width}}" for x in row
+        )
+        lines.append(f"  {result.name[:50]:<50}{verdicts}")
+        for key in result.metrics:
+            values = " ".join(
+                f"{java_format(x.metrics[key], 4) if key in x.metrics else '-':>{width}}" for x in row
+            )
+            lines.append(f"      {key[:46]:<46}{values}")
+        if result.name in REFERENCE_FIGURES:
+            lines.append(f"      {'reference':<46}{REFERENCE_FIGURES[result.name]}")
+    lines.append("")
+    lines.append(_CAVEAT)
+    return "\n".join(lines)
 
 
 def _events_counter():
@@ -629,13 +661,16 @@ class PhysicsValidator:
     def velocity_controlled_wheels(self) -> ScenarioResult:
         fused, wheels = self._slip_velocity_errors(WheelModel.VELOCITY_CONTROLLED)
         improvement = 0.0 if wheels == 0.0 else 1.0 - fused / wheels
+        # ADVANCED exists to handle this case, so it is judged on it (issue 9: at least 50 %).
+        judged = self.profile is Profile.ADVANCED
         return ScenarioResult(
             f"{self.profile.value} on velocity-controlled wheels",
-            improvement > 0.30,
+            improvement > (0.50 if judged else 0.30),
             {"fused RMS error (m/s)": fused, "encoder-only RMS error (m/s)": wheels, "improvement": improvement},
             f"{java_format(improvement * 100.0, 0)}% less velocity error than the wheels alone "
-            "(informational: scenario 1's slip on wheels that hold their commanded speed)",
-            informational=True,
+            + ("(judged for ADVANCED: > 50%" if judged else "(informational")
+            + ": scenario 1's slip on wheels that hold their commanded speed)",
+            informational=not judged,
         )
 
     # --- running -----------------------------------------------------------------------------

@@ -3,13 +3,15 @@
 Runs every scenario (the reference's nine, the guards it lacks, and the informational
 velocity-controlled-wheels figure) for the config's robot, or the guide's example robot when no
 config is given, and prints the report with the reference's figures beside ours; ``--json``
-prints the machine-readable form instead. Exit 0 when every judged scenario passes, 1 otherwise,
-2 for a bad config or bad usage.
+prints the machine-readable form instead. With ``--profile ADVANCED`` BALANCED runs the same
+seed beside it and the report shows both profiles side by side (``compared_with`` in the JSON).
+Exit 0 when every judged scenario passes, 1 otherwise, 2 for a bad config or bad usage.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 from physics_core.config import PROFILES, ConfigError, default_config, load_config
@@ -29,7 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from physics_core.simulation.validator import PhysicsValidator
+    from physics_core.simulation.validator import PhysicsValidator, describe_side_by_side
 
     try:
         config = load_config(args.config) if args.config else default_config()
@@ -42,10 +44,21 @@ def run(args: argparse.Namespace) -> int:
         print(f"{args.config or 'built-in example robot'}: {exc}", file=sys.stderr)
         return 2
     report = validator.run_all()
+    baseline = None
+    if report.profile == "ADVANCED":
+        # ADVANCED is judged against what it replaces: BALANCED runs the same seed beside it.
+        baseline = PhysicsValidator.from_config(config, seed=args.seed, profile="BALANCED").run_all()
     if args.json:
-        print(report.to_json())
+        if baseline is None:
+            print(report.to_json())
+        else:
+            print(json.dumps({**report.to_dict(), "compared_with": baseline.to_dict()}, indent=2))
     else:
         print(f"robot: {config.source} - {report.robot}")
         print(f"profile {report.profile}, seed {report.seed}")
-        print(report.describe())
+        if baseline is None:
+            print(report.describe())
+        else:
+            print(describe_side_by_side((report, baseline)))
+            print(f"(exit status from {report.profile} alone; BALANCED is shown for comparison)")
     return 0 if report.all_passed else 1
