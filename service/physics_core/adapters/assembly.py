@@ -595,6 +595,10 @@ def decode_wire(
         )
     try:
         if type_string.startswith("struct:"):
+            if not isinstance(payload, (bytes, bytearray, memoryview)):
+                # a value queued under the topic's previous type (or a huge int: bytes(n) allocates n)
+                return InputEvent(key, timestamp_s, Invalid(
+                    f"{type_string}: expected raw bytes, got {type(payload).__name__} {_show(payload)}"))
             value: Any = structs.DECODERS[type_string](bytes(payload))
             if key == "acceleration":
                 value = Vector2(*value)
@@ -611,6 +615,10 @@ def decode_wire(
         return InputEvent(key, timestamp_s, payload)
     except structs.StructDecodeError as error:
         return InputEvent(key, timestamp_s, Invalid(str(error)))
+    except (TypeError, ValueError, KeyError) as error:
+        # a payload whose shape does not fit its type string (not iterable, wrong arity ...)
+        return InputEvent(key, timestamp_s, Invalid(
+            f"{type_string}: cannot read {_show(payload)} ({type(error).__name__}: {error})"))
 
 
 def _limelight_event(key: str, timestamp_s: float, payload: Any) -> InputEvent | None:
