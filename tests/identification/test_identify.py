@@ -156,3 +156,11 @@ def test_an_unreadable_file_is_a_one_line_error_and_exit_2(tmp_path, capsys):
 def test_the_offline_fit_refuses_an_unknown_kind():
     with pytest.raises(ValueError, match="kind"):
         fit_feedforward(load_mechanism_recordings(REAL_SYSID), "flywheel")
+
+
+def test_a_named_sysid_elevator_is_still_fitted_as_an_elevator(tmp_path):
+    # --mechanism renames the result; the model comes from the file's "test", not the name.
+    path = write_sysid_json(tmp_path / "lift.json", sysid_tests(0.2, 2.0, 0.1, 0.5, "elevator", noise=0.01), "Elevator")
+    code, result = _identify(tmp_path, str(path), "--mechanism", "Lift")
+    assert code == 0 and result["mechanism"] == "Lift" and result["kind"] == "elevator"
+    assert result["kG"] == pytest.approx(0.5, abs=0.03)

@@ -62,11 +62,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _kind_of(records, requested: str | None) -> str:
     if requested:
         return requested
-    name = records[0].name.lower()
+    test = (records[0].sysid_test or "").lower()
     if records[0].side is not None:
         return "simple"
     for kind in ("elevator", "arm"):
-        if name.startswith(kind):
+        if test.startswith(kind):
             return kind
     return "simple"
 

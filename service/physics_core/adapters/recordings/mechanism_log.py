@@ -76,7 +76,8 @@ class MechanismRecording:
 
     ``position`` is in ``units`` and ``velocity`` in ``units``/s; ``segments`` names row ranges
     ``(name, start, stop)`` with ``stop`` exclusive (a whole recording is one segment, ``"all"``).
-    ``side`` is ``"left"``/``"right"`` for one side of a drivetrain, else ``None``.
+    ``side`` is ``"left"``/``"right"`` for one side of a drivetrain, else ``None``;
+    ``sysid_test`` is a SysId JSON's test type, ``None`` for the other formats.
     """
 
     name: str
@@ -91,6 +92,7 @@ class MechanismRecording:
     side: str | None = None
     source: str = ""
     dropped_rows: int = 0
+    sysid_test: str | None = None  # a SysId JSON's "test" ("Simple", "Elevator", "Arm", "Drivetrain")
 
     def __len__(self) -> int:
         return int(self.time_s.shape[0])
@@ -111,6 +113,7 @@ class MechanismRecording:
                     segments=((seg_name, 0, stop - start),),
                     side=self.side,
                     source=self.source,
+                    sysid_test=self.sysid_test,
                 )
         return None
 
@@ -295,6 +298,7 @@ def _from_sysid(path: str | Path, doc: dict, mechanism: str | None, side: str | 
         side=side,
         source=str(path),
         dropped_rows=dropped,
+        sysid_test=str(doc.get("test") or test),
     )
 
 
