@@ -81,8 +81,11 @@ def test_a_varied_drive_gets_a_recommendation_near_the_true_gains():
 
 def test_a_mechanism_at_one_constant_speed_never_gets_one():
     ext = IdentificationExtension.from_config(config([{"name": "Flywheel"}], battery=False))
-    frames = simulate(lambda t: np.full_like(t, 6.25), 60.0, v0=6.0)
+    rng = np.random.default_rng(8)
+    frames = [(t, volts + 0.02 * rng.standard_normal(), v + 0.01 * rng.standard_normal())
+              for t, volts, v in simulate(lambda t: np.full_like(t, 6.25), 60.0, v0=6.0)]
     out = run_frames(ext, frames)
+    assert out[-1]["Identify/Flywheel/Samples"] > 2900  # every noisy frame was fed
     assert not any(o["Identify/Flywheel/PinnedDown"] for o in out)
     assert "not pinned down" in out[-1]["Identify/Flywheel/Describe"]
 
@@ -114,3 +117,12 @@ def test_gaps_and_bad_values_never_reach_the_fit():
 
 def test_no_identifiers_and_no_power_inputs_means_no_extension():
     assert extensions_from_config(config([], battery=False)) == []
+
+
+def test_a_held_value_is_not_fed_again():
+    ext = IdentificationExtension.from_config(config([{"name": "Flywheel"}], battery=False))
+    frames = simulate(flywheel_volts, 2.0)
+    # The publisher stops mid-run: its last value is held for 200 frames.
+    held = frames + [(frames[-1][0] + 0.02 * (k + 1), frames[-1][1], frames[-1][2]) for k in range(200)]
+    out = run_frames(ext, held)
+    assert out[-1]["Identify/Flywheel/Samples"] == out[len(frames) - 1]["Identify/Flywheel/Samples"]

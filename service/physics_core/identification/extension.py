@@ -2,8 +2,9 @@
 
 Each frame takes the latest voltage and velocity of each configured mechanism (and, for an arm, its
 position in degrees, as Catalyst publishes it), estimates the acceleration by a central difference
-over the neighbouring frames (so the sample fed is one frame old), and feeds a
-``FeedforwardIdentifier``. The battery identifier is fed from the core's power inputs
+over the neighbouring measurements (so the sample fed is one frame old), and feeds a
+``FeedforwardIdentifier``. A frame whose values all equal the previous ones is a held value, not a
+new measurement, and is skipped. The battery identifier is fed from the core's power inputs
 (``battery_voltage``, ``total_current``) when both are configured and ``[power] identify_battery``
 is on. Published under the output root:
 
@@ -19,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 from physics_core.config import IdentifierConfig, PhysicsConfig
 from physics_core.core.telemetry import TelemetryValue
@@ -65,7 +66,8 @@ class MechanismChannel:
             topics.append(InputTopic(self.angle_key, self.config.position_topic, "double"))
         return topics
 
-    def feed(self, t_s: float, inputs: dict[str, Any] | Any) -> None:
+    def feed(self, t_s: float, inputs: Mapping[str, Any]) -> None:
+        """One frame at robot time ``t_s``: the latest voltage, velocity (and arm angle, degrees)."""
         volts = _number(inputs.get(self.voltage_key))
         velocity = _number(inputs.get(self.velocity_key))
         angle_rad = 0.0
@@ -77,6 +79,11 @@ class MechanismChannel:
             return
         if self._history and t_s <= self._history[-1][0]:
             self._history.clear()  # the robot clock went back, or a repeated frame
+        if self._history and self._history[-1][1:] == (volts, velocity, angle_rad):
+            # Exactly the previous values: NT dropped a repeat or the publisher stopped and its
+            # last value is held. Not a new measurement, so it is not fed (a held mid-spin-up
+            # value with zero acceleration would bias the fit).
+            return
         self._history.append((t_s, volts, velocity, angle_rad))
         if len(self._history) < 3:
             return
@@ -113,7 +120,7 @@ class BatteryChannel:
     def __init__(self) -> None:
         self.identifier = BatteryResistanceIdentifier()
 
-    def feed(self, inputs: Any) -> None:
+    def feed(self, inputs: Mapping[str, Any]) -> None:
         volts = _number(inputs.get("battery_voltage"))
         amps = _number(inputs.get("total_current"))
         if volts is not None and amps is not None:
