@@ -103,8 +103,9 @@ def test_the_battery_is_identified_from_varying_load_and_never_from_a_steady_one
     assert varying[-1]["Identify/Battery/PinnedDown"]
     assert varying[-1]["Identify/Battery/ResistanceOhms"] == pytest.approx(0.0185, abs=1e-4)
     ext = IdentificationExtension.from_config(config([]))
-    steady = run_frames(ext, [(0.02 * i, 0.0, 0.0) for i in range(2000)], battery=lambda i: (12.3, 25.0))
+    steady = run_frames(ext, [(0.02 * i, 0.0, 0.0) for i in range(2000)], battery=lambda i: (12.3 + 0.001 * (i % 2), 25.0))
     assert not any(o["Identify/Battery/PinnedDown"] for o in steady)
+    assert steady[-1]["Identify/Battery/Samples"] == 2000
 
 
 def test_gaps_and_bad_values_never_reach_the_fit():

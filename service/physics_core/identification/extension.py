@@ -119,12 +119,16 @@ class BatteryChannel:
 
     def __init__(self) -> None:
         self.identifier = BatteryResistanceIdentifier()
+        self._last: tuple[float, float] | None = None
 
     def feed(self, inputs: Mapping[str, Any]) -> None:
+        """The latest bus voltage and total current; an exact repeat is a held value and skipped."""
         volts = _number(inputs.get("battery_voltage"))
         amps = _number(inputs.get("total_current"))
-        if volts is not None and amps is not None:
-            self.identifier.add_sample(volts, amps)
+        if volts is None or amps is None or (volts, amps) == self._last:
+            return
+        self._last = (volts, amps)
+        self.identifier.add_sample(volts, amps)
 
     def telemetry(self) -> list[TelemetryValue]:
         ident = self.identifier
