@@ -164,3 +164,15 @@ def test_a_named_sysid_elevator_is_still_fitted_as_an_elevator(tmp_path):
     code, result = _identify(tmp_path, str(path), "--mechanism", "Lift")
     assert code == 0 and result["mechanism"] == "Lift" and result["kind"] == "elevator"
     assert result["kG"] == pytest.approx(0.5, abs=0.03)
+
+
+def test_an_arms_gravity_offset_is_recovered(tmp_path):
+    # Gravity kG cos(q - 0.3): simulate about the true angle, then record the angle 0.3 rad ahead.
+    tests = sysid_tests(0.3, 1.2, 0.08, 0.8, "arm", noise=0.01, seed=6)
+    for rows in tests.values():
+        rows[:, 2] += 0.3
+    code, result = _identify(tmp_path, str(write_sysid_json(tmp_path / "arm.json", tests, "Arm")))
+    assert code == 0
+    assert result["offset_rad"] == pytest.approx(0.3, abs=0.01)
+    assert result["kG"] == pytest.approx(0.8, abs=0.02)
+    assert result["r2_velocity"] > 0.99
