@@ -47,6 +47,8 @@ __all__ = ["AdvancedStateEstimator", "FilterTuning"]
 
 #: Chi-square gate for the 2-dof wheel innovation (99.9 %): beyond it the wheels are de-weighted.
 NIS_GATE_2DOF = 13.82
+#: Beyond the gate the innovation covariance is inflated by (NIS/gate)**DEWEIGHT_POWER.
+DEWEIGHT_POWER = 4
 #: Loops in the innovation-consistency window.
 NIS_WINDOW_LOOPS = 25
 #: Mean NIS of the accepted wheel innovations over the window above which the filter is called
@@ -61,6 +63,8 @@ SCALE_NOTICE_FRACTION = 0.02
 #: After the wheels were last rejected, how long a fall in their speed is read as re-gaining
 #: grip rather than the chassis slowing (the reference's wheels re-sync over about 0.15 s).
 RESYNC_HOLD_S = 0.3
+#: Bias and scale learn from the wheels only while the core's wheel distrust is below this.
+LEARN_DISTRUST_MAX = 0.2
 #: A state variance below this is clamped (keeps the covariance positive definite).
 MIN_VARIANCE = 1e-12
 
@@ -93,7 +97,7 @@ class FilterTuning:
         scale_walk_per_sqrt_s: float = 0.002,
         initial_bias_mps2: float = 0.15,
         initial_scale: float = 0.05,
-        anchor_velocity_mps: float = 0.05,
+        anchor_velocity_mps: float = 0.3,
         budget_s: float = 2.0,
     ) -> None:
         for name, value in (
@@ -296,7 +300,11 @@ class AdvancedStateEstimator:
         self._anchor(zx, zy)
 
     def _predict(self, dt: float, ax_f: float, ay_f: float, cos_h: float, sin_h: float) -> None:
-        """v += R(h) (a_m - b) dt; P = F P F^T + Q, F only couples v to b."""
+        """v += R(h) (a_m - b) dt; P = F P F^T + Q, written out by blocks (F couples v to b only).
+
+        With G = dv/db = -R(h) dt: P_vv += P_vb G' + G P_bv + G P_bb G', P_vb += G P_bb,
+        P_vs += G P_bs; the bias and scale blocks only gain their random walks.
+        """
         x = self._x
         p = self._p
         x[0] += ax_f * dt
@@ -304,33 +312,52 @@ class AdvancedStateEstimator:
         g00 = -cos_h * dt
         g01 = sin_h * dt
         g10 = -sin_h * dt
-        g11 = -cos_h * dt
-        for j in range(5):
-            p2 = p[10 + j]
-            p3 = p[15 + j]
-            p[j] += g00 * p2 + g01 * p3
-            p[5 + j] += g10 * p2 + g11 * p3
-        for i in range(0, 25, 5):
-            a2 = p[i + 2]
-            a3 = p[i + 3]
-            p[i] += g00 * a2 + g01 * a3
-            p[i + 1] += g10 * a2 + g11 * a3
+        g11 = g00
+        vb00 = p[2]
+        vb01 = p[3]
+        vb10 = p[7]
+        vb11 = p[8]
+        bb00 = p[12]
+        bb01 = p[13]
+        bb11 = p[18]
+        gb00 = g00 * bb00 + g01 * bb01
+        gb01 = g00 * bb01 + g01 * bb11
+        gb10 = g10 * bb00 + g11 * bb01
+        gb11 = g10 * bb01 + g11 * bb11
+        m00 = vb00 * g00 + vb01 * g01
+        m01 = vb00 * g10 + vb01 * g11
+        m10 = vb10 * g00 + vb11 * g01
+        m11 = vb10 * g10 + vb11 * g11
         t = self.tuning
-        a_norm = math.hypot(ax_f, ay_f)
-        accel_sigma_sq = t.accel_noise_mps2 ** 2 + (t.accel_scale_error * a_norm) ** 2
-        q_v = accel_sigma_sq * dt * dt
-        p[0] += q_v
-        p[6] += q_v
+        a_norm_sq = ax_f * ax_f + ay_f * ay_f
+        q_v = (t.accel_noise_mps2 ** 2 + t.accel_scale_error ** 2 * a_norm_sq) * dt * dt
+        p[0] += 2.0 * m00 + gb00 * g00 + gb01 * g01 + q_v
+        cross = p[1] + m01 + m10 + gb00 * g10 + gb01 * g11
+        p[1] = cross
+        p[5] = cross
+        p[6] += 2.0 * m11 + gb10 * g10 + gb11 * g11 + q_v
+        p[2] = p[10] = vb00 + gb00
+        p[3] = p[15] = vb01 + gb01
+        p[7] = p[11] = vb10 + gb10
+        p[8] = p[16] = vb11 + gb11
+        bs0 = p[14]
+        bs1 = p[19]
+        p[4] = p[20] = p[4] + g00 * bs0 + g01 * bs1
+        p[9] = p[21] = p[9] + g10 * bs0 + g11 * bs1
         q_b = t.bias_walk_mps2_per_sqrt_s ** 2 * dt
         p[12] += q_b
         p[18] += q_b
         p[24] += t.scale_walk_per_sqrt_s ** 2 * dt
 
-    def _wheel_update(self, zx: float, zy: float, r: float, r_slip: float) -> tuple[float, float]:
+    def _wheel_update(
+        self, zx: float, zy: float, r: float, r_slip: float, learn: bool = True
+    ) -> tuple[float, float]:
         """Fuse z = s v with noise variance ``r + r_slip`` per axis, de-weighted beyond the gate.
 
         The gate is judged on the nominal noise ``r`` alone, so a mismatch is noticed whatever
-        the slip evidence says. Returns (that NIS, the de-weighting factor on the noise).
+        the slip evidence says. Returns (that NIS, the inflation factor on the innovation
+        covariance, 1 inside the gate). Bias and scale learn only from a reading inside the
+        gate and with ``learn`` set (the caller's judgement that the wheels grip).
         """
         x = self._x
         p = self._p
@@ -349,41 +376,53 @@ class AdvancedStateEstimator:
             return math.inf, math.inf
         nis = (s11 * nux * nux - 2.0 * s01 * nux * nuy + s00 * nuy * nuy) / det
         factor = 1.0
+        s00 += r_slip
+        s11 += r_slip
         if nis > NIS_GATE_2DOF:
-            # Beyond the gate the reading is de-weighted by (NIS/gate)^2: its pull on the state
-            # then shrinks as the mismatch grows, instead of growing with it.
-            factor = (nis / NIS_GATE_2DOF) ** 2
-        extra = (r + r_slip) * factor - r
-        if extra > 0.0:
-            s00 += extra
-            s11 += extra
-            det = s00 * s11 - s01 * s01
+            # Beyond the gate the whole innovation covariance is inflated by (NIS/gate)^4: the
+            # reading's pull on every state then shrinks as the mismatch grows, instead of
+            # growing with it.
+            factor = (nis / NIS_GATE_2DOF) ** DEWEIGHT_POWER
+            s00 *= factor
+            s01 *= factor
+            s11 *= factor
+        det = s00 * s11 - s01 * s01
+        learn = learn and factor == 1.0
+        self._rank2_update(u, w, s00, s01, s11, det, nux, nuy, 5 if learn else 2)
+        return nis, factor
+
+    def _rank2_update(self, u, w, s00, s01, s11, det, nux, nuy, rows: int = 5) -> None:
+        """x += K nu, P -= K (H P) with K = [u w] S^-1; the upper triangle, mirrored.
+
+        ``rows`` = 2 is the Schmidt ("consider") update: only the velocity gains are applied,
+        so a reading that is not clean grip corrects the velocity but teaches the bias and the
+        scale nothing; their variances and their covariance with each other stay as they were.
+        """
+        x = self._x
+        p = self._p
         inv00 = s11 / det
         inv01 = -s01 / det
         inv11 = s00 / det
-        for i in range(5):
+        k0s = []
+        k1s = []
+        for i in range(rows):
             ui = u[i]
             wi = w[i]
             k0 = ui * inv00 + wi * inv01
             k1 = ui * inv01 + wi * inv11
             x[i] += k0 * nux + k1 * nuy
+            k0s.append(k0)
+            k1s.append(k1)
+        for i in range(rows):
+            k0 = k0s[i]
+            k1 = k1s[i]
             row = 5 * i
-            for j in range(5):
-                p[row + j] -= k0 * u[j] + k1 * w[j]
-        self._condition()
-        return nis, factor
-
-    def _condition(self) -> None:
-        """Symmetrise P and keep its diagonal positive (rounding must not make it indefinite)."""
-        p = self._p
-        for i in range(5):
-            for j in range(i + 1, 5):
-                m = 0.5 * (p[5 * i + j] + p[5 * j + i])
-                p[5 * i + j] = m
-                p[5 * j + i] = m
-            d = 6 * i
-            if p[d] < MIN_VARIANCE:
-                p[d] = MIN_VARIANCE
+            for j in range(i, 5):
+                value = p[row + j] - (k0 * u[j] + k1 * w[j])
+                p[row + j] = value
+                p[5 * j + i] = value
+            if p[row + i] < MIN_VARIANCE:
+                p[row + i] = MIN_VARIANCE
 
     def _finite(self) -> bool:
         x = self._x
@@ -482,7 +521,8 @@ class AdvancedStateEstimator:
             nux = zx - x[4] * x[0]
             nuy = zy - x[4] * x[1]
             innovation = math.hypot(nux, nuy)
-            nis, factor = self._wheel_update(zx, zy, r, slip_sigma * slip_sigma)
+            grip = distrust < LEARN_DISTRUST_MAX and timestamp_s - self._last_rejected_t > RESYNC_HOLD_S
+            nis, factor = self._wheel_update(zx, zy, r, slip_sigma * slip_sigma, grip)
             accepted = nis <= NIS_GATE_2DOF
             if not accepted and innovation > 0.0:
                 # Remember which way the wheels ran ahead (see diagnostic_wheel_acceleration).
@@ -667,16 +707,7 @@ class AdvancedStateEstimator:
         det = s00 * s11 - s01 * s01
         if not (det > 0.0):
             return True
-        inv00 = s11 / det
-        inv01 = -s01 / det
-        inv11 = s00 / det
-        for i in range(5):
-            k0 = u[i] * inv00 + w[i] * inv01
-            k1 = u[i] * inv01 + w[i] * inv11
-            x[i] += k0 * nux + k1 * nuy
-            for j in range(5):
-                p[5 * i + j] -= k0 * u[j] + k1 * w[j]
-        self._condition()
+        self._rank2_update(u, w, s00, s01, s11, det, nux, nuy)
         if not self._finite():
             self._enter_fallback(self._last_t, "filter went non-finite", self._out_vx, self._out_vy)
             self._state = self._balanced.state
