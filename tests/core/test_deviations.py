@@ -426,3 +426,39 @@ def test_implausibly_large_readings_are_invalid_not_overflowed(core_robot, kw, n
     assert math.isfinite(state.acceleration_mps2)
     assert name in core.health(0.02).degraded_inputs
     assert all_finite(core)
+
+
+def test_wheels_regaining_grip_at_the_end_of_a_hard_launch_are_not_a_hit():
+    """Example robot (mu 0.9), 6 m/s from rest: the over-spun wheels fall back to the chassis
+    while the IMU still reads the launch; the reference counted that as impact evidence."""
+    from physics_core.config import default_config
+    from physics_core.simulation.robot import REALISTIC_SENSORS, SimulatedRobot
+
+    config = default_config()
+    robot, positions = config.robot_model(), config.drivetrain.module_positions_m
+    for seed in range(6):
+        sim = SimulatedRobot(robot, positions, seed=seed, sensors=REALISTIC_SENSORS)
+        sim.command(6.0)
+        samples = []
+        for _ in range(50):
+            sim.step()
+            samples.append(sim.sample())
+        assert _core_events(robot, samples) == [], f"seed {seed}"
+
+
+def test_a_hit_from_the_front_while_the_wheels_regain_grip_is_still_seen(core_robot):
+    core = make(core_robot)
+    t = 0.0
+    wheels = 0.0
+    for _ in range(15):  # wheels spin up at 25 m/s^2, the chassis (IMU) manages 9
+        core.update(sample(t, wheels, accel=(9.0, 0.0)))
+        wheels += 0.5
+        t = round(t + 0.02, 9)
+    assert core.analyze().last_collision is None
+    for _ in range(4):  # wheels fall back toward the chassis; a wall stops it at -30 m/s^2
+        wheels -= 0.3
+        core.update(sample(t, wheels, accel=(-30.0, 0.0)))
+        t = round(t + 0.02, 9)
+    event = core.analyze().last_collision
+    assert event is not None
+    assert abs(math.degrees(event.direction_rad)) == pytest.approx(180.0, abs=1.0)

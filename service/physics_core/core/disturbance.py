@@ -57,8 +57,14 @@ class DisturbanceEstimator:
         mx, my = measured_acceleration_mps2 if measured_acceleration_mps2 is not None else (0.0, 0.0)
         self.update_xy(wx, wy, mx, my)
 
-    def update_xy(self, wx: float, wy: float, mx: float, my: float) -> None:
-        """``update`` with plain floats: wheel (wx, wy) and IMU (mx, my), field frame, m/s^2."""
+    def update_xy(
+        self, wx: float, wy: float, mx: float, my: float, impact_possible: bool = True
+    ) -> None:
+        """``update`` with plain floats: wheel (wx, wy) and IMU (mx, my), field frame, m/s^2.
+
+        ``impact_possible=False`` says the wheels cannot be compared with the IMU this loop
+        (they are re-gaining grip): the residual and slip evidence update as usual, the impact
+        evidence is fed zero."""
         wheel_norm = math.hypot(wx, wy)
         if wheel_norm < 1e-6:
             raw_slip = 0.0
@@ -76,7 +82,7 @@ class DisturbanceEstimator:
             uy = my - dy * explained
         limit = self._limit_mps2
         raw_slip /= limit
-        raw_impact = math.hypot(ux, uy) / limit
+        raw_impact = math.hypot(ux, uy) / limit if impact_possible else 0.0
         if self._started:
             k = self.smoothing
             keep = 1.0 - k

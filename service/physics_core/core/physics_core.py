@@ -41,6 +41,8 @@ from physics_core.models.robot import DrivetrainModel, RobotModel
 SLIP_EVIDENCE_FULL_DISTRUST = 0.5
 #: Wheel-acceleration differences are trusted across at most this gap (s), as the estimator's.
 MAX_DIAGNOSTICS_GAP_S = 0.25
+#: Wheel-minus-fused speed (m/s) above which the wheels count as running ahead (re-sync check).
+RESYNC_GAP_MPS = 0.5
 #: Two samples closer than this (s) are the same loop: NT timestamps have 1 us resolution.
 MIN_SAMPLE_SPACING_S = 1e-6
 
@@ -409,7 +411,18 @@ class PhysicsCore:
             mx = rax * cos_h - ray * sin_h
             my = rax * sin_h + ray * cos_h
             if has_history:
-                disturbance.update_xy(wheel_ax, wheel_ay, mx, my)
+                # Wheels running ahead of the fused velocity that now fall back toward it faster
+                # than the IMU says the chassis moves that way are re-gaining grip: their drop in
+                # speed is the tread catching the carpet, not the chassis braking, so the IMU's
+                # acceleration against it is no evidence of a hit. The reference counted it as
+                # impact evidence and reported a collision at the end of every hard launch.
+                gap_x = kin_x - state.field_velocity[0]
+                gap_y = kin_y - state.field_velocity[1]
+                resync = (
+                    gap_x * gap_x + gap_y * gap_y > RESYNC_GAP_MPS * RESYNC_GAP_MPS
+                    and wheel_ax * gap_x + wheel_ay * gap_y < mx * gap_x + my * gap_y
+                )
+                disturbance.update_xy(wheel_ax, wheel_ay, mx, my, not resync)
             else:
                 # No wheel history (first IMU sample, or after a gap): nothing to compare the
                 # IMU against, so it is taken to agree with the wheels for this one loop. The
