@@ -82,7 +82,6 @@ def test_other_robots_and_seeds_pass(robot, seed):
     assert failed <= known, report.describe()
 
 
-@pytest.mark.xfail(strict=True, reason="core: a hard launch on mu 0.9 fires a collision when the wheels re-sync")
 def test_a_hard_launch_on_the_example_robot_is_not_a_collision():
     config = default_config()
     result = PhysicsValidator.from_config(config, seed=0).hard_launch_is_not_a_collision()
