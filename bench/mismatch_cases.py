@@ -338,7 +338,7 @@ def build_cases(seed: int = 6, names: tuple[str, ...] | None = None) -> list[Cas
                        drive_track, drive_end, s + 1, 0.01, 0.001, "hidden by closed-loop control",
                        {"coulomb_friction": {"kS": 0.35}})
     add("drive_latency_noise", "drivetrain", "m", DRIVE, _replace(DRIVE, delay_s=0.04),
-                       drive_open, 24.0, s + 2, 0.10, 0.0, "buried in noise",
+                       drive_open, 36.0, s + 2, 0.08, 0.0, "buried in noise",
                        {"latency": {"delay_s": 0.04}})
     add("drive_traction_launches", "drivetrain", "m", DRIVE, _replace(DRIVE, accel_limit=7.0),
                        lambda plant: steps([10.0, -10.0, 9.0, -9.0, 11.0, -11.0], 1.5), 18.0, s + 3, 0.01, 0.0,

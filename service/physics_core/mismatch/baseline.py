@@ -17,7 +17,14 @@ import numpy as np
 
 from dataclasses import replace
 
-from physics_core.mismatch.simulate import MechanismData, MechanismModel, Prepared, prepare, simulate_rows
+from physics_core.mismatch.simulate import (
+    MechanismData,
+    MechanismModel,
+    Prepared,
+    prepare,
+    simulate_rows,
+    thin_training,
+)
 
 __all__ = ["MOTORS", "MotorSpec", "BaselineFit", "identify_baseline", "parse_baseline_terms", "spec_sheet_baseline"]
 
@@ -249,16 +256,6 @@ def spec_sheet_baseline(
     return MechanismModel(kind=kind, kS=0.0, kV=kV, kA=kA, kG=kG)
 
 
-def _training_subset(prep: Prepared, max_rows: int) -> tuple[tuple[int, int, bool], ...]:
-    """Training blocks, thinned evenly to at most ``max_rows`` rows (as held-out-free blocks)."""
-    train = [(b0, b1, False) for b0, b1, held in prep.blocks if not held]
-    total = sum(b1 - b0 for b0, b1, _ in train)
-    if total <= max_rows or not train:
-        return tuple(train)
-    step = total / max_rows
-    return tuple(train[int(i * step)] for i in range(max(1, int(len(train) / step))))
-
-
 def refine_output_error(
     model: MechanismModel, prep: Prepared, free: tuple[str, ...], iterations: int = 6, max_rows: int = 6000
 ) -> MechanismModel:
@@ -267,7 +264,7 @@ def refine_output_error(
     ``kV`` and ``kA`` move in log space (they stay positive); ``kS`` stays non-negative. Returns
     the starting model unchanged if no step improves the fit.
     """
-    sub = replace(prep, blocks=_training_subset(prep, max_rows))
+    sub = thin_training(prep, max_rows)
     positive = {"kV", "kA"}
 
     def vector(m: MechanismModel) -> np.ndarray:

@@ -24,7 +24,13 @@ from typing import Callable, Protocol
 
 import numpy as np
 
-from physics_core.mismatch.simulate import MechanismModel, Prepared, predict_acceleration, simulate_rows
+from physics_core.mismatch.simulate import (
+    MechanismModel,
+    Prepared,
+    predict_acceleration,
+    simulate_rows,
+    thin_training,
+)
 
 __all__ = [
     "Effect",
@@ -98,8 +104,8 @@ def _accel_cost(prep: Prepared, model: MechanismModel, rows: np.ndarray) -> floa
 
 
 def _velocity_cost(prep: Prepared, model: MechanismModel) -> float:
-    """Mean squared error of the forward-simulated velocity on the training blocks."""
-    predicted = simulate_rows(model, prep, "train")
+    """Mean squared error of the forward-simulated velocity on the (thinned) training blocks."""
+    predicted = simulate_rows(model, thin_training(prep), "train")
     ok = ~prep.heldout & np.isfinite(predicted)
     r = prep.velocity_s[ok] - predicted[ok]
     return float(np.mean(r * r)) if r.size else math.inf
@@ -113,6 +119,7 @@ def polish_output_error(
     The equation error weighs every row by its acceleration, which on real data is mostly the
     differentiation's noise; the velocity the simulation is scored on is the fairer judge.
     """
+    prep = thin_training(prep)
     theta = start
     predicted = simulate_rows(build(theta), prep, "train")
     ok = ~prep.heldout & np.isfinite(predicted)
@@ -587,8 +594,10 @@ class Backlash(_SearchEffect):
         stroke = span / reversals if span > 0 else 1.0
         measured = prep.velocity_s
 
+        thinned = thin_training(prep)
+
         def cost(width: float) -> float:
-            predicted = simulate_rows(self.apply(model, {"width": max(0.0, width)}), prep, "train")
+            predicted = simulate_rows(self.apply(model, {"width": max(0.0, width)}), thinned, "train")
             ok = train & np.isfinite(predicted)
             r = measured[ok] - predicted[ok]
             return float(np.mean(r * r)) if r.size else math.inf

@@ -35,7 +35,11 @@ __all__ = [
     "simulate_velocity",
     "simulate_rows",
     "smooth",
+    "thin_training",
 ]
+
+#: Most training rows a forward-simulated fit re-runs (evenly thinned blocks beyond this).
+FIT_ROWS = 6000
 
 #: Mechanism kinds the tool knows; ``simple`` is a mechanism with no gravity and no wheels.
 KINDS = ("drivetrain", "flywheel", "elevator", "arm", "simple")
@@ -67,9 +71,18 @@ class MechanismData:
         if self.kind not in KINDS:
             raise ValueError(f"MechanismData.kind: expected one of {', '.join(KINDS)}, got {self.kind!r}")
         n = self.time_s.shape[0]
-        for label in ("voltage_v", "position", "velocity"):
-            if getattr(self, label).shape[0] != n:
-                raise ValueError(f"MechanismData.{label}: {getattr(self, label).shape[0]} rows, expected {n}")
+        for label in ("time_s", "voltage_v", "position", "velocity", "current_a", "battery_v"):
+            values = getattr(self, label)
+            if values is None:
+                continue
+            if values.shape[0] != n:
+                raise ValueError(f"MechanismData.{label}: {values.shape[0]} rows, expected {n}")
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size:
+                raise ValueError(
+                    f"MechanismData.{label}: row {int(bad[0])} is {values[bad[0]]}, expected a finite number "
+                    f"({bad.size} such rows)"
+                )
         if not self.segments:
             object.__setattr__(self, "segments", (("all", 0, n),))
 
@@ -398,3 +411,18 @@ def simulate_rows(model: MechanismModel, prep: Prepared, which: str = "all") -> 
         raw = simulate_velocity(model, data, b0, b1, float(prep.velocity_s[b0]), v_in_all)
         out[b0:b1] = smooth(raw, prep.half_width)
     return out
+
+
+def thin_training(prep: Prepared, max_rows: int = FIT_ROWS) -> Prepared:
+    """``prep`` with only training blocks, thinned evenly to about ``max_rows`` rows.
+
+    Forward-simulated fits re-run the model many times; on a long recording an even sample of
+    its training blocks pins one parameter as well as all of them, at a fraction of the cost.
+    """
+    train = [(b0, b1, False) for b0, b1, held in prep.blocks if not held]
+    total = sum(b1 - b0 for b0, b1, _ in train)
+    if total > max_rows and train:
+        keep = max(1, int(len(train) * max_rows / total))
+        step = len(train) / keep
+        train = [train[int(i * step)] for i in range(keep)]
+    return replace(prep, blocks=tuple(train))
