@@ -114,8 +114,10 @@ def test_a_bad_optional_value_is_dropped_named_and_the_last_good_one_kept(event,
     values = [v for v in (frame.sample.robot_acceleration_mps2 or ()) ] + [frame.sample.yaw_rate_rad_per_s]
     assert all(math.isfinite(v) for v in values)
     assert frame.sample.module_states == MODULES  # the last good states
-    # a good value clears the name again
+    # still named just after, then a good value clears it once hold_s has passed
     a.push_all(loop(1.02))
+    assert entry in a.assemble().frames[0].degraded
+    a.push_all(loop(1.6))
     assert entry not in a.assemble().frames[0].degraded
 
 
@@ -130,7 +132,9 @@ def test_a_bad_drivetrain_value_drops_that_loop_and_the_estimate_carries_on():
     reasons = [p.describe() for p in result.problems]
     assert any(r.startswith("pose: expected a finite pose") for r in reasons)
     assert any("dropped" in r for r in reasons)
-    assert not any(e.startswith("pose") for e in result.frames[-1].degraded)
+    assert "pose (invalid)" in result.frames[-1].degraded  # named for hold_s after the bad value
+    a.push_all(loop(1.6))
+    assert not any(e.startswith("pose") for e in a.assemble().frames[-1].degraded)
 
 
 def test_a_timestamp_that_repeats_or_goes_back_a_little_is_dropped_and_named():

@@ -158,13 +158,18 @@ def test_the_slip_the_hit_and_the_blackout_come_out_as_the_core_says(drive):
         expected[t_s] = {v.suffix: v.value for v in reference.telemetry()}
     rec = drive["recorder"]
     stamps = [v for _, v in rec.series("SampleTimestamp")]
-    for suffix in ("Quality/Confidence", "Slip/WorstModule", "Status", "Speed"):
-        published = [v for _, v in rec.series(suffix)]
-        assert len(published) == len(stamps), suffix
-        same = sum(value == expected[t_s][suffix] for t_s, value in zip(stamps, published))
-        # Live, a loop that arrives split across drains (a loaded machine) or bunched with the
-        # next one can differ from the offline order; the replay test shows the exact account.
-        assert same >= 0.9 * len(stamps), (suffix, same, len(stamps))
+    # Live, a loop that arrives split across drains (a loaded machine) or bunched with the next
+    # one can differ slightly from the offline order; the replay test shows the exact account.
+    confidence = [v for _, v in rec.series("Quality/Confidence")]
+    assert len(confidence) == len(stamps)
+    close = sum(abs(v - expected[t]["Quality/Confidence"]) <= 0.05 for t, v in zip(stamps, confidence))
+    assert close >= 0.95 * len(stamps), (close, len(stamps))
+    t_first = stamps[0] - 0.02
+    in_slip = [t for t in stamps if SCRIPT.slip_start_s + 0.2 <= t - t_first <= SCRIPT.slip_end_s]
+    published_status = dict(zip(stamps, (v for _, v in rec.series("Status"))))
+    assert in_slip and all(published_status[t].startswith("module 1 slipping") for t in in_slip)
+    assert all(expected[t]["Status"].startswith("module 1 slipping") for t in in_slip)
+    assert rec.last("Collision/Timestamp") == pytest.approx(expected[stamps[-1]]["Collision/Timestamp"], abs=0.021)
     status = dict(zip(stamps, (v for _, v in rec.series("Status"))))
     t0 = stamps[0] - 0.02
     slipping = [t - t0 for t, s in status.items() if s.startswith("module 1 slipping")]

@@ -254,7 +254,8 @@ class SampleAssembler:
         self._held: dict[str, _Held] = {}
         self._last_time: dict[str, float] = {}
         self._last_value: dict[str, Any] = {}
-        self._invalid: dict[str, str] = {}
+        #: key -> (reason, time of the bad value, whether the latest value is still bad)
+        self._invalid: dict[str, tuple[str, float, bool]] = {}
         self._problems: list[InputProblem] = []
         self._last_loop_s: float | None = None
         self._last_loop: _Loop | None = None
@@ -356,9 +357,11 @@ class SampleAssembler:
             if key.startswith(REQUEST_KEY_PREFIX):
                 continue
             name = input_name(key)
-            if key in self._invalid:
-                reason = self._invalid[key]
-                entries[f"{name} ({_qualifier(reason)})"] = reason
+            bad = self._invalid.get(key)
+            # A bad value stays named for hold_s after it, so one that alternates with good
+            # ones (every other loop dropped) is still seen in Health/DegradedInputs.
+            if bad is not None and (bad[2] or (at_s is not None and at_s - bad[1] <= self.hold_s)):
+                entries[f"{name} ({_qualifier(bad[0])})"] = bad[0]
                 continue
             held = self._held.get(key)
             if held is None:
@@ -392,7 +395,7 @@ class SampleAssembler:
         self._problems.append(InputProblem(key, t, reason))
 
     def _reject(self, key: str, t: float, reason: str) -> None:
-        self._invalid[key] = reason
+        self._invalid[key] = (reason, t, True)
         self._problem(key, t, reason)
 
     def _validate(self, key: str, value: Any) -> Any:
@@ -472,9 +475,11 @@ class SampleAssembler:
     def _apply(self, event: InputEvent, observations: list[PoseObservation]) -> None:
         key, value = event.key, event.value
         if isinstance(value, Invalid):
-            self._invalid[key] = value.reason  # reported when pushed
+            self._invalid[key] = (value.reason, event.timestamp_s, True)  # reported when pushed
             return
-        self._invalid.pop(key, None)
+        bad = self._invalid.get(key)
+        if bad is not None:
+            self._invalid[key] = (bad[0], bad[1], False)
         self._held[key] = _Held(value, event.timestamp_s)
         if key.startswith("vision:"):
             camera = key[len("vision:"):]

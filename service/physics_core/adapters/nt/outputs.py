@@ -109,6 +109,12 @@ class NtOutputs:
                 publisher.setRaw(structs.ENCODERS[nt_type](v), time_us)
         return skipped
 
+    def renew(self) -> None:
+        """Drop every publisher so the next frame creates them afresh. ntcore ignores a value
+        stamped earlier than its topic's last one, so after the robot clock goes back the old
+        publishers would silently swallow every new frame."""
+        self._publishers.clear()
+
     def flush(self) -> None:
         """Send this frame now (one flush per frame: ~0.3 ms to the robot instead of a tick)."""
         self.inst.flush()
