@@ -422,6 +422,7 @@ class Service:
         sample = frame.sample
         if frame.clock_reset:
             self.clock_resets += 1
+            self.outputs.renew()
             log.warning("robot_clock_reset", t_s=sample.timestamp_s, previous_t_s=self._last_sample_s,
                         reason="the robot clock went back (robot restarted): estimate reset")
         for extension in self.extensions:
