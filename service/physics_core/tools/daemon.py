@@ -28,6 +28,7 @@ import importlib
 import math
 import os
 import signal
+import stat
 import statistics
 import threading
 import time
@@ -91,6 +92,30 @@ def team_to_address(team: int) -> str:
 def team_addresses(team: int) -> list[str]:
     """Where ntcore looks for a team's robot, in order: the radio network, USB, then mDNS."""
     return [team_to_address(team), "172.22.11.2", f"roboRIO-{team}-FRC.local", f"roboRIO-{team}-FRC.lan"]
+
+
+def config_write_risk(path: str | Path) -> str | None:
+    """Why this process could change the config file it reads, or None when it cannot. NT4 has no
+    authentication, so a service that can rewrite its own config (or is root) turns a bug in it
+    into a changed robot model; install the file owned by root, mode 0644, in a root-owned
+    directory, and run the service as its own user (docs/security.md)."""
+    euid = os.geteuid()
+    if euid == 0:
+        return "the service runs as root"
+    groups = {os.getegid(), *os.getgroups()}
+    target = Path(path).resolve()
+    for place, what in ((target, "the config file"), (target.parent, "its directory")):
+        try:
+            info = os.stat(place)
+        except OSError:
+            continue
+        if info.st_uid == euid:
+            return f"{what} belongs to the service's own user"
+        if info.st_mode & stat.S_IWOTH:
+            return f"{what} is writable by every user"
+        if info.st_mode & stat.S_IWGRP and info.st_gid in groups:
+            return f"{what} is writable by the service's group"
+    return None
 
 
 def build_extensions(config, logger=None) -> list:
@@ -736,6 +761,10 @@ def run(args: argparse.Namespace) -> int:
         print(str(error), flush=True)
         return 2
     logging_setup.configure(config.service.log_level)
+    risk = config_write_risk(args.config)
+    if risk is not None:
+        log.warning("config_writable", path=str(args.config), reason=risk,
+                    advice="install it owned by root, mode 0644, and run the service as its own user")
     if args.team is not None:
         try:
             team_to_address(args.team)
