@@ -1,0 +1,29 @@
+# Physics Core in a container: `docker run --network host` beside a robot simulation (docs/docker.md).
+# Debian 12 slim: glibc 2.36 >= the 2.35 the robotpy wheels need; never Alpine (no musllinux wheels).
+FROM python:3.11-slim-bookworm
+
+ENV PYTHONDONTWRITEBYTECODE=1 \
+    PYTHONUNBUFFERED=1 \
+    PIP_NO_CACHE_DIR=1 \
+    PIP_DISABLE_PIP_VERSION_CHECK=1
+
+RUN useradd --system --uid 10001 --create-home --home-dir /var/lib/physics-core physics-core \
+ && mkdir -p /run/physics-core /var/lib/physics-core/recordings \
+ && chown physics-core:physics-core /run/physics-core /var/lib/physics-core/recordings
+
+WORKDIR /app
+COPY pyproject.toml README.md ./
+COPY service ./service
+# Every dependency is a wheel on amd64 and arm64: no compiler needed.
+RUN pip install .
+COPY config/default.toml /etc/physics-core/robot.toml
+
+USER physics-core
+WORKDIR /var/lib/physics-core
+
+# The loop touches this file every second; the same signal as the systemd watchdog.
+HEALTHCHECK --interval=10s --timeout=3s --start-period=20s --retries=3 \
+  CMD ["python", "-m", "physics_core.tools.healthcheck", "/run/physics-core/heartbeat", "--max-age", "5"]
+
+ENTRYPOINT ["physics-core"]
+CMD ["run", "--config", "/etc/physics-core/robot.toml"]
