@@ -484,6 +484,9 @@ class Service:
         for entry in list(assembler) + extension:
             if entry not in merged:
                 merged.append(entry)
+        # "yaw rate (wrong type)" says more than the core's "yaw rate" (never arrived good): one line each
+        qualified = {entry.split(" (")[0] for entry in merged if " (" in entry}
+        merged = [entry for entry in merged if " (" in entry or entry not in qualified]
         merged_health = PhysicsHealth(
             running=health.running, sample_age_s=health.sample_age_s, profile=health.profile,
             degraded_inputs=tuple(merged), notice=health.notice, dropped_samples=health.dropped_samples,
