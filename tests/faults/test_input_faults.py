@@ -147,6 +147,7 @@ def event(tmp_path_factory):
 
 def test_a_renamed_and_a_wrongly_typed_input_are_named_and_the_rest_keeps_working(event):
     assert {"module states", "yaw rate (wrong type)"} <= event["degraded_start"]
+    assert "yaw rate" not in event["degraded_start"]  # one entry per input, the one that says why
     assert event["confidence_start"] is not None and event["confidence_start"] > 0.5
     assert event["failures"] == 0
 
