@@ -196,6 +196,13 @@ class _RateLimited:
         return None
 
 
+def _percentiles(values) -> tuple[float, float] | None:
+    ordered = sorted(values)
+    if not ordered:
+        return None
+    return statistics.median(ordered), ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))]
+
+
 class Service:
     """The daemon as an object: NT client, assembler, core, extensions and publishers."""
 
@@ -273,6 +280,8 @@ class Service:
         self._degraded: tuple[str, ...] = ()
         self._last_status: str | None = None
         self._latencies_ms: deque[float] = deque(maxlen=3000)
+        #: CPU time of the loop thread per frame (ms), for the summary line and bench/nt_latency.py
+        self._cpu_ms: deque[float] = deque(maxlen=3000)
         self._problem_log = _RateLimited(PROBLEM_LOG_PERIOD_S)
         self._failure_log = _RateLimited(PROBLEM_LOG_PERIOD_S)
         self._watchdog_s = sd_notify.watchdog_interval_s()
@@ -382,6 +391,7 @@ class Service:
         wait = STALE_REFRESH_S if timeout_s is None else timeout_s
         self._wake.wait(wait)
         self._wake.clear()
+        cpu_start_s = time.thread_time()
         now_mono = time.monotonic()
         self._handle_connection_events()
         offset = self.inst.getServerTimeOffset()
@@ -425,6 +435,8 @@ class Service:
                               reason=f"{type(error).__name__}: {error}")
         if published:
             self._last_frame_mono = time.monotonic()
+            per_frame_ms = (time.thread_time() - cpu_start_s) * 1000.0 / published
+            self._cpu_ms.extend([per_frame_ms] * published)
         elif now_mono - self._last_publish_mono >= STALE_REFRESH_S:
             self._refresh_stale(now_mono)
         self._housekeeping(now_mono)
@@ -653,13 +665,15 @@ class Service:
 
     def latency_percentiles_ms(self) -> tuple[float, float] | None:
         """(median, p99) of the recent sample-arrival-to-publish latencies (ms)."""
-        values = sorted(self._latencies_ms)
-        if not values:
-            return None
-        return statistics.median(values), values[min(len(values) - 1, int(0.99 * len(values)))]
+        return _percentiles(self._latencies_ms)
+
+    def cpu_percentiles_ms(self) -> tuple[float, float] | None:
+        """(median, p99) of the loop thread's CPU time per frame, recent frames (ms)."""
+        return _percentiles(self._cpu_ms)
 
     def _log_summary(self, now_mono: float) -> None:
         latency = self.latency_percentiles_ms()
+        cpu = self.cpu_percentiles_ms()
         log.info(
             "summary",
             window_s=round(now_mono - self._summary_mono, 1),
@@ -671,6 +685,7 @@ class Service:
             degraded=list(self._degraded),
             latency_ms_median=round(latency[0], 3) if latency else None,
             latency_ms_p99=round(latency[1], 3) if latency else None,
+            cpu_ms_per_frame_p99=round(cpu[1], 3) if cpu else None,
             clock_resets=self.clock_resets,
             frame_failures=self.failure_count,
         )
