@@ -86,3 +86,34 @@ def test_robot_code_never_gets_an_estimate_from_before_the_reboot(restarts):
 def test_nothing_non_finite_reaches_the_robot(restarts):
     assert [r["nonfinite"] for r in restarts["rounds"]] == [[]] * ROUNDS
     assert all(math.isfinite(r["last_sample_s"]) for r in restarts["rounds"])
+
+
+def test_a_robot_process_killed_outright_and_a_new_one_on_the_same_port(tmp_path):
+    """SIGKILL: no clean NT goodbye, the socket closed by the kernel. A new robot process (its
+    clock started again) on the same port gets frames back, and the reboot is a reset."""
+    import signal
+    import time
+
+    config = fault_config(service={"heartbeat_file": str(tmp_path / "heartbeat")})
+    port = free_port()
+    service = Service(config, server="127.0.0.1", port=port, strict=True, extensions=[])
+    argv = [sys.executable, str(ROBOT), "restarts", "--port", str(port), "--rounds", "1"]
+    with service.run_in_thread():
+        first = subprocess.Popen(argv + ["--min-frames", "100000", "--resume-timeout-s", "30"],
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            deadline = time.monotonic() + 20.0
+            while service.frames_published < 20 and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert service.frames_published >= 20, "the first robot never got frames"
+        finally:
+            first.send_signal(signal.SIGKILL)
+            first.wait(timeout=10)
+        frames_before = service.frames_published
+        second = subprocess.run(argv + ["--min-frames", "5"], capture_output=True, text=True, timeout=30)
+        assert second.returncode == 0, second.stderr[-2000:]
+        round_line = json.loads(next(line for line in second.stdout.splitlines() if '"round"' in line))
+        assert round_line["resumed_s"] is not None and round_line["resumed_s"] < 2.0
+        assert round_line["false_states"] == 0 and round_line["nonfinite"] == []
+        assert service.frames_published >= frames_before + 5
+        assert service.clock_resets == 1 and service.failure_count == 0

@@ -171,6 +171,37 @@ def test_a_robot_clock_that_goes_back_resets_and_says_so():
     assert not a.assemble().frames[0].clock_reset
 
 
+def test_a_robot_program_restarted_a_moment_later_resets_though_its_clock_is_only_a_little_behind():
+    """A robot process killed and started again on the same port: its clock is 0.14 s behind
+    the last value seen, under clock_reset_s. Three loops in a row behind yet rising are a new
+    clock, not stray values, so the estimate starts over instead of waiting for the old time."""
+    a = assembler()
+    for i in range(5):
+        a.push_all(loop(5.72 + 0.02 * i, yaw=0.4))
+    a.assemble()
+    for i in range(3):
+        a.push_all(loop(5.66 + 0.02 * i))
+    result = a.assemble()
+    assert [f.sample.timestamp_s for f in result.frames] == [5.70]
+    assert result.frames[0].clock_reset and result.frames[0].sample.yaw_rate_rad_per_s == 0.1
+    a.push_all(loop(5.72))
+    assert not a.assemble().frames[0].clock_reset
+
+
+def test_stray_values_stamped_a_little_back_do_not_reset():
+    a = assembler()
+    for i in range(5):
+        a.push_all(loop(2.0 + 0.02 * i))
+    a.assemble()
+    for t in (2.01, 2.005, 2.03):  # behind, but not rising: stray values, not a new clock
+        a.push(InputEvent("pose", t, Pose2(0, 0, 0)))
+    a.push_all(loop(2.10))
+    result = a.assemble()
+    assert [f.sample.timestamp_s for f in result.frames] == [2.10]
+    assert not result.frames[0].clock_reset
+    assert sum("goes backwards" in p.reason for p in result.problems) == 3
+
+
 def test_vision_becomes_an_observation_at_its_capture_time():
     a = assembler()
     a.push_all(loop(1.0))

@@ -43,7 +43,9 @@ loop; a drivetrain value of the other kind arriving after its loop was assembled
 the held value (it never makes a second sample with the same time). Each loop gives one sample
 stamped ``t``; an input with no new value keeps its last good
 one for up to ``hold_s`` (after that it is absent and named stale). A loop whose drivetrain value
-is invalid gives no sample. A drivetrain time that jumps back by more than ``clock_reset_s`` is the
+is invalid gives no sample. A drivetrain time that jumps back by more than ``clock_reset_s``, or
+``RESTART_LOOPS`` drivetrain values in a row behind the last one yet rising among themselves (a
+robot program restarted a moment after it stopped, its clock only a little behind), is the
 robot's clock restarting: everything held is forgotten and the next frame has ``clock_reset``.
 """
 
@@ -78,6 +80,9 @@ __all__ = [
 
 #: A daemon recording's marker: one record after each batch the daemon assembled.
 BATCH_MARKER_ENTRY = "/PhysicsCore/Batch"
+#: Drivetrain values of one input in a row, each behind the last accepted one but rising, that
+#: mean a new robot clock rather than stray values (3 loops, 60 ms at 50 Hz).
+RESTART_LOOPS = 3
 
 DRIVETRAIN_KEYS = ("pose", "chassis_speeds")
 #: The core input keys; extension keys must not reuse them.
@@ -254,6 +259,8 @@ class SampleAssembler:
         self._held: dict[str, _Held] = {}
         self._last_time: dict[str, float] = {}
         self._last_value: dict[str, Any] = {}
+        #: drivetrain key -> (values in a row behind its last accepted time, the latest of them)
+        self._behind: dict[str, tuple[int, float]] = {}
         #: key -> (reason, time of the bad value, whether the latest value is still bad)
         self._invalid: dict[str, tuple[str, float, bool]] = {}
         self._problems: list[InputProblem] = []
@@ -282,6 +289,8 @@ class SampleAssembler:
         if key in DRIVETRAIN_KEYS:
             newest = self._newest_drivetrain_s()
             if newest is not None and t < newest - self.clock_reset_s:
+                self._clock_went_back()
+            elif self._behind_in_a_row(key, t) >= RESTART_LOOPS:
                 self._clock_went_back()
         previous = self._last_time.get(key)
         if previous is not None and t <= previous:
@@ -383,6 +392,18 @@ class SampleAssembler:
         if self._last_loop_s is not None:
             times.append(self._last_loop_s)
         return max(times) if times else None
+
+    def _behind_in_a_row(self, key: str, t: float) -> int:
+        """How many values of this drivetrain input in a row (this one included) are behind its
+        last accepted one while rising among themselves; 0 when this one is not behind."""
+        previous = self._last_time.get(key)
+        if previous is None or t >= previous:
+            self._behind.pop(key, None)
+            return 0
+        count, last_t = self._behind.get(key, (0, -math.inf))
+        count = count + 1 if t > last_t else 1
+        self._behind[key] = (count, t)
+        return count
 
     def _clock_went_back(self) -> None:
         dropped = len(self._pending)
