@@ -176,12 +176,26 @@ def test_malformed_values_over_nt_never_escape_never_publish_nan_and_are_counted
     assert step_until_frame(service, outputs, robot.good_loop()), "no frame after the malformed values"
     assert outputs.non_finite() == []
     assert service.problem_count - counted_before >= witness.drain_bad()
-    service.step(0.02)
-    assert outputs.last("Health/RejectedInputs") == service.problem_count
+    assert published_count_catches_up(service, outputs)
+
+
+def published_count_catches_up(service: Service, outputs: Outputs, timeout_s: float = 3.0) -> bool:
+    """Health/RejectedInputs as the server holds it equals the service's own count. The value
+    crosses loopback asynchronously (and a late bad value may still be counted in the next step),
+    so step and look again until they agree, bounded."""
+    import time
+
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        service.step(0.02)
+        time.sleep(0.01)
+        if outputs.last("Health/RejectedInputs") == service.problem_count:
+            return True
+    return False
 
 
 def test_the_published_count_matches_after_the_fuzz(rig):
     service, robot, outputs, _ = rig
     assert step_until_frame(service, outputs, robot.good_loop())
-    assert outputs.last("Health/RejectedInputs") == service.problem_count
+    assert published_count_catches_up(service, outputs)
     assert service.failure_count == 0
