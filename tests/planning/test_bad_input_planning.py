@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from physics_core.config import parse_config
@@ -80,6 +80,7 @@ def test_capability_evaluator_never_raises_on_odd_states(rows):
 
 @settings(max_examples=150, deadline=None)
 @given(st.lists(st.tuples(floats, floats, floats), max_size=60))
+@example([(1.7976931348623157e308, 0.0, 0.0), (-9.9792015476736e291, 0.0, 0.0)])  # the mean overflowed to -inf
 def test_monitors_and_jam_detector_never_raise_or_go_nan(rows):
     monitor = ModelResidualMonitor("r", 0.05)
     jam = JamDetector("Intake")

@@ -14,7 +14,11 @@ import math
 
 from physics_core.core.numerics import Ema, java_format
 
-__all__ = ["ModelResidualMonitor"]
+__all__ = ["MAX_RESIDUAL", "ModelResidualMonitor"]
+
+#: A residual beyond this magnitude (in any unit) is a broken reading, not a residual: it is
+#: ignored like a non-finite one, so the running sums cannot overflow to infinity.
+MAX_RESIDUAL = 1e12
 
 
 class ModelResidualMonitor:
@@ -53,8 +57,9 @@ class ModelResidualMonitor:
         return self._tolerance
 
     def record(self, residual: float) -> float:
-        """Add one residual; returns the recent mean. A non-finite residual is ignored."""
-        if not math.isfinite(residual):
+        """Add one residual; returns the recent mean. A non-finite residual, or one beyond
+        ``MAX_RESIDUAL``, is ignored."""
+        if not math.isfinite(residual) or abs(residual) > MAX_RESIDUAL:
             return self._recent.value
         self._last = residual
         self._count += 1
