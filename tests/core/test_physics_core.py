@@ -337,9 +337,14 @@ def test_the_live_tipping_limit_replaces_the_static_one_and_none_restores_it(cor
     core.set_tipping_limit_mps2(None)
     assert core.tipping_limit_mps2 == core.drivetrain_model().max_tipping_acceleration_mps2()
     assert static == pytest.approx(accel / core.tipping_limit_mps2)
-    for bad in (math.nan, -1.0, 0.0, math.inf):
-        core.set_tipping_limit_mps2(bad)
+    for unknown in (math.nan, math.inf, "four"):
+        core.set_tipping_limit_mps2(unknown)
         assert core.tipping_limit_mps2 == core.drivetrain_model().max_tipping_acceleration_mps2()
+    for i, past_the_edge in enumerate((-1.0, 0.0, 5e-324)):
+        core.set_tipping_limit_mps2(past_the_edge)
+        assert core.tipping_limit_mps2 == 1e-3  # any acceleration is far over it, yet finite
+        core.update(sample(0.06 + 0.02 * i, 0.6 + 0.2 * i, accel=(10.0, 0.0)))
+        assert math.isfinite(core.analyze().tipping_usage) and core.analyze().is_near_tipping
 
 
 def test_physics_core_satisfies_the_robot_state_source_contract(core_robot):

@@ -43,6 +43,8 @@ SLIP_EVIDENCE_FULL_DISTRUST = 0.5
 MAX_DIAGNOSTICS_GAP_S = 0.25
 #: Wheel-minus-fused speed (m/s) above which the wheels count as running ahead (re-sync check).
 RESYNC_GAP_MPS = 0.5
+#: The smallest live tipping limit (m/s^2) accepted; the mass tree uses the same floor.
+MIN_TIPPING_LIMIT_MPS2 = 1e-3
 #: Two samples closer than this (s) are the same loop: NT timestamps have 1 us resolution.
 MIN_SAMPLE_SPACING_S = 1e-6
 
@@ -567,11 +569,16 @@ class PhysicsCore:
         return self._drivetrain
 
     def set_tipping_limit_mps2(self, limit_mps2: float | None) -> None:
-        """The live tipping limit from the mass tree; None, or a value that is not a positive
-        finite number, means the static DrivetrainModel limit."""
+        """The live tipping limit (m/s^2) from the mass tree, used from the next update on.
+
+        None, NaN or infinity means the static DrivetrainModel limit. A finite limit below
+        1e-3 m/s^2 (the centre of mass at or past the support edge) is raised to 1e-3, so any
+        acceleration reads as far over the limit while TippingUsage stays finite."""
         value = _bounded(limit_mps2, math.inf) if limit_mps2 is not None else None
-        if value is None or not (value > 0.0) or math.isinf(value):
+        if value is None or math.isinf(value):
             self._tipping_limit_mps2 = self._static_tipping_limit_mps2
+        elif value < MIN_TIPPING_LIMIT_MPS2:
+            self._tipping_limit_mps2 = MIN_TIPPING_LIMIT_MPS2
         else:
             self._tipping_limit_mps2 = value
 
