@@ -124,6 +124,7 @@ class IdentifierConfig:
     velocity_topic: str = ""
     position_topic: str = ""
     velocity_deadband: float = 0.05
+    form: str = "acceleration"  # SysId's fit (acceleration noise cannot bias kA), or "voltage" (the reference's)
 
 
 @dataclass(frozen=True)
@@ -573,7 +574,7 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
         path = f"identifier[{i}]"
         rd.unknown(
             ident,
-            {"name", "kind", "seed", "voltage_topic", "velocity_topic", "position_topic", "velocity_deadband"},
+            {"name", "kind", "seed", "voltage_topic", "velocity_topic", "position_topic", "velocity_deadband", "form"},
             path,
         )
         name = rd.string(ident, "name", path, "")
@@ -597,6 +598,7 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
                 position_topic=rd.string(ident, "position_topic", path, f"/Catalyst/{name}/Position")
                 or f"/Catalyst/{name}/Position",
                 velocity_deadband=rd.non_negative(ident, "velocity_deadband", path, 0.05),
+                form=rd.string(ident, "form", path, "acceleration", choices=("acceleration", "voltage")),
             )
         )
 

@@ -2,8 +2,7 @@
 recommendation published under Identify/<Name>/.
 
 A real pyntcore server on 127.0.0.1 (a free port) plays the robot: each 20 ms loop it publishes a
-simulated flywheel's voltage (a ramp with a +/-2 V square dither, so speed and acceleration both
-vary) and velocity, plus the drivetrain pose and speeds with the same timestamp, then flushes. The
+simulated flywheel's voltage (a ramp from -8 V to +8 V and back every 2 s) and velocity, plus the drivetrain pose and speeds with the same timestamp, then flushes. The
 service runs in-process against it; the test reads the outputs back on the server.
 """
 
@@ -23,7 +22,7 @@ from wpimath.kinematics import ChassisSpeeds  # noqa: E402
 
 from physics_core.config import parse_config  # noqa: E402
 
-from .test_identification_extension import simulate  # noqa: E402
+KS, KV, KA = 0.25, 1.0, 0.2
 
 LOOP_S = 0.02
 LOOPS = 160
@@ -44,9 +43,19 @@ def wait_for(predicate, timeout_s: float) -> bool:
     return False
 
 
-def ramp_with_dither(t: np.ndarray) -> np.ndarray:
-    ramp = np.where(t < 2.0, 3.0 * t, 6.0 - 3.0 * (t - 2.0))
-    return ramp + 2.0 * np.sign(np.sin(4.0 * t))
+def triangle_ramp(t: np.ndarray) -> np.ndarray:
+    """A voltage ramp from -8 V to +8 V and back every 2 s: speed and acceleration both vary."""
+    phase = (t % 2.0) / 2.0
+    return np.where(phase < 0.5, -8.0 + 32.0 * phase, 24.0 - 32.0 * phase)
+
+
+def flywheel_step(v: float, volts: float, dt_s: float) -> float:
+    """Exact step of V = kS sgn(v) + kV v + kA a over dt at constant volts (static friction holds)."""
+    if v == 0.0 and abs(volts) <= KS:
+        return 0.0
+    direction = np.sign(v) if v != 0.0 else np.sign(volts)
+    target = (volts - KS * direction) / KV
+    return float(target + (v - target) * np.exp(-KV * dt_s / KA))
 
 
 def test_a_mechanism_driven_through_a_ramp_gets_a_recommendation_published(tmp_path):
@@ -77,15 +86,21 @@ def test_a_mechanism_driven_through_a_ramp_gets_a_recommendation_published(tmp_p
     stamp_sub = server.getDoubleTopic("/Catalyst/Physics/SampleTimestamp").subscribe(-1.0, read_opts)
     handles = [pose_pub, speeds_pub, volts_pub, velocity_pub, pinned_sub, kv_sub, describe_sub, samples_sub, stamp_sub]
     service = daemon.Service(config, server="127.0.0.1", port=port, heartbeat_file=tmp_path / "heartbeat", strict=True)
-    frames = simulate(ramp_with_dither, LOOPS * LOOP_S)
     try:
         with service.run_in_thread():
             assert service.wait_connected(10.0), "the service never connected to the loopback server"
             assert wait_for(lambda: len(server.getConnections()) > 0, 5.0)
             time.sleep(0.2)
             last_us = 0
-            for _, volts, velocity in frames:
+            t0_us = ntcore._now()
+            velocity = 0.0
+            for _ in range(LOOPS):
                 t_us = ntcore._now()
+                # The robot side: the flywheel integrated over the real time since the last loop,
+                # so its velocity belongs to the timestamp it is published with.
+                if last_us:
+                    velocity = flywheel_step(velocity, volts, (t_us - last_us) / 1e6)
+                volts = float(triangle_ramp(np.array([(t_us - t0_us) / 1e6]))[0])
                 volts_pub.set(volts, t_us)
                 velocity_pub.set(velocity, t_us)
                 speeds_pub.set(ChassisSpeeds(0.0, 0.0, 0.0), t_us)
@@ -108,4 +123,4 @@ def test_a_mechanism_driven_through_a_ramp_gets_a_recommendation_published(tmp_p
     assert pinned and not pinned[0], "a recommendation must not be there from the first frame"
     assert pinned[-1], f"no recommendation after {samples} samples: {describe}"
     assert describe.startswith("Flywheel measured gains after")
-    assert kv == pytest.approx(1.0, rel=0.1)
+    assert kv == pytest.approx(KV, rel=0.1)

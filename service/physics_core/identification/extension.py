@@ -3,7 +3,8 @@
 Each frame takes the latest voltage and velocity of each configured mechanism (and, for an arm, its
 position in degrees, as Catalyst publishes it), estimates the acceleration by a central difference
 over the neighbouring measurements (so the sample fed is one frame old), and feeds a
-``FeedforwardIdentifier``. A frame whose values all equal the previous ones is a held value, not a
+``FeedforwardIdentifier`` (``form = "voltage"``, the reference's fit) or an
+``AccelerationFormIdentifier`` (``form = "acceleration"``, SysId's, unbiased by acceleration noise). A frame whose values all equal the previous ones is a held value, not a
 new measurement, and is skipped. The battery identifier is fed from the core's power inputs
 (``battery_voltage``, ``total_current``) when both are configured and ``[power] identify_battery``
 is on. Published under the output root:
@@ -27,6 +28,7 @@ from physics_core.core.telemetry import TelemetryValue
 from physics_core.extensions import FrameContext, InputTopic
 from physics_core.identification.battery import BatteryResistanceIdentifier
 from physics_core.identification.feedforward import FeedforwardIdentifier, GravityType
+from physics_core.identification.sysid_online import AccelerationFormIdentifier
 
 __all__ = ["BatteryChannel", "IdentificationExtension", "MechanismChannel", "extensions_from_config"]
 
@@ -45,7 +47,8 @@ class MechanismChannel:
     def __init__(self, config: IdentifierConfig) -> None:
         self.config = config
         self.name = config.name
-        self.identifier = FeedforwardIdentifier(
+        form = AccelerationFormIdentifier if config.form == "acceleration" else FeedforwardIdentifier
+        self.identifier = form(
             config.name,
             _GRAVITY[config.kind],
             velocity_deadband=config.velocity_deadband,
