@@ -225,19 +225,18 @@ def _units_per_s(units: str) -> str:
 
 
 class _LinearEffect:
-    """An effect whose parameter enters the model linearly (or nearly): fitted by Gauss-Newton."""
+    """An effect whose parameter enters the model linearly (or nearly): fitted by Gauss-Newton.
+
+    Subclasses give ``name``, ``key``, ``parameter``, ``apply`` and ``describe``.
+    """
 
     name = ""
     key = ""
-
-    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        raise NotImplementedError
+    parameter: Callable[[Prepared, MechanismModel], Parameter]
+    apply: Callable[[MechanismModel, dict[str, float]], MechanismModel]
 
     def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
         return None
-
-    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
-        raise NotImplementedError
 
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
         param = self.parameter(prep, model)
@@ -365,22 +364,20 @@ class Inertia(_LinearEffect):
 
 
 class _SearchEffect:
-    """An effect nonlinear in its parameter: a bounded 1-D search on the training equation error."""
+    """An effect nonlinear in its parameter: a bounded 1-D search on the training equation error.
+
+    Subclasses give ``name``, ``key``, ``parameter``, ``apply``, ``grid`` (the values searched)
+    and ``describe``.
+    """
 
     name = ""
     key = ""
-
-    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        raise NotImplementedError
+    parameter: Callable[[Prepared, MechanismModel], Parameter]
+    apply: Callable[[MechanismModel, dict[str, float]], MechanismModel]
+    grid: Callable[[Prepared, MechanismModel], np.ndarray]
 
     def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
         return None
-
-    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
-        raise NotImplementedError
-
-    def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
-        raise NotImplementedError
 
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
         rows = _train_rows(prep)

@@ -115,7 +115,9 @@ def _conditions(prep: Prepared, model: MechanismModel, rows: slice) -> list[str]
     forward, backward = _direction_words(model.kind)
     moving = np.abs(v) > floor
     signs = np.sign(v[moving])
-    if signs.size and np.any(signs > 0) and np.any(signs < 0):
+    # A reversal is clear motion both ways, not a smoothing filter's ripple at a sharp step.
+    clear = np.abs(v) > 3.0 * floor
+    if np.any(v[clear] > 0) and np.any(v[clear] < 0):
         out.append("reversing")
     elif signs.size and np.mean(moving) > 0.5:
         out.append(forward if signs[0] > 0 else backward)
@@ -136,7 +138,8 @@ def _conditions(prep: Prepared, model: MechanismModel, rows: slice) -> list[str]
             out.append("high load")
     span = float(np.ptp(data.position))
     p = data.position[rows]
-    if span > 0 and float(np.ptp(p)) < 0.25 * span:
+    # Where a wheel or a flywheel is in its travel says nothing; for an elevator or arm it does.
+    if model.kind not in ("drivetrain", "flywheel") and span > 0 and float(np.ptp(p)) < 0.25 * span:
         out.append(f"position {float(np.min(p)):.3g} to {float(np.max(p)):.3g} {data.units}")
     return out
 
