@@ -1,0 +1,240 @@
+"""Sample-to-output latency, CPU per sample and memory of the service, on loopback.
+
+Three processes, like a robot and its coprocessor: a robot-side NT server (a subprocess of this
+script) publishing the simulated robot's inputs at 50 Hz and listening for answers; the service
+(in this process, so its loop thread's CPU time can be read per frame); and a bare echo client (a
+second subprocess) that republishes each pose's time at once, with the same subscriber options
+and one flush, as the floor any NT client pays. The robot measures, on its own clock, from a
+loop's capture time to the arrival of the service's ``SampleTimestamp`` for that loop, and to the
+arrival of the echo.
+
+Then the robot publishes as fast as the service keeps up (``--fast-rate``) and the service's
+resident memory is read after 10,000 and after ``--samples`` samples.
+
+    python bench/nt_latency.py                      # 30 s at 50 Hz, then up to 100,000 samples
+    python bench/nt_latency.py --seconds 10 --samples 20000
+
+Targets (issue 3): added latency over the echo <= 1 ms at p99; CPU per sample <= 0.3 ms at p99;
+memory after 100,000 samples within 5 MB of its value after 10,000. Figures are printed, never
+asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def _pct(values, q):
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(q * len(ordered)))] if ordered else float("nan")
+
+
+def _rss_mb() -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+# --- the robot side (a subprocess) ------------------------------------------------------------
+
+
+def robot_main(args) -> int:
+    import ntcore
+
+    from physics_core.tools.demo import demo_config
+    from physics_core.tools.sim_robot_publisher import DemoScenario, RobotPublisher, robot_clock_us
+
+    config = demo_config()
+    server = ntcore.NetworkTableInstance.create()
+    server.startServer("", "127.0.0.1", 0, args.port)
+    robot = RobotPublisher(server, config)
+    sent: dict[int, int] = {}  # capture time (us) -> nothing; arrivals below
+    arrivals = {"service": {}, "echo": {}}
+    lock = threading.Lock()
+    opts = ntcore.PubSubOptions(sendAll=True, keepDuplicates=True, pollStorage=1000)
+    subs = {
+        "service": server.getDoubleTopic("/Catalyst/Physics/SampleTimestamp").subscribe(0.0, opts),
+        "echo": server.getDoubleTopic("/Echo/SampleTimestamp").subscribe(0.0, opts),
+    }
+
+    def listener(kind):
+        def on_value(event):
+            now = ntcore._now()
+            t_us = int(round(event.data.value.getDouble() * 1e6))
+            with lock:
+                arrivals[kind].setdefault(t_us, now)
+        return on_value
+
+    listeners = [
+        ntcore.NetworkTableListener.createListener(sub, ntcore.EventFlags.kValueAll, listener(kind))
+        for kind, sub in subs.items()
+    ]
+    ready = Path(args.ready)
+    ready.write_text("ready")
+    go = Path(args.go)
+    while not go.exists():
+        time.sleep(0.01)
+    scenario = DemoScenario(config, repeat=True)
+    phases = json.loads(go.read_text())
+    results = {}
+    start = time.monotonic()
+    loops = 0
+    for name, rate_hz, count in phases:
+        period = 1.0 / rate_hz
+        t_phase = time.monotonic()
+        first = len(sent)
+        for i in range(count):
+            step = scenario.step()
+            t_us = robot_clock_us()
+            robot.publish(step.sample, t_us)
+            server.flush()
+            sent[t_us] = 0
+            loops += 1
+            delay = t_phase + (i + 1) * period - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+        time.sleep(0.5)
+        with lock:
+            keys = list(sent)[first:]
+            results[name] = {
+                kind: [(arrivals[kind][k] - k) / 1000.0 for k in keys if k in arrivals[kind]]
+                for kind in arrivals
+            }
+            results[name]["sent"] = len(keys)
+        Path(args.go + f".{name}.done").write_text("done")
+    for listener_ in listeners:
+        listener_.close()
+    robot.close()
+    Path(args.result).write_text(json.dumps({"phases": results, "seconds": time.monotonic() - start}))
+    server.stopServer()
+    ntcore.NetworkTableInstance.destroy(server)
+    return 0
+
+
+# --- the bare echo client (a subprocess) --------------------------------------------------------
+
+
+def echo_main(args) -> int:
+    import ntcore
+
+    from physics_core.adapters.nt.inputs import INPUT_OPTIONS
+
+    inst = ntcore.NetworkTableInstance.create()
+    inst.startClient4("echo")
+    inst.setServer("127.0.0.1", args.port)
+    sub = inst.getTopic("/Catalyst/Swerve/Pose").genericSubscribe(INPUT_OPTIONS)
+    pub = inst.getDoubleTopic("/Echo/SampleTimestamp").publish(ntcore.PubSubOptions(sendAll=True, keepDuplicates=True))
+    wake = threading.Event()
+    listener = ntcore.NetworkTableListener.createListener(sub, ntcore.EventFlags.kValueAll, lambda _e: wake.set())
+    stop = Path(args.stop)
+    while not stop.exists():
+        wake.wait(0.1)
+        wake.clear()
+        offset = inst.getServerTimeOffset()
+        for value in sub.readQueue():
+            if value.type() == ntcore.NetworkTableType.kUnassigned or offset is None:
+                continue
+            pub.set(value.server_time() / 1e6, value.server_time() - offset)
+        inst.flush()
+    listener.close()
+    pub.close()
+    inst.stopClient()
+    ntcore.NetworkTableInstance.destroy(inst)
+    return 0
+
+
+# --- the service and the report (this process) -------------------------------------------------
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=30.0, help="the 50 Hz latency phase (s)")
+    parser.add_argument("--samples", type=int, default=100_000, help="samples before the last memory reading")
+    parser.add_argument("--fast-rate", type=float, default=400.0, help="publish rate of the memory phase (Hz)")
+    parser.add_argument("--role", choices=("robot", "echo"), help=argparse.SUPPRESS)
+    parser.add_argument("--port", type=int, help=argparse.SUPPRESS)
+    parser.add_argument("--ready", help=argparse.SUPPRESS)
+    parser.add_argument("--go", help=argparse.SUPPRESS)
+    parser.add_argument("--stop", help=argparse.SUPPRESS)
+    parser.add_argument("--result", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.role == "robot":
+        return robot_main(args)
+    if args.role == "echo":
+        return echo_main(args)
+
+    import tempfile
+
+    from physics_core.tools import logging_setup
+    from physics_core.tools.daemon import Service
+    from physics_core.tools.demo import demo_config
+
+    logging_setup.configure("error")
+    work = Path(tempfile.mkdtemp(prefix="nt-latency-"))
+    port = _free_port()
+    me = [sys.executable, os.path.abspath(__file__), "--port", str(port)]
+    files = {k: str(work / k) for k in ("ready", "go", "stop", "result")}
+    robot = subprocess.Popen(me + ["--role", "robot", "--ready", files["ready"], "--go", files["go"], "--result", files["result"]])
+    while not Path(files["ready"]).exists():
+        time.sleep(0.05)
+    echo = subprocess.Popen(me + ["--role", "echo", "--stop", files["stop"]])
+    config = demo_config()
+    service = Service(config, server="127.0.0.1", port=port, heartbeat_file=work / "heartbeat", extensions=[])
+    latency_loops = int(args.seconds * 50)
+    fast_first = 10_000
+    fast_rest = max(0, args.samples - fast_first - latency_loops)
+    rss = {}
+    with service.run_in_thread():
+        service.wait_connected(10.0)
+        time.sleep(1.0)
+        Path(files["go"]).write_text(json.dumps([
+            ["latency", 50.0, latency_loops],
+            ["memory10k", args.fast_rate, max(0, fast_first - latency_loops)],
+            ["memory", args.fast_rate, fast_rest],
+        ]))
+        latency_done = Path(files["go"] + ".latency.done")
+        while not latency_done.exists():
+            time.sleep(0.05)
+        cpu = list(service._cpu_ms)[-latency_loops:]
+        for name in ("memory10k", "memory"):
+            done = Path(files["go"] + f".{name}.done")
+            while not done.exists():
+                time.sleep(0.1)
+            rss[name] = (service.frames_published, _rss_mb())
+        Path(files["stop"]).write_text("stop")
+    robot.wait(30)
+    echo.wait(30)
+    result = json.loads(Path(files["result"]).read_text())
+    lat = result["phases"]["latency"]
+    svc, ech = lat["service"], lat["echo"]
+    print(f"phase 1: {lat['sent']} loops at 50 Hz on loopback; answers received: service {len(svc)}, echo {len(ech)}")
+    print(f"  sample-to-output latency, service: median {statistics.median(svc):.3f} ms, p99 {_pct(svc, 0.99):.3f} ms")
+    print(f"  the same for a bare echo client:   median {statistics.median(ech):.3f} ms, p99 {_pct(ech, 0.99):.3f} ms")
+    print(f"  added over the echo: median {statistics.median(svc) - statistics.median(ech):+.3f} ms, "
+          f"p99 {_pct(svc, 0.99) - _pct(ech, 0.99):+.3f} ms (target <= 1 ms at p99)")
+    print(f"  service CPU per sample (loop thread): median {statistics.median(cpu):.3f} ms, "
+          f"p99 {_pct(cpu, 0.99):.3f} ms (target <= 0.3 ms at p99)")
+    (n10, m10), (n_end, m_end) = rss["memory10k"], rss["memory"]
+    print(f"phase 2: resident memory after {n10} samples {m10:.1f} MB, after {n_end} samples {m_end:.1f} MB "
+          f"({m_end - m10:+.1f} MB; target within 5 MB)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
