@@ -1,10 +1,14 @@
-"""Microseconds per BALANCED ``PhysicsCore.update()`` over a long driving stream.
+"""Microseconds per BALANCED ``PhysicsCore.update()``, and per whole daemon frame, over a long stream.
 
 Builds a seeded synthetic stream of 50,000 samples at 50 Hz (about 17 minutes of driving: swerve
 module states, robot-relative IMU acceleration with noise, yaw rate, a turning figure-of-eight
 with speed changes, now and then a slipping module and a hit), times each ``update()`` with
 ``perf_counter_ns`` and prints the median and p99 against the targets (median <= 30 us,
 p99 <= 100 us) and the ratio to the Java reference's ~0.9 us per update (JIT-compiled).
+Then it times what the daemon pays per frame: ``update`` + ``analyze()`` + ``telemetry()`` +
+``health(now)`` + ``predict_launch_state()``, each part and the whole frame, against the same
+targets and the same ~0.9 us (the reference publishes from inside its update). The parts are
+timed back to back, so the frame figure includes four extra clock reads (~0.1 us each).
 
     python bench/core_update.py [--samples N] [--seed S] [--passes P]
 
@@ -78,9 +82,14 @@ def build_stream(count: int, seed: int) -> list[PhysicsSample]:
     return samples
 
 
-def measure(samples: list[PhysicsSample]) -> list[float]:
+def _core() -> PhysicsCore:
     robot = RobotModel(mass_kg=54.4, track_width_m=0.74, wheelbase_m=0.74)
-    core = PhysicsCore(robot, MODULES, profile="BALANCED", release_delay_s=0.12)
+    return PhysicsCore(robot, MODULES, profile="BALANCED", release_delay_s=0.12)
+
+
+def measure(samples: list[PhysicsSample]) -> list[float]:
+    """Microseconds of each ``update()``."""
+    core = _core()
     update = core.update
     clock = time.perf_counter_ns
     timings = []
@@ -96,6 +105,50 @@ def measure(samples: list[PhysicsSample]) -> list[float]:
         if gc_was_enabled:
             gc.enable()
     return [ns / 1000.0 for ns in timings]
+
+
+FRAME_PARTS = ("update", "analyze", "telemetry", "health", "launch", "whole frame")
+
+
+def measure_frame(samples: list[PhysicsSample]) -> list[list[float]]:
+    """Microseconds of each part of each daemon frame, in FRAME_PARTS order (the last is the sum)."""
+    core = _core()
+    update = core.update
+    analyze = core.analyze
+    telemetry = core.telemetry
+    health = core.health
+    launch = core.predict_launch_state
+    clock = time.perf_counter_ns
+    rows: list[tuple[int, int, int, int, int, int]] = []
+    append = rows.append
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        for s in samples:
+            t0 = clock()
+            update(s)
+            t1 = clock()
+            analyze()
+            t2 = clock()
+            telemetry()
+            t3 = clock()
+            health(s.timestamp_s)
+            t4 = clock()
+            launch()
+            t5 = clock()
+            append((t0, t1, t2, t3, t4, t5))
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+    parts: list[list[float]] = [[] for _ in FRAME_PARTS]
+    for t0, t1, t2, t3, t4, t5 in rows:
+        parts[0].append((t1 - t0) / 1000.0)
+        parts[1].append((t2 - t1) / 1000.0)
+        parts[2].append((t3 - t2) / 1000.0)
+        parts[3].append((t4 - t3) / 1000.0)
+        parts[4].append((t5 - t4) / 1000.0)
+        parts[5].append((t5 - t0) / 1000.0)
+    return parts
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -115,13 +168,43 @@ def main(argv: list[str] | None = None) -> int:
     if len(passes) > 1:
         # Each sample's fastest pass: the cost of the code without other processes' preemption.
         report(f"per-sample best of {len(passes)}", [min(ts) for ts in zip(*passes)])
+    measure_frame(samples[:2000])
+    frames = [measure_frame(samples) for _ in range(max(1, args.passes))]
+    print(f"whole daemon frame (update + analyze + telemetry + health + launch), "
+          f"{len(samples)} samples x {len(frames)} passes")
+    report_frame("first pass, as measured", frames[0])
+    if len(frames) > 1:
+        best = [[min(ts) for ts in zip(*(f[k] for f in frames))] for k in range(len(FRAME_PARTS))]
+        report_frame(f"per-sample best of {len(frames)}", best)
     return 0
+
+
+def percentile_99(us_sorted: list[float]) -> float:
+    return us_sorted[min(len(us_sorted) - 1, int(0.99 * len(us_sorted)))]
+
+
+def report_frame(label: str, parts: list[list[float]]) -> None:
+    """One line per part: median and p99, each against its target and the Java reference."""
+    print(f"  {label}:")
+    print(f"    {'part':<12} {'median us':>9} {'/target':>7} {'/java':>6}   {'p99 us':>7} {'/target':>7}")
+    for name, us in zip(FRAME_PARTS, parts):
+        us_sorted = sorted(us)
+        median = statistics.median(us_sorted)
+        p99 = percentile_99(us_sorted)
+        print(f"    {name:<12} {median:9.2f} {median / TARGET_MEDIAN_US:7.2f} "
+              f"{median / JAVA_REFERENCE_US:5.1f}x   {p99:7.2f} {p99 / TARGET_P99_US:7.2f}")
+    whole = sorted(parts[-1])
+    median = statistics.median(whole)
+    p99 = percentile_99(whole)
+    print(f"    whole frame: median {'OK' if median <= TARGET_MEDIAN_US else 'OVER'} "
+          f"(<= {TARGET_MEDIAN_US:.0f} us), p99 {'OK' if p99 <= TARGET_P99_US else 'OVER'} "
+          f"(<= {TARGET_P99_US:.0f} us); {median / 20_000 * 100:.3f}% of a 20 ms robot loop")
 
 
 def report(label: str, us: list[float]) -> None:
     us_sorted = sorted(us)
     median = statistics.median(us_sorted)
-    p99 = us_sorted[min(len(us_sorted) - 1, int(0.99 * len(us_sorted)))]
+    p99 = percentile_99(us_sorted)
     print(f"  {label}:")
     print(f"    median {median:7.2f} us   target <= {TARGET_MEDIAN_US:.0f} us   "
           f"{'OK' if median <= TARGET_MEDIAN_US else 'OVER'}")
