@@ -5,44 +5,19 @@ output back."""
 from __future__ import annotations
 
 import math
-import socket
 import threading
 import time
 from collections import defaultdict
+from pathlib import Path
 
 import ntcore
 from wpimath.geometry import Pose2d, Rotation2d, Translation2d
 from wpimath.kinematics import ChassisSpeeds, SwerveModuleState
 
+from loopback import free_port, start_server, stop_server, wait_for  # noqa: F401 (re-exported for the fault tests)
+
 ROOT = "/Catalyst/Physics/"
 ROBOT_OPTIONS = ntcore.PubSubOptions(sendAll=True, keepDuplicates=True)
-
-
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-def start_server(port: int) -> ntcore.NetworkTableInstance:
-    """A robot-side NT4 server on loopback only, NT3 off, no persistent file."""
-    inst = ntcore.NetworkTableInstance.create()
-    inst.startServer("", "127.0.0.1", 0, port)
-    return inst
-
-
-def stop_server(inst: ntcore.NetworkTableInstance) -> None:
-    inst.stopServer()
-    ntcore.NetworkTableInstance.destroy(inst)
-
-
-def wait_for(condition, timeout_s: float, poll_s: float = 0.005) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(poll_s)
-    return bool(condition())
 
 
 def non_finite(value) -> bool:
@@ -145,9 +120,8 @@ class HandRobot:
         self._extra.clear()
 
 
-def write_config(tmp, **sections) -> "Path":
+def write_config(tmp, **sections) -> Path:
     """A config file for ``physics-core run``: a front camera, the heartbeat file in ``tmp``."""
-    from pathlib import Path
 
     lines = ['[[vision]]', 'name = "front"', '', '[service]', f'heartbeat_file = "{Path(tmp) / "heartbeat"}"']
     for key, value in sections.get("service", {}).items():

@@ -4,7 +4,6 @@ recordings that cannot be fitted (each one named in a sentence, no gains, exit 1
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np

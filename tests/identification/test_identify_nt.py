@@ -8,7 +8,6 @@ service runs in-process against it; the test reads the outputs back on the serve
 
 from __future__ import annotations
 
-import socket
 import time
 
 import numpy as np
@@ -21,28 +20,12 @@ from wpimath.geometry import Pose2d, Rotation2d  # noqa: E402
 from wpimath.kinematics import ChassisSpeeds  # noqa: E402
 
 from physics_core.config import parse_config  # noqa: E402
+from loopback import free_port, start_server, wait_for  # noqa: E402
 
 KS, KV, KA = 0.25, 1.0, 0.2
 
 LOOP_S = 0.02
 LOOPS = 160
-
-
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def wait_for(predicate, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    return False
-
-
 def triangle_ramp(t: np.ndarray) -> np.ndarray:
     """A voltage ramp from -8 V to +8 V and back every 2 s: speed and acceleration both vary."""
     phase = (t % 2.0) / 2.0
@@ -71,8 +54,7 @@ def test_a_mechanism_driven_through_a_ramp_gets_a_recommendation_published(tmp_p
         },
         "nt-identify.toml",
     )
-    server = ntcore.NetworkTableInstance.create()
-    server.startServer("", "127.0.0.1", 0, port)
+    server = start_server(port)
     pub_opts = ntcore.PubSubOptions(sendAll=True, keepDuplicates=True)
     read_opts = ntcore.PubSubOptions(sendAll=True, keepDuplicates=True, pollStorage=500)
     pose_pub = server.getStructTopic("/Catalyst/Swerve/Pose", Pose2d).publish(pub_opts)
@@ -93,7 +75,7 @@ def test_a_mechanism_driven_through_a_ramp_gets_a_recommendation_published(tmp_p
             time.sleep(0.2)
             last_us = 0
             t0_us = ntcore._now()
-            velocity = 0.0
+            velocity = volts = 0.0
             for _ in range(LOOPS):
                 t_us = ntcore._now()
                 # The robot side: the flywheel integrated over the real time since the last loop,

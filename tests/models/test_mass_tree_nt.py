@@ -10,7 +10,6 @@ server, matched to each loop by the timestamp every output frame carries.
 from __future__ import annotations
 
 import math
-import socket
 import time
 
 import ntcore
@@ -21,17 +20,12 @@ from wpimath.kinematics import ChassisSpeeds
 from physics_core.config import parse_config
 from physics_core.core.types import GRAVITY_MPS2 as G
 from physics_core.tools import daemon
+from loopback import free_port, start_server, wait_for  # noqa: E402
 
 ACCEL_MPS2 = 2.0
 LOOP_S = 0.02
 LOOPS_LOW, LOOPS_HIGH = 15, 10
 RAISED_M = 1.2
-
-
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def service_config(port: int):
@@ -49,15 +43,6 @@ def service_config(port: int):
     )
 
 
-def wait_for(predicate, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    return False
-
-
 def nearest(entries, t_us):
     """The (time_us, value) entry stamped closest to ``t_us``, within a millisecond."""
     best = min(entries, key=lambda e: abs(e[0] - t_us))
@@ -67,8 +52,7 @@ def nearest(entries, t_us):
 
 def test_moving_the_elevator_topic_moves_the_com_and_the_tip_margin_in_the_next_frame(tmp_path):
     port = free_port()
-    server = ntcore.NetworkTableInstance.create()
-    server.startServer("", "127.0.0.1", 0, port)
+    server = start_server(port)
     publish_opts = ntcore.PubSubOptions(sendAll=True, keepDuplicates=True)
     read_opts = ntcore.PubSubOptions(sendAll=True, keepDuplicates=True, pollStorage=200)
     pose_pub = server.getStructTopic("/Catalyst/Swerve/Pose", Pose2d).publish(publish_opts)

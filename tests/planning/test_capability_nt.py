@@ -6,7 +6,6 @@ A real pyntcore server on 127.0.0.1 (a free port) plays the robot; the service r
 
 from __future__ import annotations
 
-import socket
 import time
 
 import pytest
@@ -18,28 +17,12 @@ from wpimath.geometry import Pose2d, Rotation2d  # noqa: E402
 from wpimath.kinematics import ChassisSpeeds  # noqa: E402
 
 from physics_core.config import parse_config  # noqa: E402
+from loopback import free_port, start_server, wait_for  # noqa: E402
 
 LOOP_S = 0.02
 LOOPS = 20
 ASK_AT = 10
 REQUEST = [3.0, 0.0, 0.0, 1.0, 40.0]
-
-
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def wait_for(predicate, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    return False
-
-
 def nearest(entries, t_us):
     best = min(entries, key=lambda e: abs(e[0] - t_us))
     assert abs(best[0] - t_us) <= 1000, f"no output stamped near {t_us} us"
@@ -57,8 +40,7 @@ def test_a_capability_request_gets_its_answer_in_the_next_frame(tmp_path):
         },
         "nt-capability.toml",
     )
-    server = ntcore.NetworkTableInstance.create()
-    server.startServer("", "127.0.0.1", 0, port)
+    server = start_server(port)
     pub_opts = ntcore.PubSubOptions(sendAll=True, keepDuplicates=True)
     read_opts = ntcore.PubSubOptions(sendAll=True, keepDuplicates=True, pollStorage=200)
     pose_pub = server.getStructTopic("/Catalyst/Swerve/Pose", Pose2d).publish(pub_opts)

@@ -8,7 +8,6 @@ core, extension and launch output of every frame, bit for bit.
 
 from __future__ import annotations
 
-import socket
 import time
 
 import ntcore
@@ -19,15 +18,10 @@ from physics_core.config import parse_config
 from physics_core.tools.daemon import Service
 from physics_core.tools.replay import load_recording, run_like_the_daemon
 from physics_core.tools.sim_robot_publisher import DemoScenario, DemoScript, RobotPublisher, play, robot_clock_us
+from loopback import free_port, start_server  # noqa: E402
 
 #: Outputs that come from the service's wall clock or counters, not from the inputs.
 NOT_FROM_INPUTS = {"Heartbeat", "Health/LatencyMs"}
-
-
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
 
 
 def wire(value):
@@ -54,8 +48,7 @@ def daemon_recording(tmp_path_factory):
         source="daemon-test.toml",
     )
     port = free_port()
-    server = ntcore.NetworkTableInstance.create()
-    server.startServer("", "127.0.0.1", 0, port)
+    server = start_server(port)
     robot = RobotPublisher(server, config)
     script = DemoScript(slip_start_s=0.6, slip_end_s=1.0, hit_s=1.4, dark_start_s=1.7, dark_end_s=2.2,
                         stop_s=10.0, length_s=2.6)

@@ -3,39 +3,12 @@ robot side that reads the outputs back."""
 
 from __future__ import annotations
 
-import socket
 import threading
-import time
 from collections import defaultdict
 
 import ntcore
 
-
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-def start_server(port: int) -> ntcore.NetworkTableInstance:
-    """A robot-side NT4 server on loopback only, NT3 off, no persistent file."""
-    inst = ntcore.NetworkTableInstance.create()
-    inst.startServer("", "127.0.0.1", 0, port)
-    return inst
-
-
-def stop_server(inst: ntcore.NetworkTableInstance) -> None:
-    inst.stopServer()
-    ntcore.NetworkTableInstance.destroy(inst)
-
-
-def wait_for(condition, timeout_s: float, poll_s: float = 0.01) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(poll_s)
-    return bool(condition())
+from loopback import free_port, start_server, stop_server, wait_for  # noqa: F401 (re-exported for the service tests)
 
 
 class OutputRecorder:

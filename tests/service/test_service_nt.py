@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 import time
 
-import ntcore
 import pytest
 from wpiutil.log import DataLogReader
 
