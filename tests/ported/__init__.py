@@ -1,0 +1,1 @@
+"""Reference tests that had no faithful port yet (see docs/reference-tests.md)."""
