@@ -18,7 +18,7 @@ from physics_core.core.numerics import java_format
 from physics_core.errors import ConfigurationError
 from physics_core.identification.rls import RecursiveLeastSquares
 
-__all__ = ["FeedforwardIdentifier", "GravityType", "Recommendation"]
+__all__ = ["FeedforwardIdentifier", "GravityType", "Recommendation", "check_identifier_arguments"]
 
 _INITIAL_COVARIANCE = 100.0
 
@@ -63,6 +63,26 @@ class Recommendation:
         return sum(abs(m - c) / max(1e-6, abs(c)) for m, c in pairs) / 3.0
 
 
+def check_identifier_arguments(
+    kind: str, name: str, gravity: GravityType, velocity_deadband: float, seed: Sequence[float] | None
+) -> int:
+    """Check an identifier's constructor arguments (one-line ConfigurationError naming ``kind``
+    and the mechanism); returns how many gains its model has (3, or 4 with gravity)."""
+    if name is None or not str(name).strip():
+        raise ConfigurationError(f"{kind}.name: a mechanism name is required, got a blank name")
+    if not isinstance(gravity, GravityType):
+        raise ConfigurationError(f"{kind}({name}).gravity: expected a GravityType, got {gravity!r}")
+    if not (velocity_deadband >= 0.0) or math.isinf(velocity_deadband):
+        raise ConfigurationError(f"{kind}({name}).velocity_deadband: must be >= 0, got {velocity_deadband!r}")
+    count = 3 if gravity is GravityType.NONE else 4
+    if seed is not None and len(seed) != count:
+        raise ConfigurationError(
+            f"{kind}({name}).seed: a {gravity.value} model takes {count} gains "
+            f"(kS, kV, kA{', kG' if count == 4 else ''}), got {len(seed)}"
+        )
+    return count
+
+
 class FeedforwardIdentifier:
     """Learns one mechanism's feedforward gains from (volts, velocity, acceleration) samples.
 
@@ -81,20 +101,7 @@ class FeedforwardIdentifier:
         convergence_threshold: float = 0.02,
         seed: Sequence[float] | None = None,
     ) -> None:
-        if name is None or not str(name).strip():
-            raise ConfigurationError("FeedforwardIdentifier.name: a mechanism name is required, got a blank name")
-        if not isinstance(gravity, GravityType):
-            raise ConfigurationError(f"FeedforwardIdentifier({name}).gravity: expected a GravityType, got {gravity!r}")
-        if not (velocity_deadband >= 0.0) or math.isinf(velocity_deadband):
-            raise ConfigurationError(
-                f"FeedforwardIdentifier({name}).velocity_deadband: must be >= 0, got {velocity_deadband!r}"
-            )
-        count = 3 if gravity is GravityType.NONE else 4
-        if seed is not None and len(seed) != count:
-            raise ConfigurationError(
-                f"FeedforwardIdentifier({name}).seed: a {gravity.value} model takes {count} gains "
-                f"(kS, kV, kA{', kG' if count == 4 else ''}), got {len(seed)}"
-            )
+        count = check_identifier_arguments(type(self).__name__, name, gravity, velocity_deadband, seed)
         self._name = str(name)
         self._gravity = gravity
         self._deadband = float(velocity_deadband)

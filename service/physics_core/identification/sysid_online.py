@@ -20,9 +20,8 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from physics_core.core.numerics import java_format
 from physics_core.errors import ConfigurationError
-from physics_core.identification.feedforward import GravityType, Recommendation
+from physics_core.identification.feedforward import GravityType, Recommendation, check_identifier_arguments
 from physics_core.identification.rls import MINIMUM_SAMPLES_FOR_CONVERGENCE, RecursiveLeastSquares
 
 __all__ = ["AccelerationFormIdentifier"]
@@ -43,21 +42,8 @@ class AccelerationFormIdentifier:
         velocity_deadband: float = 0.05,
         seed: Sequence[float] | None = None,
     ) -> None:
-        if name is None or not str(name).strip():
-            raise ConfigurationError("AccelerationFormIdentifier.name: a mechanism name is required, got a blank name")
-        if not isinstance(gravity, GravityType):
-            raise ConfigurationError(f"AccelerationFormIdentifier({name}).gravity: expected a GravityType, got {gravity!r}")
-        if not (velocity_deadband >= 0.0) or math.isinf(velocity_deadband):
-            raise ConfigurationError(
-                f"AccelerationFormIdentifier({name}).velocity_deadband: must be >= 0, got {velocity_deadband!r}"
-            )
-        count = 3 if gravity is GravityType.NONE else 4
+        count = check_identifier_arguments(type(self).__name__, name, gravity, velocity_deadband, seed)
         if seed is not None:
-            if len(seed) != count:
-                raise ConfigurationError(
-                    f"AccelerationFormIdentifier({name}).seed: a {gravity.value} model takes {count} gains "
-                    f"(kS, kV, kA{', kG' if count == 4 else ''}), got {len(seed)}"
-                )
             if not seed[2] > 0.0:
                 raise ConfigurationError(
                     f"AccelerationFormIdentifier({name}).seed: kA must be > 0 to start from, got {seed[2]!r}"
