@@ -1133,7 +1133,7 @@ MAP: dict[str, dict[str, tuple[str, list[str], str]]] = {
             [
                 'tests/models/test_articulated_model.py::test_a_link_naming_an_unknown_parent_is_an_error_that_names_it',
             ],
-            "deviation (issue 4): an unknown child_of is a one-line ConfigurationError naming the link and the parent, not a silent chassis mount; the reference's 53 kg / z 0.6 is therefore not asserted",
+            "deviation (issue 4, docs/mass-tree.md): an unknown child_of is a one-line ConfigurationError naming the link and the parent, not a silent chassis mount; the reference's 53 kg / z 0.6 is therefore not asserted",
         ),
         'linkOrderDoesNotChangeTheAnswer': (
             'P',

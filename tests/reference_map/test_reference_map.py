@@ -94,3 +94,14 @@ def test_every_port_in_tests_ported_is_mapped():
 
 def test_the_document_is_what_the_map_renders():
     assert DOC.read_text(encoding="utf-8") == render(), "run: python tests/reference_map/build_doc.py"
+
+
+def test_every_deviation_test_named_in_the_compatibility_notes_exists():
+    """docs/compatibility.md names, in brackets, the test that guards each deviation."""
+    text = (REPO / "docs" / "compatibility.md").read_text(encoding="utf-8")
+    named = set(re.findall(r"::(test_\w+)", text))
+    assert named, "docs/compatibility.md names no test"
+    defined = set()
+    for path in (REPO / "tests").rglob("test_*.py"):
+        defined |= defined_tests(path.relative_to(REPO).as_posix())
+    assert sorted(named - defined) == []
