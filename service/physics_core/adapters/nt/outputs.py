@@ -10,6 +10,7 @@ finite is never sent: it is skipped and reported back to the caller.
 from __future__ import annotations
 
 import math
+import struct
 from typing import Iterable
 
 import ntcore
@@ -45,6 +46,99 @@ def is_finite_value(nt_type: str, value: object) -> bool:
     return False
 
 
+_NUMBER_TYPES = frozenset((float, int))
+_STRING_TYPES = frozenset((str,))
+
+
+def _numbers_ok(value: object) -> bool:
+    """A flat tuple or list of plain finite floats and ints: the hot path's exact check (anything
+    else, a float subclass or a nested array, goes to ``is_finite_value``)."""
+    return (
+        (value.__class__ is tuple or value.__class__ is list)
+        and _NUMBER_TYPES.issuperset(map(type, value))
+        and all(map(math.isfinite, value))
+    )
+
+
+# One writer per NT type: check the value (fast paths for the plain types the core makes, the
+# full ``is_finite_value`` otherwise), set it, and say whether it went out.
+
+
+def _write_double(publisher, v, time_us: int) -> bool:
+    if v.__class__ is float:
+        if not math.isfinite(v):
+            return False
+    elif not is_finite_value("double", v):
+        return False
+    publisher.setDouble(float(v), time_us)
+    return True
+
+
+def _write_int(publisher, v, time_us: int) -> bool:
+    if v.__class__ is not int and not is_finite_value("int", v):
+        return False
+    v = int(v)
+    if not -(1 << 63) <= v < (1 << 63):
+        return False  # an NT int is 64-bit: a larger one cannot go out
+    publisher.setInteger(v, time_us)
+    return True
+
+
+def _write_boolean(publisher, v, time_us: int) -> bool:
+    if v is not True and v is not False:
+        return False
+    publisher.setBoolean(v, time_us)
+    return True
+
+
+def _write_string(publisher, v, time_us: int) -> bool:
+    if v.__class__ is not str and not is_finite_value("string", v):
+        return False
+    publisher.setString(v, time_us)
+    return True
+
+
+def _write_string_array(publisher, v, time_us: int) -> bool:
+    if not (
+        (v.__class__ is list or v.__class__ is tuple) and _STRING_TYPES.issuperset(map(type, v))
+    ) and not is_finite_value("string[]", v):
+        return False
+    publisher.setStringArray(list(v), time_us)
+    return True
+
+
+def _write_double_array(publisher, v, time_us: int) -> bool:
+    if not _numbers_ok(v):
+        if not is_finite_value("double[]", v):
+            return False
+        if v and isinstance(v[0], (list, tuple)):
+            v = [x for row in v for x in row]  # the flat array is_finite_value checked
+    publisher.setDoubleArray([float(x) for x in v], time_us)
+    return True
+
+
+def _struct_writer(nt_type: str):
+    encode = structs.ENCODERS[nt_type]
+
+    def write(publisher, v, time_us: int) -> bool:
+        if not _numbers_ok(v) and not is_finite_value(nt_type, v):
+            return False
+        publisher.setRaw(encode(v), time_us)
+        return True
+
+    return write
+
+
+_WRITERS = {
+    "double": _write_double,
+    "int": _write_int,
+    "boolean": _write_boolean,
+    "string": _write_string,
+    "string[]": _write_string_array,
+    "double[]": _write_double_array,
+}
+
+
 class NtOutputs:
     """Publishes telemetry under ``root`` (``/Catalyst/Physics``) and flushes once per frame."""
 
@@ -53,60 +147,65 @@ class NtOutputs:
             raise ValueError(f"NtOutputs.root: must start with '/' and not end with one, got {root!r}")
         self.inst = inst
         self.root = root
-        self._publishers: dict[str, tuple[str, ntcore.GenericPublisher]] = {}
+        #: suffix -> (NT type, publisher, writer), made on the topic's first finite value
+        self._publishers: dict[str, tuple[str, ntcore.GenericPublisher, object]] = {}
         self._schemas: set[str] = set()
 
     @property
     def topics(self) -> dict[str, str]:
         """Full topic name -> NT type, for every topic published so far."""
-        return {f"{self.root}/{suffix}": nt_type for suffix, (nt_type, _) in self._publishers.items()}
+        return {f"{self.root}/{suffix}": entry[0] for suffix, entry in self._publishers.items()}
 
-    def _publisher(self, value: TelemetryValue) -> ntcore.GenericPublisher | None:
-        known = self._publishers.get(value.suffix)
-        if known is not None:
-            return known[1] if known[0] == value.nt_type else None
-        if value.nt_type.startswith("struct:"):
-            type_name = structs.struct_type_name(value.nt_type)
-            if type_name not in structs.SCHEMAS or value.nt_type not in structs.ENCODERS:
+    def _entry(self, value: TelemetryValue):
+        """The (type, publisher, writer) of a suffix seen for the first time, or None for a type
+        this adapter cannot publish."""
+        nt_type = value.nt_type
+        if nt_type.startswith("struct:"):
+            type_name = structs.struct_type_name(nt_type)
+            if type_name not in structs.SCHEMAS or nt_type not in structs.ENCODERS:
                 return None
+            writer = _struct_writer(nt_type)
             for nested, schema in structs.schema_closure(type_name):
                 if nested not in self._schemas:
                     self.inst.addSchema(f"struct:{nested}", "structschema", schema)
                     self._schemas.add(nested)
+        else:
+            writer = _WRITERS.get(nt_type)
+            if writer is None:
+                return None
         properties = {"unit": value.unit} if value.unit else {}
         topic = self.inst.getTopic(f"{self.root}/{value.suffix}")
-        publisher = topic.genericPublishEx(value.nt_type, properties, OUTPUT_OPTIONS)
-        self._publishers[value.suffix] = (value.nt_type, publisher)
-        return publisher
+        entry = (nt_type, topic.genericPublishEx(nt_type, properties, OUTPUT_OPTIONS), writer)
+        self._publishers[value.suffix] = entry
+        return entry
 
     def publish(self, values: Iterable[TelemetryValue], time_us: int) -> list[str]:
         """Set every value, stamped ``time_us`` (local NT time; 0 = now). Returns the suffixes
-        skipped: not finite, an unknown type, or a type that changed since the first frame."""
+        skipped: not finite, an unknown type, a type that changed since the first frame, or a
+        value NT cannot carry (an int past 64 bits, a string that is not valid UTF-8)."""
         skipped: list[str] = []
+        publishers = self._publishers
         for value in values:
-            if not is_finite_value(value.nt_type, value.value):
-                skipped.append(value.suffix)
+            suffix = value.suffix
+            entry = publishers.get(suffix)
+            if entry is None:
+                # A topic is announced only once it has a finite value to carry.
+                if not is_finite_value(value.nt_type, value.value):
+                    skipped.append(suffix)
+                    continue
+                entry = self._entry(value)
+                if entry is None:
+                    skipped.append(suffix)
+                    continue
+            elif entry[0] != value.nt_type:
+                skipped.append(suffix)
                 continue
-            publisher = self._publisher(value)
-            if publisher is None:
-                skipped.append(value.suffix)
-                continue
-            nt_type = value.nt_type
-            v = value.value
-            if nt_type == "double":
-                publisher.setDouble(float(v), time_us)
-            elif nt_type == "int":
-                publisher.setInteger(int(v), time_us)
-            elif nt_type == "boolean":
-                publisher.setBoolean(v, time_us)
-            elif nt_type == "string":
-                publisher.setString(v, time_us)
-            elif nt_type == "double[]":
-                publisher.setDoubleArray([float(x) for x in v], time_us)
-            elif nt_type == "string[]":
-                publisher.setStringArray(list(v), time_us)
-            else:
-                publisher.setRaw(structs.ENCODERS[nt_type](v), time_us)
+            try:
+                sent = entry[2](entry[1], value.value, time_us)
+            except (TypeError, ValueError, OverflowError, struct.error):
+                sent = False  # a shape or encoding the wire cannot carry: skipped, not a crash
+            if not sent:
+                skipped.append(suffix)
         return skipped
 
     def renew(self) -> None:
