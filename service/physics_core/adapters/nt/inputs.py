@@ -5,6 +5,10 @@ arrives and is named, instead of silently returning a default as a typed subscri
 Struct values arrive as raw bytes and are decoded by ``adapters/structs.py`` through
 ``assembly.decode_wire``, which rejects a wrong size with its reason. Server timestamps
 (microseconds on the robot's clock) become seconds here, once.
+
+Per-module state topics (``[inputs] module_state_topics``) replace the ``SwerveModuleState[]``
+topic, as in replay: each drain's per-module values are taken in time order through the same
+``ModuleStateCombiner`` the recording reader uses, and kept raw in that order for ``--record``.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ from typing import Callable, NamedTuple, Sequence
 
 import ntcore
 
-from physics_core.adapters.assembly import InputEvent, decode_wire
+from physics_core.adapters.assembly import InputEvent, ModuleStateCombiner, decode_wire
 
 __all__ = ["INPUT_OPTIONS", "InputSpec", "NtInputs", "RawValue", "input_specs"]
 
@@ -32,6 +36,8 @@ class InputSpec:
     topic: str
     camera_kind: str = "pose2d"
     extension_type: str | None = None
+    #: kinematics index of a per-module state topic (key ``module_states``); -1 for the others
+    module_index: int = -1
 
 
 class RawValue(NamedTuple):
@@ -46,10 +52,14 @@ class RawValue(NamedTuple):
 def input_specs(config, extension_topics: Sequence = ()) -> list[InputSpec]:
     """The inputs a config asks for (CONTRACT section 3), plus the extensions' topics."""
     specs = []
+    per_module = tuple(getattr(config, "module_state_topics", ()) or ())
     for key in ("pose", "chassis_speeds", "module_states", "acceleration", "yaw_rate",
                 "battery_voltage", "total_current"):
         topic = config.input_topic(key)
-        if topic:
+        if key == "module_states" and per_module:
+            # one topic per module instead of the array (replay reads them the same way)
+            specs.extend(InputSpec(key, t, module_index=i) for i, t in enumerate(per_module))
+        elif topic:
             specs.append(InputSpec(key, topic))
     for camera in config.vision:
         specs.append(InputSpec(f"vision:{camera.name}", camera.topic, camera_kind=camera.kind))
@@ -67,16 +77,27 @@ class NtInputs:
         # Held for the life of the service: a dropped subscriber stops receiving. Cameras are
         # drained first: a drain cannot tell arrival order across topics, and a pose captured
         # before a loop's drivetrain value belongs with that loop (the assembler's rule).
-        ordered = sorted(self.specs, key=lambda spec: not spec.key.startswith("vision:"))
+        whole = [spec for spec in self.specs if spec.module_index < 0]
+        ordered = sorted(whole, key=lambda spec: not spec.key.startswith("vision:"))
         self._subs = [
             (spec, inst.getTopic(spec.topic).genericSubscribe(INPUT_OPTIONS)) for spec in ordered
         ]
+        modules = sorted((spec for spec in self.specs if spec.module_index >= 0), key=lambda spec: spec.module_index)
+        if [spec.module_index for spec in modules] != list(range(len(modules))):
+            raise ValueError(
+                f"NtInputs: per-module specs must be indexed 0..{len(modules) - 1}, "
+                f"got {[spec.module_index for spec in modules]}"
+            )
+        self._module_subs = [
+            (spec, inst.getTopic(spec.topic).genericSubscribe(INPUT_OPTIONS)) for spec in modules
+        ]
+        self.combiner = ModuleStateCombiner([spec.topic for spec in modules]) if modules else None
         self._listeners: list[ntcore.NetworkTableListener] = []
 
     def on_value(self, callback: Callable[[], None]) -> None:
         """Call ``callback`` (on an ntcore thread) whenever any input value arrives."""
         mask = ntcore.EventFlags.kValueAll
-        for _, sub in self._subs:
+        for _, sub in self._subs + self._module_subs:
             self._listeners.append(
                 ntcore.NetworkTableListener.createListener(sub, mask, lambda _event: callback())
             )
@@ -106,7 +127,29 @@ class NtInputs:
                 )
                 if event is not None:
                     events.append(event)
+        if self._module_subs:
+            self._drain_modules(events, raw)
         return events, raw
+
+    def _drain_modules(self, events: list[InputEvent], raw: list[RawValue]) -> None:
+        """The per-module values of this drain in time order (module order at one time), each
+        through the combiner: a drain holds each topic's values in a row, and combining them
+        topic by topic would pair one module's newest value with another's oldest."""
+        arrived = []
+        for spec, sub in self._module_subs:
+            queue = sub.readQueue()
+            if not queue:
+                continue
+            type_string = sub.getTopic().getTypeString()
+            for value in queue:
+                if value.type() == ntcore.NetworkTableType.kUnassigned:
+                    continue
+                arrived.append((value.server_time(), spec.module_index, spec.topic, type_string, value.value()))
+        arrived.sort(key=lambda item: (item[0], item[1]))
+        combiner = self.combiner
+        for server_us, index, topic, type_string, payload in arrived:
+            raw.append(RawValue(topic, type_string, server_us, payload))
+            events.extend(combiner.push(index, server_us / 1e6, type_string, payload))
 
     def close(self) -> None:
         """Close the listeners (a live listener at exit aborts the process) and drop subscribers."""
@@ -114,3 +157,4 @@ class NtInputs:
             listener.close()
         self._listeners.clear()
         self._subs.clear()
+        self._module_subs.clear()

@@ -24,7 +24,6 @@ from physics_core.adapters import structs
 from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.adapters.recordings.mechanism_log import strip_entry_prefixes
 from physics_core.core.telemetry import TelemetryValue
-from physics_core.core.types import ModuleState
 
 __all__ = ["RecordedEntry", "RecordedInputs", "WpilogRecorder", "read_entries", "read_inputs", "seconds_to_us"]
 
@@ -155,11 +154,18 @@ class WpilogRecorder:
             self._schemas_written.add(nested)
 
     def append_struct(self, name: str, timestamp_us: int, type_string: str, value: Any) -> None:
-        """A struct value (``struct:Pose2d`` as an (x, y, heading) tuple, ...) or its raw bytes."""
-        if type_string not in structs.ENCODERS:
+        """A struct value (``struct:Pose2d`` as an (x, y, heading) tuple, ...) or its raw bytes.
+
+        Raw bytes need only the type's schema, not an encoder: an input recorded as it arrived
+        (one ``struct:SwerveModuleState`` per module) is a type the product never writes itself."""
+        raw = isinstance(value, (bytes, bytearray))
+        type_name = structs.struct_type_name(type_string)
+        if not raw and type_string not in structs.ENCODERS:
             raise ValueError(f"{self.path}: no encoder for {type_string} (entry {name!r})")
-        self._write_schemas(structs.struct_type_name(type_string), timestamp_us)
-        payload = value if isinstance(value, (bytes, bytearray)) else structs.ENCODERS[type_string](value)
+        if type_name not in structs.SCHEMA_DEPENDENCIES:
+            raise ValueError(f"{self.path}: no schema for {type_string} (entry {name!r})")
+        self._write_schemas(type_name, timestamp_us)
+        payload = value if raw else structs.ENCODERS[type_string](value)
         self._append(name, type_string, timestamp_us, bytes(payload))
 
     def append_telemetry(self, prefix: str, timestamp_us: int, value: TelemetryValue) -> None:
@@ -326,12 +332,20 @@ def read_inputs(
     ``extra_topics`` maps the topics frame extensions read (mechanism positions, identifier
     voltages) to their (key, declared NT type), so a replay feeds its extensions too.
 
-    Per-module state entries (``[inputs] module_state_topics``) are combined into one
-    ``module_states`` event whenever one of them changes and all of them are known; when one of
-    them is not in the recording at all, no module states are produced and the module is named in
-    ``missing`` (nothing is invented for it).
+    Per-module state entries (``[inputs] module_state_topics``) go through the daemon's own
+    ``ModuleStateCombiner``: one ``module_states`` event whenever one of them changes and all of
+    them are known (a value of the wrong type or size is an ``Invalid`` event naming its module);
+    when one of them is not in the recording at all, no module states are produced and the module
+    is named in ``missing`` (nothing is invented for it).
     """
-    from physics_core.adapters.assembly import BATCH_MARKER_ENTRY, decode_wire, input_name
+    from physics_core.adapters.assembly import (
+        BATCH_MARKER_ENTRY,
+        Invalid,
+        ModuleStateCombiner,
+        decode_wire,
+        input_name,
+        module_names,
+    )
 
     source = str(path)
     reader = _open_reader(path)
@@ -357,7 +371,8 @@ def read_inputs(
     marker_names = {BATCH_MARKER_ENTRY, "NT:" + BATCH_MARKER_ENTRY}
 
     entries: dict[int, tuple[str, str, str, str, int]] = {}  # id -> (kind, key/suffix, type, camera, module)
-    module_latest: list[tuple[float, float] | None] = [None] * len(module_topics)
+    # The daemon's NtInputs combines with the same rule; an absent module is named in ``missing``.
+    combiner = ModuleStateCombiner(module_topics, name_missing=False)
     module_seen: set[int] = set()
     events = result.events
     previous: tuple | None = None
@@ -411,16 +426,10 @@ def read_inputs(
             t_s = t_us / 1e6
             if kind == "module":
                 module_seen.add(module)
-                try:
-                    states = structs.decode_module_states(value) if type_string == "struct:SwerveModuleState" else None
-                except structs.StructDecodeError:
-                    states = None
-                if not states or len(states) != 1:
-                    result.undecodable[key] = result.undecodable.get(key, 0) + 1
-                    continue
-                module_latest[module] = tuple(states[0])
-                if all(m is not None for m in module_latest):
-                    events.append(_event("module_states", t_s, tuple(ModuleState(*m) for m in module_latest)))
+                for event in combiner.push(module, t_s, type_string, value):
+                    if isinstance(event.value, Invalid):
+                        result.undecodable[key] = result.undecodable.get(key, 0) + 1
+                    events.append(event)
                 continue
             event = decode_wire(
                 key, t_s, _NT_TYPE.get(type_string, type_string), value,
@@ -432,9 +441,10 @@ def read_inputs(
         raise
     except Exception as exc:
         raise RecordingError(source, f"the file is damaged part-way through ({exc})") from None
+    events.extend(combiner.flush())  # the last time's module values (no value after them)
 
     if per_module:
-        names = _module_names(len(module_topics))
+        names = module_names(len(module_topics))
         absent = [i for i in range(len(module_topics)) if i not in module_seen]
         if absent:
             which = ", ".join(f"{names[i]} ({module_topics[i]})" for i in absent)
@@ -451,15 +461,3 @@ def read_inputs(
         if f"vision:{camera.name}" not in result.sources:
             result.missing[input_name(f"vision:{camera.name}")] = f"no entry for {camera.topic} in the recording"
     return result
-
-
-def _event(key: str, t_s: float, value: Any):
-    from physics_core.adapters.assembly import InputEvent
-
-    return InputEvent(key, t_s, value)
-
-
-def _module_names(count: int) -> list[str]:
-    if count == 4:
-        return ["front-left module", "front-right module", "back-left module", "back-right module"]
-    return [f"module {i}" for i in range(count)]
