@@ -11,8 +11,13 @@ arrival of the echo.
 Then the robot publishes as fast as the service keeps up (``--fast-rate``) and the service's
 resident memory is read after 10,000 and after ``--samples`` samples.
 
-    python bench/nt_latency.py                      # 30 s at 50 Hz, then up to 100,000 samples
+    python bench/nt_latency.py                      # core only, then default extensions, 30 s each
     python bench/nt_latency.py --seconds 10 --samples 20000
+    python bench/nt_latency.py --only core --samples 0   # one figure, no memory phase
+
+Both configurations run the demo config against the same robot (drivetrain, IMU, power and
+mechanism positions every loop): "core inputs only" with ``extensions=[]``, then the default
+extensions (mass tree, identification, planning), which also runs the memory phase.
 
 Targets (issue 3): added latency over the echo <= 1 ms at p99; CPU per sample <= 0.3 ms at p99;
 memory after 100,000 samples within 5 MB of its value after 10,000. Figures are printed, never
@@ -58,7 +63,7 @@ def robot_main(args) -> int:
     import ntcore
 
     from physics_core.tools.demo import demo_config
-    from physics_core.tools.sim_robot_publisher import DemoScenario, RobotPublisher, robot_clock_us
+    from physics_core.tools.sim_robot_publisher import DemoScenario, RobotPublisher, battery_model, robot_clock_us
 
     config = demo_config()
     server = ntcore.NetworkTableInstance.create()
@@ -102,7 +107,9 @@ def robot_main(args) -> int:
         for i in range(count):
             step = scenario.step()
             t_us = robot_clock_us()
-            robot.publish(step.sample, t_us)
+            volts, amps = battery_model(step.sample)
+            robot.publish(step.sample, t_us, battery_v=volts, current_a=amps)
+            robot.publish_mechanisms(step.t_s, t_us)
             server.flush()
             sent[t_us] = 0
             loops += 1
@@ -162,11 +169,75 @@ def echo_main(args) -> int:
 # --- the service and the report (this process) -------------------------------------------------
 
 
+def _measure(args, label: str, extensions, memory: bool) -> None:
+    """One robot, echo and service trio: the 50 Hz latency phase, then (``memory``) the fast one."""
+    import tempfile
+
+    from physics_core.tools.daemon import Service
+    from physics_core.tools.demo import demo_config
+
+    work = Path(tempfile.mkdtemp(prefix="nt-latency-"))
+    port = _free_port()
+    me = [sys.executable, os.path.abspath(__file__), "--port", str(port)]
+    files = {k: str(work / k) for k in ("ready", "go", "stop", "result")}
+    robot = subprocess.Popen(me + ["--role", "robot", "--ready", files["ready"], "--go", files["go"], "--result", files["result"]])
+    while not Path(files["ready"]).exists():
+        time.sleep(0.05)
+    echo = subprocess.Popen(me + ["--role", "echo", "--stop", files["stop"]])
+    config = demo_config()
+    service = Service(config, server="127.0.0.1", port=port, heartbeat_file=work / "heartbeat", extensions=extensions)
+    latency_loops = int(args.seconds * 50)
+    fast_first = 10_000
+    fast_rest = max(0, args.samples - fast_first - latency_loops)
+    phases = [["latency", 50.0, latency_loops]]
+    if memory:
+        phases += [["memory10k", args.fast_rate, max(0, fast_first - latency_loops)],
+                   ["memory", args.fast_rate, fast_rest]]
+    rss = {}
+    with service.run_in_thread():
+        service.wait_connected(10.0)
+        time.sleep(1.0)
+        Path(files["go"]).write_text(json.dumps(phases))
+        latency_done = Path(files["go"] + ".latency.done")
+        while not latency_done.exists():
+            time.sleep(0.05)
+        cpu = list(service._cpu_ms)[-latency_loops:]
+        settle = (service.settle_waits, service.frames_published)
+        for name, _, _ in phases[1:]:
+            done = Path(files["go"] + f".{name}.done")
+            while not done.exists():
+                time.sleep(0.1)
+            rss[name] = (service.frames_published, _rss_mb())
+        Path(files["stop"]).write_text("stop")
+    robot.wait(30)
+    echo.wait(30)
+    result = json.loads(Path(files["result"]).read_text())
+    lat = result["phases"]["latency"]
+    svc, ech = lat["service"], lat["echo"]
+    names = [e.name for e in service.extensions]
+    print(f"{label} (extensions: {', '.join(names) or 'none'}):")
+    print(f"  {lat['sent']} loops at 50 Hz on loopback; answers received: service {len(svc)}, echo {len(ech)}; "
+          f"frames that waited for the rest of their loop: {settle[0]} of {settle[1]}")
+    print(f"  sample-to-output latency, service: median {statistics.median(svc):.3f} ms, p99 {_pct(svc, 0.99):.3f} ms")
+    print(f"  the same for a bare echo client:   median {statistics.median(ech):.3f} ms, p99 {_pct(ech, 0.99):.3f} ms")
+    added_p99 = _pct(svc, 0.99) - _pct(ech, 0.99)
+    print(f"  added over the echo: median {statistics.median(svc) - statistics.median(ech):+.3f} ms, "
+          f"p99 {added_p99:+.3f} ms (target <= 1 ms at p99: {added_p99 / 1.0:.2f}x the target)")
+    cpu_p99 = _pct(cpu, 0.99)
+    print(f"  service CPU per sample (loop thread): median {statistics.median(cpu):.3f} ms, "
+          f"p99 {cpu_p99:.3f} ms (target <= 0.3 ms at p99: {cpu_p99 / 0.3:.2f}x the target)")
+    if memory:
+        (n10, m10), (n_end, m_end) = rss["memory10k"], rss["memory"]
+        print(f"  resident memory after {n10} samples {m10:.1f} MB, after {n_end} samples {m_end:.1f} MB "
+              f"({m_end - m10:+.1f} MB; target within 5 MB)")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=30.0, help="the 50 Hz latency phase (s)")
+    parser.add_argument("--seconds", type=float, default=30.0, help="each 50 Hz latency phase (s)")
     parser.add_argument("--samples", type=int, default=100_000, help="samples before the last memory reading")
     parser.add_argument("--fast-rate", type=float, default=400.0, help="publish rate of the memory phase (Hz)")
+    parser.add_argument("--only", choices=("core", "default"), help="measure one configuration only")
     parser.add_argument("--role", choices=("robot", "echo"), help=argparse.SUPPRESS)
     parser.add_argument("--port", type=int, help=argparse.SUPPRESS)
     parser.add_argument("--ready", help=argparse.SUPPRESS)
@@ -179,60 +250,13 @@ def main() -> int:
     if args.role == "echo":
         return echo_main(args)
 
-    import tempfile
-
     from physics_core.tools import logging_setup
-    from physics_core.tools.daemon import Service
-    from physics_core.tools.demo import demo_config
 
     logging_setup.configure("error")
-    work = Path(tempfile.mkdtemp(prefix="nt-latency-"))
-    port = _free_port()
-    me = [sys.executable, os.path.abspath(__file__), "--port", str(port)]
-    files = {k: str(work / k) for k in ("ready", "go", "stop", "result")}
-    robot = subprocess.Popen(me + ["--role", "robot", "--ready", files["ready"], "--go", files["go"], "--result", files["result"]])
-    while not Path(files["ready"]).exists():
-        time.sleep(0.05)
-    echo = subprocess.Popen(me + ["--role", "echo", "--stop", files["stop"]])
-    config = demo_config()
-    service = Service(config, server="127.0.0.1", port=port, heartbeat_file=work / "heartbeat", extensions=[])
-    latency_loops = int(args.seconds * 50)
-    fast_first = 10_000
-    fast_rest = max(0, args.samples - fast_first - latency_loops)
-    rss = {}
-    with service.run_in_thread():
-        service.wait_connected(10.0)
-        time.sleep(1.0)
-        Path(files["go"]).write_text(json.dumps([
-            ["latency", 50.0, latency_loops],
-            ["memory10k", args.fast_rate, max(0, fast_first - latency_loops)],
-            ["memory", args.fast_rate, fast_rest],
-        ]))
-        latency_done = Path(files["go"] + ".latency.done")
-        while not latency_done.exists():
-            time.sleep(0.05)
-        cpu = list(service._cpu_ms)[-latency_loops:]
-        for name in ("memory10k", "memory"):
-            done = Path(files["go"] + f".{name}.done")
-            while not done.exists():
-                time.sleep(0.1)
-            rss[name] = (service.frames_published, _rss_mb())
-        Path(files["stop"]).write_text("stop")
-    robot.wait(30)
-    echo.wait(30)
-    result = json.loads(Path(files["result"]).read_text())
-    lat = result["phases"]["latency"]
-    svc, ech = lat["service"], lat["echo"]
-    print(f"phase 1: {lat['sent']} loops at 50 Hz on loopback; answers received: service {len(svc)}, echo {len(ech)}")
-    print(f"  sample-to-output latency, service: median {statistics.median(svc):.3f} ms, p99 {_pct(svc, 0.99):.3f} ms")
-    print(f"  the same for a bare echo client:   median {statistics.median(ech):.3f} ms, p99 {_pct(ech, 0.99):.3f} ms")
-    print(f"  added over the echo: median {statistics.median(svc) - statistics.median(ech):+.3f} ms, "
-          f"p99 {_pct(svc, 0.99) - _pct(ech, 0.99):+.3f} ms (target <= 1 ms at p99)")
-    print(f"  service CPU per sample (loop thread): median {statistics.median(cpu):.3f} ms, "
-          f"p99 {_pct(cpu, 0.99):.3f} ms (target <= 0.3 ms at p99)")
-    (n10, m10), (n_end, m_end) = rss["memory10k"], rss["memory"]
-    print(f"phase 2: resident memory after {n10} samples {m10:.1f} MB, after {n_end} samples {m_end:.1f} MB "
-          f"({m_end - m10:+.1f} MB; target within 5 MB)")
+    if args.only != "default":
+        _measure(args, "core inputs only", [], memory=False)
+    if args.only != "core":
+        _measure(args, "demo config, default extensions", None, memory=args.samples > 0)
     return 0
 
 

@@ -273,6 +273,8 @@ class Service:
         self.failure_count = 0
         self.skipped_outputs = 0
         self.clock_resets = 0
+        #: steps that waited (LOOP_SETTLE_S at most) for the rest of a loop still in flight
+        self.settle_waits = 0
         self._offset_us: int | None = None
         self._last_publish_mono = -math.inf
         self._last_frame_mono: float | None = None
@@ -403,10 +405,14 @@ class Service:
         # The first value of a loop wakes us while the rest of it may still be in ntcore's
         # hands: wait a moment (bounded) for the inputs the last loop had.
         deadline = time.monotonic() + LOOP_SETTLE_S
+        waited = False
         while events and self.assembler.waiting_for():
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 break
+            if not waited:
+                self.settle_waits += 1
+                waited = True
             self._wake.wait(remaining)
             self._wake.clear()
             more, more_raw = self.inputs.drain()
