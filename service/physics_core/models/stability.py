@@ -118,8 +118,23 @@ class StabilityModel:
 
     def worst_case_acceleration_mps2(self) -> float:
         """The lowest tipping limit over all directions (the four axis directions realise it for
-        a point inside a rectangle)."""
-        return min(self.max_acceleration_mps2(d) for d in _AXIS_DIRECTIONS)
+        a point inside a rectangle).
+
+        Twice a frame on the daemon's loop, so a finite centre of mass takes the closed form of the
+        four axis rays: the same floats as ``min`` over ``max_acceleration_mps2`` (each ray's
+        distance is exactly ``a -/+ cx`` or ``b -/+ cy``, and scaling by g / cz keeps the order)."""
+        cx, cy, cz = self.tree.center_of_mass_m()
+        if not (math.isfinite(cx) and math.isfinite(cy) and math.isfinite(cz)):
+            return min(self.max_acceleration_mps2(d) for d in _AXIS_DIRECTIONS)
+        if cz <= _ZERO_HEIGHT_M:
+            return math.inf
+        a, b = self._half_length_m, self._half_width_m
+        if abs(cx) > a or abs(cy) > b:
+            return 0.0
+        distance = min(a + cx, a - cx, b + cy, b - cy)
+        if distance <= 0.0:
+            return 0.0
+        return distance * GRAVITY_MPS2 / cz
 
     def wheel_loads_n(self, acceleration_mps2: Sequence[float] | None = None) -> tuple[float, float, float, float]:
         """Normal load on each wheel (FL, FR, BL, BR), N, by the bilinear split of the weight
