@@ -106,12 +106,14 @@ class PhysicsConstraints:
     def max_acceleration_mps2(self, field_direction: Sequence[float] | None = None) -> float:
         """The acceleration cap (m/s^2); along a field direction when one is given (then a zero
         direction gives 0, because it has no tipping limit to read)."""
+        return self._cap(self._headroom_a(), field_direction)
+
+    def _cap(self, headroom: float | None, field_direction: Sequence[float] | None) -> float:
         limit = self._physics.drivetrain_model().max_safe_acceleration_mps2(self._fraction)
         if self._stability is not None:
             worst = self._stability.worst_case_acceleration_mps2() * self._fraction
             if not math.isnan(worst):
                 limit = min(limit, worst)
-        headroom = self._headroom_a()
         if headroom is not None and self._amps_per_accel > 0.0:
             limit = min(limit, max(0.0, headroom) / self._amps_per_accel)
         if field_direction is not None and self._stability is not None:
@@ -122,13 +124,15 @@ class PhysicsConstraints:
         return max(0.0, limit) if not math.isnan(limit) else 0.0
 
     def speed_scale(self) -> float:
+        level = self._level() if self._confidence_scaling else None
+        return self._scale(level, self._slip(), self._headroom_a())
+
+    def _scale(self, level: ConfidenceLevel | None, slip: float, headroom: float | None) -> float:
         scale = 1.0
-        if self._confidence_scaling:
-            scale = _LADDER.get(self._level(), self._minimum_scale)
-        slip = self._slip()
+        if level is not None:
+            scale = _LADDER.get(level, self._minimum_scale)
         if slip > _SLIP_THRESHOLD:
             scale = min(scale, 1.0 - 0.5 * min(1.0, slip))
-        headroom = self._headroom_a()
         if headroom is not None and headroom < 0.0:
             scale = min(scale, _OVERDRAWN_SCALE)
         return clamp(scale, self._minimum_scale, 1.0)
@@ -151,21 +155,22 @@ class PhysicsConstraints:
         return self.evaluate()[2]
 
     def evaluate(self) -> tuple[float, float, str]:
-        """``(speed_scale(), max_acceleration_mps2(), explain())``, each computed once."""
-        scale = self.speed_scale()
-        cap = self.max_acceleration_mps2()
-        return scale, cap, self._sentence(scale, cap)
-
-    def _sentence(self, scale: float, cap: float) -> str:
-        reasons = []
-        if self._confidence_scaling:
-            level = self._level()
-            if level is not ConfidenceLevel.HIGH:
-                reasons.append(f"confidence {level.value} ({self._physics.state().quality.reason})")
+        """``(speed_scale(), max_acceleration_mps2(), explain())``, each computed once, from one
+        reading of each input (the daemon calls this every frame)."""
+        level = self._level() if self._confidence_scaling else None
         slip = self._slip()
+        headroom = self._headroom_a()
+        scale = self._scale(level, slip, headroom)
+        cap = self._cap(headroom, None)
+        return scale, cap, self._sentence(scale, cap, level, slip, headroom)
+
+    def _sentence(self, scale: float, cap: float, level: ConfidenceLevel | None, slip: float,
+                  headroom: float | None) -> str:
+        reasons = []
+        if level is not None and level is not ConfidenceLevel.HIGH:
+            reasons.append(f"confidence {level.value} ({self._physics.state().quality.reason})")
         if slip > _SLIP_THRESHOLD:
             reasons.append(f"wheel slip {java_format(slip * 100.0, 0)}%")
-        headroom = self._headroom_a()
         if headroom is not None and headroom < 0.0:
             reasons.append(f"over the current budget by {java_format(-headroom, 0)} A")
         margin = self._tip_margin_now_m()
