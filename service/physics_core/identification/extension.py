@@ -59,6 +59,9 @@ class MechanismChannel:
         self.angle_key = f"{config.name} angle" if config.kind == "arm" else None
         self._history: deque[tuple[float, float, float, float]] = deque(maxlen=3)
         self._prefix = f"Identify/{config.name}/"
+        #: this frame's values, rebuilt only after a sample changed the fit (the describe text
+        #: formats a dozen numbers): (sample count it was built at, values)
+        self._telemetry: tuple[int, list[TelemetryValue]] | None = None
 
     def input_topics(self) -> list[InputTopic]:
         topics = [
@@ -95,9 +98,15 @@ class MechanismChannel:
         self.identifier.add_sample(
             volts1, v1, acceleration, angle1 if self.angle_key is not None else None
         )
+        self._telemetry = None
 
     def telemetry(self) -> list[TelemetryValue]:
+        """The fit's values; the same as last frame's unless a sample went in since (or the
+        identifier was reset from outside, which changes its sample count)."""
         ident = self.identifier
+        cached = self._telemetry
+        if cached is not None and cached[0] == ident.sample_count:
+            return cached[1]
         p = self._prefix
         rec = ident.recommendation()  # once a frame: describe() would build it again
         out = [
@@ -112,6 +121,7 @@ class MechanismChannel:
             TelemetryValue(p + "Describe", "string", rec.describe() if rec is not None else ident.describe()),
             TelemetryValue(p + "Samples", "int", ident.sample_count),
         ]
+        self._telemetry = (ident.sample_count, out)
         return out
 
 
@@ -123,6 +133,7 @@ class BatteryChannel:
     def __init__(self) -> None:
         self.identifier = BatteryResistanceIdentifier()
         self._last: tuple[float, float] | None = None
+        self._telemetry: tuple[int, list[TelemetryValue]] | None = None
 
     def feed(self, inputs: Mapping[str, Any]) -> None:
         """The latest bus voltage and total current; an exact repeat is a held value and skipped."""
@@ -132,18 +143,25 @@ class BatteryChannel:
             return
         self._last = (volts, amps)
         self.identifier.add_sample(volts, amps)
+        self._telemetry = None
 
     def telemetry(self) -> list[TelemetryValue]:
+        """The fit's values, rebuilt only after a sample went in (as for a mechanism)."""
         ident = self.identifier
+        cached = self._telemetry
+        if cached is not None and cached[0] == ident.sample_count:
+            return cached[1]
         p = self.prefix
         rec = ident.recommendation()
-        return [
+        out = [
             TelemetryValue(p + "ResistanceOhms", "double", ident.resistance_ohm()),
             TelemetryValue(p + "OpenCircuitVolts", "double", ident.open_circuit_v(), "v"),
             TelemetryValue(p + "PinnedDown", "boolean", rec is not None),
             TelemetryValue(p + "Describe", "string", rec.describe() if rec is not None else ident.describe()),
             TelemetryValue(p + "Samples", "int", ident.sample_count),
         ]
+        self._telemetry = (ident.sample_count, out)
+        return out
 
 
 class IdentificationExtension:
