@@ -19,6 +19,8 @@ from physics_core.core.types import (
     PhysicalRobotState,
     Pose2,
     Vector2,
+    new_quality,
+    new_state,
 )
 from physics_core.errors import ConfigurationError
 
@@ -32,6 +34,8 @@ SLIP_PENALTY = 0.35
 DISAGREEMENT_PENALTY = 0.25
 #: A reason is named only once its penalty reaches this.
 REASON_THRESHOLD = 0.05
+
+_tuple_new = tuple.__new__  # ChassisSpeeds/Vector2 without the namedtuple __new__'s Python frame
 
 
 class PhysicalStateEstimator:
@@ -102,6 +106,10 @@ class PhysicalStateEstimator:
         self._observed_variance: float | None = None
         self._smoothing_started = False
         self._ax = self._ay = self._alpha = 0.0
+        # The last formatted reason (_reason_text): which kind, for what value, and its text.
+        self._reason_kind = -1
+        self._reason_value = math.nan
+        self._reason = ""
 
     @property
     def state(self) -> PhysicalRobotState:
@@ -175,7 +183,26 @@ class PhysicalStateEstimator:
             prev_y = self._vy
             imu_x = prev_x + amx * dt
             imu_y = prev_y + amy * dt
-            w = self.kinematic_weight(slip, has_accel)
+            # kinematic_weight(slip, has_accel), inlined: the same operations in the same order.
+            w = self.kinematic_trust
+            if has_accel and self.has_accelerometer:
+                full = w
+                s = slip
+                if s < 0.0:
+                    s = 0.0
+                elif s > 1.0:
+                    s = 1.0
+                exhaustion = budget / self.slip_budget_s
+                if exhaustion < 0.0:
+                    exhaustion = 0.0
+                elif exhaustion > 1.0:
+                    exhaustion = 1.0
+                if exhaustion <= BUDGET_RAMP_START:
+                    floor = self.minimum_kinematic_trust
+                else:
+                    ramp = (exhaustion - BUDGET_RAMP_START) / (1.0 - BUDGET_RAMP_START)
+                    floor = self.minimum_kinematic_trust + (full - self.minimum_kinematic_trust) * ramp
+                w = full - s * (full - floor)
             vx = w * wx + (1.0 - w) * imu_x
             vy = w * wy + (1.0 - w) * imu_y
             self._disagreement = math.hypot(wx - imu_x, wy - imu_y)
@@ -207,11 +234,11 @@ class PhysicalStateEstimator:
         self._vx = vx
         self._vy = vy
         quality = self._build_quality(timestamp_s, slip)
-        self._state = PhysicalRobotState(
+        self._state = new_state(
             timestamp_s,
             pose,
-            ChassisSpeeds(vx, vy, yaw_rate_rad_per_s),
-            Vector2(ax, ay),
+            _tuple_new(ChassisSpeeds, (vx, vy, yaw_rate_rad_per_s)),
+            _tuple_new(Vector2, (ax, ay)),
             alpha,
             quality,
         )
@@ -237,7 +264,14 @@ class PhysicalStateEstimator:
         disagreement_penalty = DISAGREEMENT_PENALTY * (
             1.0 if not x <= 1.0 else (x if x > 0.0 else 0.0)
         )
-        confidence = saturate(1.0 - (staleness_penalty + slip_penalty + disagreement_penalty))
+        # saturate(), inlined: NaN counts as fully saturated.
+        confidence = 1.0 - (staleness_penalty + slip_penalty + disagreement_penalty)
+        if confidence != confidence:
+            confidence = 1.0
+        elif confidence < 0.0:
+            confidence = 0.0
+        elif confidence > 1.0:
+            confidence = 1.0
         degradation = 1.0 - confidence
         t_best, t_worst = self.translation_std_range_m
         r_best, r_worst = self.rotation_std_range_rad
@@ -258,12 +292,12 @@ class PhysicalStateEstimator:
             if math.isinf(staleness):
                 reason = "no absolute fix yet"
             else:
-                reason = f"vision stale {java_format(staleness, 1)} s"
+                reason = self._reason_text(0, staleness)
         elif worst == slip_penalty:
-            reason = f"wheel slip {java_format(slip * 100.0, 0)}%"
+            reason = self._reason_text(1, slip)
         else:
-            reason = f"wheels vs IMU disagree {java_format(self._disagreement, 2)} m/s"
-        return LocalizationQuality(
+            reason = self._reason_text(2, self._disagreement)
+        return new_quality(
             confidence,
             t_best + (t_worst - t_best) * degradation,
             r_best + (r_worst - r_best) * degradation,
@@ -271,6 +305,21 @@ class PhysicalStateEstimator:
             staleness,
             reason,
         )
+
+    def _reason_text(self, kind: int, value: float) -> str:
+        """The stale / slip / disagree reason for ``value``, formatted only when it changed."""
+        if kind == self._reason_kind and value == self._reason_value:
+            return self._reason
+        if kind == 0:
+            text = f"vision stale {java_format(value, 1)} s"
+        elif kind == 1:
+            text = f"wheel slip {java_format(value * 100.0, 0)}%"
+        else:
+            text = f"wheels vs IMU disagree {java_format(value, 2)} m/s"
+        self._reason_kind = kind
+        self._reason_value = value
+        self._reason = text
+        return text
 
     # --- velocity observations ---------------------------------------------------------------
 

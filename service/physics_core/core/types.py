@@ -261,6 +261,147 @@ class LaunchState:
         return self.miss_radius_m(time_of_flight_s) <= target_radius_m
 
 
+# --- Positional constructors for the hot path ---------------------------------------------
+#
+# A frozen dataclass's generated __init__ sets each field through object.__setattr__ by name,
+# about 2 us for six fields on the development machine; these set the same slots through their
+# descriptors directly (about 0.8 us) and build exactly the object the class call would (no
+# __post_init__ to skip: these classes have none). tests/core/test_speed_paths.py compares them.
+
+_new_object = object.__new__
+
+
+def _slot_setters(cls: type, *names: str) -> tuple:
+    """The slot descriptors' setters for ``names``, checked against the class's own field order."""
+    fields = cls.__dataclass_fields__  # type: ignore[attr-defined]
+    if tuple(fields) != names:
+        raise TypeError(f"{cls.__name__}: fast constructor fields {names} != dataclass fields {tuple(fields)}")
+    return tuple(cls.__dict__[name].__set__ for name in names)
+
+
+(_q_conf, _q_trans, _q_rot, _q_vel, _q_fix, _q_reason) = _slot_setters(
+    LocalizationQuality,
+    "confidence",
+    "translation_std_m",
+    "rotation_std_rad",
+    "velocity_std_mps",
+    "seconds_since_absolute_fix",
+    "reason",
+)
+
+
+def new_quality(
+    confidence: float,
+    translation_std_m: float,
+    rotation_std_rad: float,
+    velocity_std_mps: float,
+    seconds_since_absolute_fix: float,
+    reason: str,
+) -> LocalizationQuality:
+    """``LocalizationQuality(...)``, positional, without the frozen __init__'s cost."""
+    q = _new_object(LocalizationQuality)
+    _q_conf(q, confidence)
+    _q_trans(q, translation_std_m)
+    _q_rot(q, rotation_std_rad)
+    _q_vel(q, velocity_std_mps)
+    _q_fix(q, seconds_since_absolute_fix)
+    _q_reason(q, reason)
+    return q
+
+
+(_s_t, _s_pose, _s_vel, _s_acc, _s_alpha, _s_quality) = _slot_setters(
+    PhysicalRobotState,
+    "timestamp_s",
+    "pose",
+    "field_velocity",
+    "field_acceleration_mps2",
+    "angular_acceleration_rad_per_s2",
+    "quality",
+)
+
+
+def new_state(
+    timestamp_s: float,
+    pose: Pose2,
+    field_velocity: ChassisSpeeds,
+    field_acceleration_mps2: Vector2,
+    angular_acceleration_rad_per_s2: float,
+    quality: LocalizationQuality,
+) -> PhysicalRobotState:
+    """``PhysicalRobotState(...)``, positional, without the frozen __init__'s cost."""
+    s = _new_object(PhysicalRobotState)
+    _s_t(s, timestamp_s)
+    _s_pose(s, pose)
+    _s_vel(s, field_velocity)
+    _s_acc(s, field_acceleration_mps2)
+    _s_alpha(s, angular_acceleration_rad_per_s2)
+    _s_quality(s, quality)
+    return s
+
+
+(_a_slip, _a_peak, _a_worst, _a_traction, _a_tipping, _a_dist, _a_frac, _a_dir, _a_collision) = (
+    _slot_setters(
+        PhysicsAnalysis,
+        "slip_factor",
+        "peak_slip",
+        "worst_module",
+        "traction_usage",
+        "tipping_usage",
+        "disturbance_mps2",
+        "disturbance_fraction",
+        "disturbance_direction_rad",
+        "last_collision",
+    )
+)
+
+
+def new_analysis(
+    slip_factor: float,
+    peak_slip: float,
+    worst_module: int,
+    traction_usage: float,
+    tipping_usage: float,
+    disturbance_mps2: float,
+    disturbance_fraction: float,
+    disturbance_direction_rad: float,
+    last_collision: CollisionEvent | None,
+) -> PhysicsAnalysis:
+    """``PhysicsAnalysis(...)``, positional, without the frozen __init__'s cost."""
+    a = _new_object(PhysicsAnalysis)
+    _a_slip(a, slip_factor)
+    _a_peak(a, peak_slip)
+    _a_worst(a, worst_module)
+    _a_traction(a, traction_usage)
+    _a_tipping(a, tipping_usage)
+    _a_dist(a, disturbance_mps2)
+    _a_frac(a, disturbance_fraction)
+    _a_dir(a, disturbance_direction_rad)
+    _a_collision(a, last_collision)
+    return a
+
+
+(_l_pose, _l_vel, _l_t, _l_delay, _l_quality) = _slot_setters(
+    LaunchState, "pose", "field_velocity", "timestamp_s", "release_delay_s", "quality"
+)
+
+
+def new_launch_state(
+    pose: Pose2,
+    field_velocity: ChassisSpeeds,
+    timestamp_s: float,
+    release_delay_s: float,
+    quality: LocalizationQuality,
+) -> LaunchState:
+    """``LaunchState(...)``, positional, without the frozen __init__'s cost."""
+    s = _new_object(LaunchState)
+    _l_pose(s, pose)
+    _l_vel(s, field_velocity)
+    _l_t(s, timestamp_s)
+    _l_delay(s, release_delay_s)
+    _l_quality(s, quality)
+    return s
+
+
 # --- Observations: evidence handed to ``PhysicsCore.observe`` -------------------------------
 
 
