@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -52,7 +53,12 @@ def test_the_figures_match_or_beat_the_references(default_report):
 def test_the_report_keeps_the_reference_format(default_report):
     lines = default_report.describe().splitlines()
     assert lines[0] == "Physics Core simulation validation: 14/14 passed"
-    assert lines[1] == "  PASS  Fused velocity beats encoders during slip - 48% less velocity error than the wheels alone"
+    first = re.fullmatch(
+        r"  PASS  Fused velocity beats encoders during slip - (\d+)% less velocity error than the wheels alone",
+        lines[1],
+    )
+    assert first is not None, lines[1]
+    assert int(first.group(1)) >= 48  # the reference's doc figure for this seed, matched or beaten
     assert lines[2].startswith("        fused RMS error (m/s)            ")
     assert len(lines[2].split()[-1].split(".")[1]) == 4
     assert "        reference                        48% (seeds 0-199: 41.1-51.7%, mean 45.8%)" in lines
@@ -73,13 +79,7 @@ def test_the_validation_is_deterministic(default_report):
 def test_other_robots_and_seeds_pass(robot, seed):
     model, modules = ROBOTS[robot]
     report = PhysicsValidator(model, modules, seed=seed).run_all()
-    failed = {r.name for r in report.failures}
-    known = set()
-    if robot == "example":
-        known.add(HARD_LAUNCH)  # a core defect, reported: see docs/validation.md
-    if robot == "light":
-        known.add("Fused velocity beats encoders during slip")  # ~25% on mu 1.1, reported
-    assert failed <= known, report.describe()
+    assert report.all_passed, report.describe()
 
 
 def test_a_hard_launch_on_the_example_robot_is_not_a_collision():

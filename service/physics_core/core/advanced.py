@@ -35,6 +35,7 @@ from physics_core.core.estimator import (
     PhysicalStateEstimator,
 )
 from physics_core.core.numerics import Ema, java_format, saturate
+from physics_core.core.slip import hold_distrust
 from physics_core.core.types import (
     ChassisSpeeds,
     LocalizationQuality,
@@ -165,6 +166,7 @@ class AdvancedStateEstimator:
     def reset(self) -> None:
         """Back to the unknown state: the filter forgets velocity, bias and scale."""
         self._balanced.reset()
+        self._twin_distrust = 0.0
         t = self.tuning
         self._x = [0.0, 0.0, 0.0, 0.0, 1.0]
         self._p = [0.0] * 25
@@ -472,8 +474,13 @@ class AdvancedStateEstimator:
         slip: float,
     ) -> PhysicalRobotState:
         """One step; ``slip`` is the core's wheel distrust in [0, 1] (NaN counts as full)."""
+        # The BALANCED twin gets what BALANCED would: the distrust held while its wheels stay
+        # away from its IMU-carried velocity (core/slip.py); the filter judges that itself.
+        twin_slip = self._twin_distrust = hold_distrust(
+            slip, self._twin_distrust, self._balanced.sensor_disagreement_mps
+        )
         balanced = self._balanced.update(
-            timestamp_s, pose, robot_speeds, robot_acceleration_mps2, yaw_rate_rad_per_s, slip
+            timestamp_s, pose, robot_speeds, robot_acceleration_mps2, yaw_rate_rad_per_s, twin_slip
         )
         if slip >= 0.0:
             distrust = 1.0 if slip > 1.0 else slip

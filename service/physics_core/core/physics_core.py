@@ -19,9 +19,10 @@ from physics_core.core.estimator import PhysicalStateEstimator
 from physics_core.core.health import InputWatch, PhysicsHealth, sample_age_s
 from physics_core.core.numerics import Ema
 from physics_core.core.prediction import LaunchStatePredictor, StatePredictor
-from physics_core.core.slip import SlipEstimator
+from physics_core.core.slip import SlipEstimator, hold_distrust
 from physics_core.core.telemetry import TelemetryValue
 from physics_core.core.types import (
+    GRAVITY_MPS2,
     NOMINAL_ANALYSIS,
     ChassisSpeeds,
     LaunchState,
@@ -218,10 +219,19 @@ class PhysicsCore:
         self._traction_limit_mps2 = self._drivetrain.max_traction_acceleration_mps2()
         self._static_tipping_limit_mps2 = self._drivetrain.max_tipping_acceleration_mps2()
         self._tipping_limit_mps2 = self._static_tipping_limit_mps2
+        # Slip evidence is a fraction of mu*g. An unexplained shortfall of half a g is conclusive
+        # on any robot (the IMU's noise is a fraction of that), so a robot gripping better than
+        # mu 1 is not made to show more before its wheels are distrusted: at mu 1.3 the reference
+        # never fully distrusted them in validation scenario 1 (5%). Exactly 1/0.5 for mu <= 1.
+        limit = self._traction_limit_mps2
+        self._evidence_to_distrust = (
+            limit / (limit if limit <= GRAVITY_MPS2 else GRAVITY_MPS2)
+        ) / SLIP_EVIDENCE_FULL_DISTRUST
 
         self._estimator: PhysicalStateEstimator | AdvancedStateEstimator = (
             AdvancedStateEstimator() if self.profile is Profile.ADVANCED else PhysicalStateEstimator()
         )
+        self._hold_distrust = self.profile is not Profile.ADVANCED
         self._predictor = StatePredictor()
         self._launch_predictor = LaunchStatePredictor(self.release_delay_s)
         self._slip = (
@@ -261,6 +271,7 @@ class PhysicsCore:
         self._wheel_ay.reset()
         self._analysis = NOMINAL_ANALYSIS
         self._slip_factor = 0.0
+        self._held_distrust = 0.0
         self._last_sample_t: float | None = None
         self._last_diagnostics_t: float | None = None
         self._prev_kin_x = 0.0
@@ -381,10 +392,16 @@ class PhysicsCore:
         if disturbance is None:
             distrust = slip_factor
         else:
-            evidence = disturbance.slip_evidence / SLIP_EVIDENCE_FULL_DISTRUST
+            evidence = disturbance.slip_evidence * self._evidence_to_distrust
             if evidence > 1.0:
                 evidence = 1.0
             distrust = slip_factor if slip_factor >= evidence else evidence
+            held = self._held_distrust
+            if distrust < held and self._hold_distrust:
+                # Re-trust slipping wheels only as they rejoin the IMU (core/slip.py); ADVANCED
+                # judges the velocity mismatch itself and holds its BALANCED twin's distrust.
+                distrust = hold_distrust(distrust, held, self._estimator.sensor_disagreement_mps)
+            self._held_distrust = distrust
 
         state = self._estimator.update(t, pose, speeds, accel, yaw, distrust)
 

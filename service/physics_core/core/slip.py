@@ -16,6 +16,29 @@ from physics_core.core.types import ChassisSpeeds, ModuleState
 from physics_core.errors import ConfigurationError
 
 
+#: Wheels at least this far (m/s) from the IMU-carried velocity keep a distrust already raised.
+DISTRUST_HOLD_GAP_MPS = 0.5
+
+
+def hold_distrust(distrust: float, held: float, disagreement_mps: float) -> float:
+    """This loop's wheel distrust, not let fall faster than the wheels rejoin the IMU-carried velocity.
+
+    The core's slip evidence is an acceleration shortfall: it fades once spinning wheels stop
+    out-accelerating the chassis, though they still run metres per second ahead of it. Re-trusting
+    them then snaps the fused velocity onto them (the reference does; a grippier robot, whose slip
+    fades sooner, got 24% instead of 46% in validation scenario 1). So a distrust below last
+    loop's ``held`` stays at up to ``disagreement_mps / DISTRUST_HOLD_GAP_MPS`` (wheels vs IMU,
+    last estimator step). It never raises a distrust that was not already up.
+    """
+    if distrust < held:
+        gap = disagreement_mps / DISTRUST_HOLD_GAP_MPS
+        if gap < held:
+            held = gap
+        if distrust < held:
+            return held
+    return distrust
+
+
 class SlipEstimator:
     """Scores in [0, 1] per module, EMA-smoothed; mean, peak and the worst module."""
 
