@@ -140,3 +140,48 @@ def test_the_finder_imports_no_networktables_logging_or_adapter():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def _stepped_recording(delay_s: float, inertia_scale: float, seed: int) -> MechanismData:
+    """Seeded flywheel launches (steps from rest, 5 ms rows) through a model with ``delay_s``."""
+    dt = 0.005
+    rows = 400
+    segments, times, volts = [], [], []
+    for i, level in enumerate((6.0, -5.0, 7.0, -6.5, 5.5, -7.0)):
+        v = np.zeros(rows)
+        v[20:] = level
+        segments.append((f"launch {i}", i * rows, (i + 1) * rows))
+        times.append(i * 10.0 + np.arange(rows) * dt)
+        volts.append(v)
+    t, u = np.concatenate(times), np.concatenate(volts)
+    shell = MechanismData("Flywheel", "flywheel", "rad", t, u, np.zeros_like(t), np.zeros_like(t), segments=tuple(segments))
+    plant = MechanismModel(kind="flywheel", kS=0.1, kV=0.2, kA=0.01, delay_s=delay_s, inertia_scale=inertia_scale)
+    vel = np.concatenate([simulate_velocity(plant, shell, s, e, 0.0) for _, s, e in segments])
+    vel = vel + np.random.default_rng(seed).normal(0.0, 0.02, vel.shape)
+    return MechanismData("Flywheel", "flywheel", "rad", t, u, np.cumsum(vel) * dt, vel, segments=tuple(segments))
+
+
+def test_a_delay_moves_the_onset_of_step_responses_and_inertia_does_not():
+    from physics_core.mismatch.effects import Latency, onset_lags, step_events
+    from physics_core.mismatch.simulate import prepare
+
+    model = MechanismModel(kind="flywheel", kS=0.1, kV=0.2, kA=0.01)
+    for scale in (1.0, 2.5):
+        prep = prepare(_stepped_recording(0.03, scale, seed=3))
+        steps = step_events(prep)
+        assert steps.size == 6
+        assert float(np.median(onset_lags(prep, model, steps))) == pytest.approx(0.03, abs=0.004)
+        delayed = Latency().apply(model, {"delay_s": 0.03})
+        assert abs(float(np.median(onset_lags(prep, delayed, steps)))) < 0.004
+        assert Latency().fit(prep, model)["delay_s"] == pytest.approx(0.03, abs=0.004)
+        assert Latency().evidence(prep, model, delayed) > 4.0
+    # Without a delay, the onsets are on time whatever the inertia: no timing evidence to name one.
+    prep = prepare(_stepped_recording(0.0, 2.5, seed=4))
+    assert abs(float(np.median(onset_lags(prep, model, step_events(prep))))) < 0.004
+
+
+def test_inertia_alone_is_not_named_latency_on_step_responses():
+    prep_data = _stepped_recording(0.0, 2.0, seed=5)
+    base = BaselineFit(MechanismModel(kind="flywheel", kS=0.1, kV=0.2, kA=0.01), "given")
+    result = analyse(prep_data, base)
+    assert [f.effect for f in result.findings] == ["inertia"], result.verdict

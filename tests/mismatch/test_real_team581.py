@@ -42,6 +42,23 @@ def _delayed_copy(tmp_path, rows: int):
     return path
 
 
+def _late_response_copy(tmp_path, rows: int):
+    """The recording with its position and velocity columns moved ``rows`` later (the first row held).
+
+    The same delay as ``_delayed_copy`` without losing the launches' first rows: moving the voltage
+    12 rows earlier would put each launch's step before its test starts.
+    """
+    doc = json.loads(REAL_581.read_text())
+    for key in ("slow-forward", "slow-backward", "fast-forward", "fast-backward"):
+        table = doc[key]
+        response = [r[3:7] for r in table]
+        for i, row in enumerate(table):
+            row[3:7] = response[max(0, i - rows)]
+    path = tmp_path / "team581-late.json"
+    path.write_text(json.dumps(doc))
+    return path
+
+
 @pytest.fixture(scope="module")
 def untouched(tmp_path_factory):
     return _run(tmp_path_factory.mktemp("u"), REAL_581, *SPEC)
@@ -72,13 +89,25 @@ def test_the_untouched_recording_shows_no_latency(untouched):
     assert all("latency" not in p["effects"] for p in untouched["indistinguishable"])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="not met yet: on this recording's launches (a fast wheel spin-up then a slow approach) a 3x "
-    "inertia fits the re-simulated velocity better than 1.8x inertia plus the 40 ms delay",
-)
-def test_a_40_ms_delay_injected_into_the_voltage_is_found_against_the_spec_sheet(tmp_path):
-    doc = _run(tmp_path, _delayed_copy(tmp_path, 8), *SPEC)
+def _latency_found(doc: dict) -> float:
     findings = {f["effect"]: f["parameters"] for f in doc["findings"]}
     assert "latency" in findings, doc["verdict"]
-    assert findings["latency"]["delay_s"] == pytest.approx(0.040, abs=0.008)
+    assert doc["corrected"]["heldout_rmse"] < doc["baseline"]["heldout_rmse"]
+    return findings["latency"]["delay_s"]
+
+
+def test_a_40_ms_delay_injected_into_the_voltage_is_found_against_the_spec_sheet(tmp_path):
+    doc = _run(tmp_path, _delayed_copy(tmp_path, 8), *SPEC)
+    assert _latency_found(doc) == pytest.approx(0.040, abs=0.008)
+    findings = {f["effect"]: f["parameters"] for f in doc["findings"]}
+    # With the delay named, the inertia is the untouched recording's (about 1.7x), not the 3.1x
+    # that stood in for the delay before response timing judged it.
+    assert findings.get("inertia", {}).get("kA_scale", 1.0) < 2.2
+    assert "coulomb_friction" in findings
+
+
+@pytest.mark.parametrize(("rows", "delay_s"), [(4, 0.020), (12, 0.060)])
+def test_other_injected_delays_are_estimated_near_their_own_value(tmp_path, rows, delay_s):
+    late = _delayed_copy(tmp_path, rows) if rows < 11 else _late_response_copy(tmp_path, rows)
+    doc = _run(tmp_path, late, *SPEC)
+    assert _latency_found(doc) == pytest.approx(delay_s, abs=0.008)

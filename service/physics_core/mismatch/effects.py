@@ -27,8 +27,10 @@ import numpy as np
 from physics_core.mismatch.simulate import (
     MechanismModel,
     Prepared,
+    input_voltage,
     predict_acceleration,
     simulate_rows,
+    simulate_velocity,
     thin_training,
 )
 
@@ -48,6 +50,8 @@ __all__ = [
     "Inertia",
     "Gain",
     "TractionLimit",
+    "step_events",
+    "onset_lags",
 ]
 
 
@@ -89,6 +93,121 @@ class Effect(Protocol):
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None: ...
 
     def describe(self, params: dict[str, float], units: str) -> str: ...
+
+    # Optional: ``evidence(prep, before, after) -> float | None``, the held-out z of the change
+    # from ``before`` to ``after`` judged on a signal of the effect's own (``None`` when the
+    # recording carries none); the selector then judges the effect on it instead of on velocity.
+
+
+# --- response timing -----------------------------------------------------------------------------
+
+#: A step is a voltage change of at least this share of the recording's largest |voltage| ...
+STEP_SHARE = 0.25
+#: ... within this long, after the voltage held steady (within a fifth of the step) this long
+#: (or since the segment began, at least ``MIN_QUIET_ROWS`` rows).
+STEP_RISE_S = 0.03
+STEP_QUIET_S = 0.05
+MIN_QUIET_ROWS = 2
+#: How long after a step its response onset is looked for (longer than the largest delay fitted).
+ONSET_WINDOW_S = 0.35
+#: Fewest steps in the training and in the held-out blocks for timing to be the judge.
+MIN_TIMING_EVENTS = 2
+#: What the fitted delay may leave of the held-out lateness, in standard errors.
+TIMING_RESIDUAL_Z = 2.0
+
+
+def step_events(prep: Prepared) -> np.ndarray:
+    """Rows where the recorded voltage steps after holding steady: each one's response onset times a delay.
+
+    Nothing but an input delay moves the moment a response to a sharp step begins: inertia and
+    friction change how steeply it rises, not when. At most one step per half second is kept.
+    """
+    data = prep.data
+    volts = data.voltage_v
+    step_v = STEP_SHARE * float(np.max(np.abs(volts))) if len(data) else 0.0
+    if not step_v > 0.0:
+        return np.empty(0, dtype=int)
+    quiet = max(MIN_QUIET_ROWS, int(round(STEP_QUIET_S / prep.dt_s)))
+    rise = max(1, int(round(STEP_RISE_S / prep.dt_s)))
+    gap = max(1, int(round(0.5 / prep.dt_s)))
+    out: list[int] = []
+    for _, start, stop in data.segments:
+        seg = volts[start:stop]
+        n = seg.shape[0]
+        if n < MIN_QUIET_ROWS + rise + 2:
+            continue
+        ks = np.arange(MIN_QUIET_ROWS, n - rise - 1)
+        level = seg[ks - 1]
+        ahead = np.lib.stride_tricks.sliding_window_view(seg, rise + 1)[ks]
+        jump = np.max(np.abs(ahead - level[:, None]), axis=1)
+        candidate = (jump >= step_v) & (seg[ks] != level)
+        spread = np.empty(ks.shape[0])
+        full = ks >= quiet
+        if full.any():
+            windows = np.lib.stride_tricks.sliding_window_view(seg, quiet)[ks[full] - quiet]
+            spread[full] = np.ptp(windows, axis=1)
+        for i in np.flatnonzero(~full):
+            spread[i] = float(np.ptp(seg[: ks[i]]))
+        last = -gap
+        for k in ks[candidate & (spread <= 0.2 * step_v)].tolist():
+            if k - last >= gap:
+                out.append(start + k)
+                last = k
+    return np.asarray(out, dtype=int)
+
+
+def onset_lags(prep: Prepared, model: MechanismModel, rows: np.ndarray) -> np.ndarray:
+    """Seconds the measured response to each step at ``rows`` begins after ``model``'s (NaN: no onset).
+
+    Both start from the measured velocity the row before the step; an onset is where the velocity
+    has moved four noise levels the way the step pushes (linearly interpolated between rows). A
+    small threshold keeps a steeper or shallower rise (inertia, friction) from moving the onset.
+    """
+    data = prep.data
+    v_in = input_voltage(model, data, data.voltage_v, data.current_a)
+    theta = max(4.0 * prep.noise_white, 1e-9)
+    window = max(4, int(round(ONSET_WINDOW_S / prep.dt_s)))
+    out = np.full(rows.shape[0], np.nan)
+    for i, k in enumerate(rows.tolist()):
+        _, start, stop = data.segments[int(prep.segment_of_row[k])]
+        b0, b1 = k - 1, min(stop, k + window)
+        v0 = float(data.velocity[b0])
+        push = 1.0 if data.voltage_v[k] > data.voltage_v[b0] else -1.0
+        t = data.time_s[b0:b1]
+        modelled = _crossing(t, push * (simulate_velocity(model, data, b0, b1, v0, v_in) - v0), theta)
+        measured = _crossing(t, push * (data.velocity[b0:b1] - v0), theta)
+        out[i] = measured - modelled
+    return out
+
+
+def _crossing(t: np.ndarray, rise: np.ndarray, theta: float) -> float:
+    """Where ``rise`` first passes ``theta``, interpolated between rows (NaN: never, or already past)."""
+    above = np.flatnonzero(rise > theta)
+    if above.size == 0 or above[0] == 0:
+        return math.nan
+    j = int(above[0])
+    f = (theta - rise[j - 1]) / (rise[j] - rise[j - 1])
+    return float(t[j - 1] + f * (t[j] - t[j - 1]))
+
+
+def _update_period_s(prep: Prepared) -> float:
+    """How often the measured velocity really changes (a sensor read every few rows is held between)."""
+    v = prep.data.velocity
+    moving = np.abs(prep.velocity_s) > prep.motion_floor
+    changes = np.flatnonzero((np.diff(v) != 0.0) & moving[1:])
+    if changes.size < 3:
+        return prep.dt_s
+    return max(prep.dt_s, float(np.median(np.diff(changes))) * prep.dt_s)
+
+
+def _timing_split(prep: Prepared) -> tuple[np.ndarray, np.ndarray] | None:
+    """The training and held-out steps, or ``None`` when there are too few of either to time a delay."""
+    events = step_events(prep)
+    held = prep.heldout[events] if events.size else np.zeros(0, dtype=bool)
+    train, test = events[~held], events[held]
+    if train.size < MIN_TIMING_EVENTS or test.size < MIN_TIMING_EVENTS:
+        return None
+    return train, test
 
 
 # --- fitting helpers ---------------------------------------------------------------------------
@@ -431,11 +550,21 @@ class Latency(_SearchEffect):
         return replace(model, delay_s=model.delay_s + params["delay_s"])
 
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
-        """The equation-error search, then a search on the forward-simulated training velocity.
+        """From response timing when the recording has steps; else equation error, then velocity.
 
-        A delay shows only in the first few rows after a step, where a differentiated (and on a
-        robot often sample-and-held) velocity says least; the re-simulated velocity shows it whole.
+        With steps in the training and held-out blocks, the delay is the median lateness of the
+        training steps' response onsets against the model's: what inertia or friction left out
+        cannot move it, while a velocity fit lets an inertia error trade against the delay.
+        Without steps (a controller's smooth command), the equation-error search, then a search on
+        the forward-simulated training velocity: a delay shows only in the first few rows after a
+        change, where a differentiated (often sample-and-held) velocity says least.
         """
+        split = _timing_split(prep)
+        if split is not None:
+            lags = onset_lags(prep, model, split[0])
+            lags = lags[np.isfinite(lags)]
+            if lags.size >= MIN_TIMING_EVENTS:
+                return {"delay_s": min(0.25, max(0.0, float(np.median(lags))))}
         found = super().fit(prep, model)
         if found is None:
             return None
@@ -447,6 +576,30 @@ class Latency(_SearchEffect):
 
     def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
         return np.arange(0.0, 0.25 + 1e-9, prep.dt_s)
+
+    def evidence(self, prep: Prepared, before: MechanismModel, after: MechanismModel) -> float | None:
+        """Held-out steps' onset lateness under ``before``, in standard errors; 0 if ``after`` leaves it.
+
+        The spread of one onset is the larger of the sensor's update period over sqrt(12) (a held
+        reading places an onset only within one update) and the RMS of every step's lag under
+        ``after``. ``None`` without enough steps: the selector then judges on velocity.
+        """
+        split = _timing_split(prep)
+        if split is None:
+            return None
+        train, test = split
+        late_before = onset_lags(prep, before, test)
+        late_after = onset_lags(prep, after, test)
+        ok = np.isfinite(late_before) & np.isfinite(late_after)
+        if int(ok.sum()) < MIN_TIMING_EVENTS:
+            return None
+        every = onset_lags(prep, after, np.concatenate([train, test]))
+        every = every[np.isfinite(every)]
+        spread = max(_update_period_s(prep) / math.sqrt(12.0), float(np.sqrt(np.mean(every * every))))
+        se = spread / math.sqrt(float(ok.sum()))
+        z_before = float(np.mean(late_before[ok])) / se
+        z_after = abs(float(np.mean(late_after[ok]))) / se
+        return z_before if z_after <= TIMING_RESIDUAL_Z else 0.0
 
 
     def describe(self, params: dict[str, float], units: str) -> str:

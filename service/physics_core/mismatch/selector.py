@@ -139,6 +139,7 @@ class _Trial:
     gain: float
     z: float
     chosen: tuple[tuple[Effect, dict[str, float]], ...]
+    own_z: float | None = None
 
 
 def _heldout_rmse(prep: Prepared, predicted: np.ndarray) -> float:
@@ -158,6 +159,18 @@ def _z(prep: Prepared, before: np.ndarray, after: np.ndarray, floor: NoiseFloor)
     if spread <= 0.0:
         return math.inf if gain > 0.0 else 0.0
     return gain / spread
+
+
+def _own_evidence(effect: Effect, prep: Prepared, before: MechanismModel, after: MechanismModel) -> float | None:
+    """The effect's held-out z on its own signal (a delay's response timing), or ``None``."""
+    evidence = getattr(effect, "evidence", None)
+    return None if evidence is None else evidence(prep, before, after)
+
+
+def _passes(t: _Trial, current_rmse: float) -> bool:
+    if t.own_z is not None:
+        return t.own_z > Z_THRESHOLD
+    return t.z > Z_THRESHOLD and t.gain > MIN_RELATIVE_GAIN * current_rmse
 
 
 def _build(base: MechanismModel, chosen: list[tuple[Effect, dict[str, float]]], skip: int = -1) -> MechanismModel:
@@ -236,19 +249,23 @@ def select(
                 _Trial(
                     effect, params, model, predicted, rmse, current_rmse - rmse,
                     _z(prep, current_pred, predicted, floor), tuple(trial_chosen),
+                    _own_evidence(effect, prep, current, model),
                 )
             )
-        passing = [
-            t for t in trials if t.z > Z_THRESHOLD and t.gain > MIN_RELATIVE_GAIN * current_rmse
-        ]
+        passing = [t for t in trials if _passes(t, current_rmse)]
         if not passing:
             break
-        best = max(passing, key=lambda t: t.gain)
+        # An effect judged on evidence no other effect can produce (a delay moving the onsets
+        # of step responses, which no inertia or friction moves) goes first, so the velocity-judged
+        # ones are then fitted with it in place instead of standing in for it.
+        best = max(passing, key=lambda t: (t.own_z is not None, t.gain))
         ok = prep.heldout & np.isfinite(best.predicted) & np.isfinite(current_pred)
         c_best = best.predicted[ok] - current_pred[ok]
         twin: _Trial | None = None
         twin_corr = 0.0
         for other in passing:
+            if best.own_z is not None:
+                break  # its own evidence already told it from every velocity look-alike
             if other is best or _z(prep, other.predicted, best.predicted, floor) >= LOOKALIKE_Z:
                 continue
             c_other = other.predicted[ok] - current_pred[ok]
@@ -282,11 +299,18 @@ def select(
     while pruned and len(chosen) > 1:
         pruned = False
         full_pred = simulate_rows(_build(baseline, chosen), prep, "heldout")
+        full_model = _build(baseline, chosen)
         for i in range(len(chosen)):
-            without = simulate_rows(_build(baseline, chosen, skip=i), prep, "heldout")
+            without_model = _build(baseline, chosen, skip=i)
+            own = _own_evidence(chosen[i][0], prep, without_model, full_model)
+            without = simulate_rows(without_model, prep, "heldout")
             rmse_without = _heldout_rmse(prep, without)
             gain = rmse_without - _heldout_rmse(prep, full_pred)
-            if _z(prep, without, full_pred, floor) <= Z_THRESHOLD or gain <= MIN_RELATIVE_GAIN * rmse_without:
+            if own is not None:
+                weak = own <= Z_THRESHOLD
+            else:
+                weak = _z(prep, without, full_pred, floor) <= Z_THRESHOLD or gain <= MIN_RELATIVE_GAIN * rmse_without
+            if weak:
                 if chosen[i][0].name in stand_ins:
                     continue
                 del chosen[i]
