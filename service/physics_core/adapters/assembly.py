@@ -477,16 +477,25 @@ class SampleAssembler:
         return [loop for loop in loops if not loop.emitted]
 
     def waiting_for(self) -> frozenset[str]:
-        """Inputs the newest queued loop still lacks that the last loop had (the rest of a loop
-        still in flight). The daemon may wait a moment for them before ``assemble()``; an offline
-        reader never needs to."""
-        loops = self._find_loops(sorted(self._pending, key=lambda item: (item[1].timestamp_s, item[0])))
+        """Inputs the newest queued loop still lacks that each of the last two loops had (the rest
+        of a loop still in flight). The daemon may wait a moment for them before ``assemble()``;
+        an offline reader never needs to. Two loops, not one: an input that comes every other loop
+        or every fifth (a slow sensor, a power reading at 10 Hz) is not in flight when it is
+        missing, and waiting for it cost those loops the whole settle time."""
+        drivetrain = [item for item in self._pending if item[1].key in DRIVETRAIN_KEYS]
+        loops = self._find_loops(sorted(drivetrain, key=lambda item: (item[1].timestamp_s, item[0])))
         if not loops:
             return frozenset()
-        # Before the first loop, every configured input (but cameras and requests) is expected.
-        expected = self._last_members if self._last_loop is not None else frozenset(
-            k for k in self._configured if not k.startswith(("vision:", REQUEST_KEY_PREFIX))
-        )
+        if self._last_loop is None:
+            # Before the first loop, every configured input (but cameras and requests) is expected.
+            expected = frozenset(k for k in self._configured if not k.startswith(("vision:", REQUEST_KEY_PREFIX)))
+        else:
+            # (the last loop seen here, its members, the members of the one before it)
+            seen = getattr(self, "_waiting_history", None)
+            if seen is None or seen[0] is not self._last_loop:
+                before = seen[1] if seen is not None else frozenset()
+                seen = self._waiting_history = (self._last_loop, self._last_members, before)
+            expected = seen[1] & seen[2]
         newest = loops[-1]
         present = {
             e.key for _, e in self._pending
