@@ -52,8 +52,17 @@ MAIN_METRICS = {
     "A launch from rest raises no false collision": "events in a 2.5 m/s launch",
     "A wall hit keeps the bumper's share of the approach speed": "retained fraction",
     "The robot clock going back mid-run is survived": "worst velocity error (m/s)",
-    "BALANCED on velocity-controlled wheels": "improvement",
 }
+#: The velocity-controlled scenario is named after the profile ("ADVANCED on velocity-controlled
+#: wheels"), so it is matched by this suffix rather than by its full name.
+VELOCITY_CONTROLLED_SUFFIX = " on velocity-controlled wheels"
+
+
+def main_metric(name: str) -> str | None:
+    """The figure summarised for scenario ``name``, whatever profile the name carries."""
+    if name.endswith(VELOCITY_CONTROLLED_SUFFIX):
+        return "improvement"
+    return MAIN_METRICS.get(name)
 
 
 def main() -> None:
@@ -80,14 +89,17 @@ def main() -> None:
         passes: dict[str, int] = {}
         figures: dict[str, list[float]] = {}
         failures: dict[str, list[int]] = {}
+        informational: set[str] = set()
         for seed in range(args.seeds):
             report = PhysicsValidator(robot, modules, seed=seed, release_delay_s=delay, profile=args.profile).run_all()
             all_pass += report.all_passed
             for r in report.results:
                 passes[r.name] = passes.get(r.name, 0) + r.passed
+                if r.informational:
+                    informational.add(r.name)
                 if not r.passed and not r.informational:
                     failures.setdefault(r.name, []).append(seed)
-                key = MAIN_METRICS.get(r.name)
+                key = main_metric(r.name)
                 if key in r.metrics and math.isfinite(r.metrics[key]):
                     figures.setdefault(r.name, []).append(r.metrics[key])
         elapsed = time.perf_counter() - started
@@ -96,11 +108,12 @@ def main() -> None:
             values = figures.get(name, [])
             spread = ""
             if values:
-                spread = (f"{MAIN_METRICS[name]} {min(values):.4f} / {statistics.fmean(values):.4f} / "
+                spread = (f"{main_metric(name)} {min(values):.4f} / {statistics.fmean(values):.4f} / "
                           f"{max(values):.4f}")
             failed = failures.get(name)
             note = f"; fails on seeds {failed[:8]}{'...' if len(failed) > 8 else ''}" if failed else ""
-            print(f"- {name}: {count}/{args.seeds} pass; {spread}{note}")
+            kind = " (informational: over the 30% bar)" if name in informational else ""
+            print(f"- {name}: {count}/{args.seeds} pass{kind}; {spread}{note}")
             if name in REFERENCE_FIGURES:
                 print(f"    reference: {REFERENCE_FIGURES[name]}")
 
