@@ -188,13 +188,32 @@ class _Loop:
 
 
 def _finite(*values: float) -> bool:
-    return all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values)
+    for v in values:
+        if type(v) is float:
+            if v - v != 0.0:  # inf - inf and nan - nan are nan; any finite float gives 0.0
+                return False
+        elif not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)):
+            return False
+    return True
 
 
 def _as_tuple(value: Any, length: int) -> tuple | None:
     if isinstance(value, (tuple, list)) and len(value) == length and _finite(*value):
         return tuple(float(v) for v in value)
     return None
+
+
+def _as_kind(value: Any, kind: type, length: int) -> Any:
+    """``kind(*floats)`` for ``length`` finite numbers, else None; a ``kind`` of finite floats
+    already (a struct just decoded) is returned as it is, equal to the one rebuilt."""
+    if type(value) is kind:
+        for v in value:
+            if type(v) is not float or v - v != 0.0:
+                break
+        else:
+            return value
+    numbers = _as_tuple(value, length)
+    return kind(*numbers) if numbers else None
 
 
 class SampleAssembler:
@@ -249,6 +268,14 @@ class SampleAssembler:
             + tuple(f"vision:{name}" for name in self.cameras)
             + tuple(self.extension_inputs)
         )
+        #: every key ``push`` accepts (``_known``), as one set for the per-event check
+        self._known_keys = frozenset(self._configured)
+        self._vision_keys = frozenset(f"vision:{name}" for name in self.cameras)
+        #: (key, name in health, is a camera) of every input ``degraded()`` may name
+        self._health_keys = tuple(
+            (key, input_name(key), key.startswith("vision:"))
+            for key in self._configured if not key.startswith(REQUEST_KEY_PREFIX)
+        )
         self.reset()
 
     # --- state ---------------------------------------------------------------------------
@@ -280,7 +307,7 @@ class SampleAssembler:
     def push(self, event: InputEvent) -> None:
         """Queue one event (arrival order). Bad values are dropped and named, never raised."""
         key, t = event.key, event.timestamp_s
-        if not self._known(key):
+        if key not in self._known_keys:
             self._problem(key, t if _finite(t) else math.nan, "not a configured input")
             return
         if not _finite(t):
@@ -309,7 +336,9 @@ class SampleAssembler:
         if len(self._pending) >= self.max_pending:
             _, dropped = self._pending.pop(0)
             self._problem(dropped.key, dropped.timestamp_s, "dropped: no drivetrain sample to attach it to")
-        self._pending.append((self._order, InputEvent(key, t, value)))
+        if value is not event.value or t is not event.timestamp_s:
+            event = InputEvent(key, t, value)  # else the event is already what would be queued
+        self._pending.append((self._order, event))
         self._order += 1
 
     def push_all(self, events: Iterable[InputEvent]) -> None:
@@ -324,9 +353,11 @@ class SampleAssembler:
         Values join loops by their time; vision joins the first loop whose drivetrain value
         arrived after it (arrival order), because its time is the capture time, not its loop's.
         """
-        items = sorted(self._pending, key=lambda item: (item[1].timestamp_s, item[0]))
-        events = [item for item in items if not item[1].key.startswith("vision:")]
-        vision = sorted((item for item in items if item[1].key.startswith("vision:")), key=lambda item: item[0])
+        # _pending is in arrival order, so a stable sort by time alone is (time, arrival) order
+        items = sorted(self._pending, key=_event_time)
+        cameras = self._vision_keys
+        events = [item for item in items if item[1].key not in cameras]
+        vision = sorted((item for item in items if item[1].key in cameras), key=_arrival)
         loops = self._find_loops(events)
         frames: list[AssembledFrame] = []
         index = 0
@@ -363,21 +394,19 @@ class SampleAssembler:
         ``module states (wrong count)``) -> the reason, for the log."""
         at_s = self._last_loop_s if at_s is None else at_s
         entries: dict[str, str] = {}
-        for key in self._configured:
-            if key.startswith(REQUEST_KEY_PREFIX):
-                continue
-            name = input_name(key)
-            bad = self._invalid.get(key)
+        invalid, held_values = self._invalid, self._held
+        for key, name, camera in self._health_keys:
+            bad = invalid.get(key)
             # A bad value stays named for hold_s after it, so one that alternates with good
             # ones (every other loop dropped) is still seen in Health/DegradedInputs.
             if bad is not None and (bad[2] or (at_s is not None and at_s - bad[1] <= self.hold_s)):
                 entries[f"{name} ({_qualifier(bad[0])})"] = bad[0]
                 continue
-            held = self._held.get(key)
+            held = held_values.get(key)
             if held is None:
-                if not key.startswith("vision:"):  # a camera seeing no tag sends nothing
+                if not camera:  # a camera seeing no tag sends nothing
                     entries[name] = "no value received"
-            elif at_s is not None and not key.startswith("vision:") and at_s - held.timestamp_s > self.hold_s:
+            elif at_s is not None and not camera and at_s - held.timestamp_s > self.hold_s:
                 entries[f"{name} (stopped)"] = f"last value {at_s - held.timestamp_s:.1f} s old"
         return entries
 
@@ -389,10 +418,15 @@ class SampleAssembler:
         return key.startswith("vision:") and key[len("vision:"):] in self.cameras
 
     def _newest_drivetrain_s(self) -> float | None:
-        times = [self._last_time[k] for k in DRIVETRAIN_KEYS if k in self._last_time]
-        if self._last_loop_s is not None:
-            times.append(self._last_loop_s)
-        return max(times) if times else None
+        newest = None
+        for k in DRIVETRAIN_KEYS:
+            t = self._last_time.get(k)
+            if t is not None and (newest is None or t > newest):
+                newest = t
+        loop_s = self._last_loop_s
+        if loop_s is not None and (newest is None or loop_s > newest):
+            newest = loop_s
+        return newest
 
     def _behind_in_a_row(self, key: str, t: float) -> int:
         """How many values of this drivetrain input in a row (this one included) are behind its
@@ -424,16 +458,16 @@ class SampleAssembler:
         if isinstance(value, Invalid):
             return value
         if key == "pose" or key.startswith("vision:"):
-            pose = _as_tuple(value, 3)
-            return Pose2(*pose) if pose else Invalid(f"expected a finite pose (x, y, heading), got {_show(value)}")
+            pose = _as_kind(value, Pose2, 3)
+            return pose if pose else Invalid(f"expected a finite pose (x, y, heading), got {_show(value)}")
         if key == "chassis_speeds":
-            speeds = _as_tuple(value, 3)
-            return ChassisSpeeds(*speeds) if speeds else Invalid(
+            speeds = _as_kind(value, ChassisSpeeds, 3)
+            return speeds if speeds else Invalid(
                 f"expected finite speeds (vx, vy, omega), got {_show(value)}"
             )
         if key == "acceleration":
-            accel = _as_tuple(value, 2)
-            return Vector2(*accel) if accel else Invalid(
+            accel = _as_kind(value, Vector2, 2)
+            return accel if accel else Invalid(
                 f"expected a finite (x, y) acceleration, got {_show(value)}"
             )
         if key == "module_states":
@@ -443,10 +477,10 @@ class SampleAssembler:
                 return Invalid(f"expected {self.module_count} modules, got {len(value)}")
             states = []
             for i, state in enumerate(value):
-                pair = _as_tuple(state, 2)
-                if pair is None:
+                module = _as_kind(state, ModuleState, 2)
+                if module is None:
                     return Invalid(f"module {i}: expected a finite (speed, angle), got {_show(state)}")
-                states.append(ModuleState(*pair))
+                states.append(module)
             return tuple(states)
         if key in _SCALAR_KEYS:
             return float(value) if _finite(value) else Invalid(f"expected a finite number, got {_show(value)}")
@@ -512,7 +546,7 @@ class SampleAssembler:
         if bad is not None:
             self._invalid[key] = (bad[0], bad[1], False)
         self._held[key] = _Held(value, event.timestamp_s)
-        if key.startswith("vision:"):
+        if key in self._vision_keys:
             camera = key[len("vision:"):]
             observations.append(
                 PoseObservation(event.timestamp_s, value, self.cameras[camera], f"vision {camera}")
@@ -559,6 +593,14 @@ class SampleAssembler:
         return frame
 
 
+def _event_time(item: tuple[int, InputEvent]) -> float:
+    return item[1].timestamp_s
+
+
+def _arrival(item: tuple[int, InputEvent]) -> int:
+    return item[0]
+
+
 def _qualifier(reason: str) -> str:
     if reason.startswith("wrong NT type"):
         return "wrong type"
@@ -601,6 +643,15 @@ WIRE_TYPES: dict[str, tuple[str, ...]] = {
     "total_current": ("double", "float"),
 }
 LIMELIGHT_TYPES = ("double[]",)
+#: (key, type) -> struct decoder, for the core inputs whose bytes decode straight to their value.
+_FAST_DECODERS = {
+    ("pose", "struct:Pose2d"): structs.decode_pose2d,
+    ("chassis_speeds", "struct:ChassisSpeeds"): structs.decode_chassis_speeds,
+    ("module_states", "struct:SwerveModuleState[]"): structs.decode_module_states,
+    ("acceleration", "struct:Translation2d"): structs.decode_translation2d,
+}
+#: (key, type) of the core scalar inputs, whose float payload is their value.
+_PLAIN_SCALARS = frozenset((key, t) for key in _SCALAR_KEYS for t in ("double", "float"))
 _NUMERIC_TYPES = ("double", "float", "int")
 
 
@@ -626,6 +677,14 @@ def decode_wire(
 ) -> InputEvent | None:
     """A raw NT / wpilog value as an event: structs decoded, Limelight arrays unpacked, the wrong
     type or size as ``Invalid``. None for a Limelight frame that saw no tag (no pose, not bad)."""
+    fast = _FAST_DECODERS.get((key, type_string))
+    if fast is not None and type(payload) is bytes:  # the common case, as the general path does it
+        try:
+            return InputEvent(key, timestamp_s, fast(payload))
+        except structs.StructDecodeError as error:
+            return InputEvent(key, timestamp_s, Invalid(str(error)))
+    if (key, type_string) in _PLAIN_SCALARS and type(payload) is float:
+        return InputEvent(key, timestamp_s, payload)
     accepted = wire_types(key, camera_kind=camera_kind, extension_type=extension_type)
     if type_string not in accepted:
         return InputEvent(

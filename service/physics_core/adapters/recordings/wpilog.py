@@ -320,6 +320,28 @@ def _normalise(topic: str) -> str:
     return strip_entry_prefixes(topic)
 
 
+def _entry_row(start, marker_names, output_prefixes, output_root, per_module, wanted, sources) -> list | None:
+    """How ``read_inputs`` treats a started entry (see its ``entries``); None to skip it."""
+    name, type_string = start.name, start.type
+    getter = _SCALAR_GETTERS.get(type_string)
+    nt_type = _NT_TYPE.get(type_string, type_string)
+    if name in marker_names:
+        return ["marker", "", type_string, "", -1, getter, None, None, nt_type]
+    if output_prefixes and name.startswith(output_prefixes):
+        suffix = name.split(output_root, 1)[1]
+        return ["output", suffix, type_string, "", -1, getter, None, None, nt_type]
+    normalised = _normalise(name)
+    if normalised in per_module:
+        sources.setdefault("module_states", "")
+        return ["module", "module_states", type_string, "", per_module[normalised], getter, None, None, nt_type]
+    match = wanted.get(normalised)
+    if match is None:
+        return None
+    key, camera_kind = match
+    sources[key] = name
+    return ["input", key, type_string, camera_kind, -1, getter, None, None, nt_type]
+
+
 def read_inputs(
     path: str | Path,
     config,
@@ -370,73 +392,73 @@ def read_inputs(
     )
     marker_names = {BATCH_MARKER_ENTRY, "NT:" + BATCH_MARKER_ENTRY}
 
-    entries: dict[int, tuple[str, str, str, str, int]] = {}  # id -> (kind, key/suffix, type, camera, module)
+    # id -> [kind, key/suffix, type, camera kind, module, getter, last payload, its value]: the
+    # last two decode a payload repeated back to back (a robot standing still) only once.
+    entries: dict[int, list] = {}
     # The daemon's NtInputs combines with the same rule; an absent module is named in ``missing``.
     combiner = ModuleStateCombiner(module_topics, name_missing=False)
     module_seen: set[int] = set()
     events = result.events
+    append = events.append
     previous: tuple | None = None
+    count = 0
+    output_root = config.network.output_root + "/"
     try:
         for record in reader:
-            result.record_count += 1
-            if record.isStart():
-                start = record.getStartData()
-                name, type_string = start.name, start.type
-                if name in marker_names:
-                    entries[start.entry] = ("marker", "", type_string, "", -1)
-                    continue
-                if keep_outputs and name.startswith(output_prefixes):
-                    suffix = name.split(config.network.output_root + "/", 1)[1]
-                    entries[start.entry] = ("output", suffix, type_string, "", -1)
-                    continue
-                normalised = _normalise(name)
-                if normalised in per_module:
-                    entries[start.entry] = ("module", "module_states", type_string, "", per_module[normalised])
-                    result.sources.setdefault("module_states", "")
-                    continue
-                match = wanted.get(normalised)
-                if match is not None:
-                    key, kind = match
-                    entries[start.entry] = ("input", key, type_string, kind, -1)
-                    result.sources[key] = name
+            count += 1
+            entry_id = record.getEntry()
+            if entry_id == 0:  # a control record: start, finish or metadata
+                if record.isStart():
+                    start = record.getStartData()
+                    entries.pop(start.entry, None)
+                    row = _entry_row(start, marker_names, output_prefixes if keep_outputs else (), output_root,
+                                     per_module, wanted, result.sources)
+                    if row is not None:
+                        entries[start.entry] = row
+                elif record.isFinish():
+                    entries.pop(record.getFinishEntry(), None)
                 continue
-            if record.isFinish():
-                entries.pop(record.getFinishEntry(), None)
-                continue
-            if record.isControl():
-                continue
-            entry = entries.get(record.getEntry())
+            entry = entries.get(entry_id)
             if entry is None:
                 continue
-            kind, key, type_string, camera_kind, module = entry
             t_us = record.getTimestamp()
+            raw = record.getRaw()
             # WPILib's reader hands back the last whole record a second time at a truncated tail
             # (a robot that lost power mid-write); a byte-identical repeat is never new data.
-            fingerprint = (record.getEntry(), t_us, bytes(record.getRaw()))
+            fingerprint = (entry_id, t_us, raw)
             if fingerprint == previous:
                 continue
             previous = fingerprint
+            kind = entry[0]
             if kind == "marker":
                 result.batch_ends.append(len(events))
                 continue
-            value = _value(record, type_string)
+            if raw == entry[6]:
+                value = entry[7]
+            else:
+                getter = entry[5]
+                value = raw if getter is None else getattr(record, getter)()
+                if isinstance(value, list):
+                    value = tuple(value)
+                entry[6], entry[7] = raw, value
+            key = entry[1]
             if kind == "output":
                 result.outputs.setdefault(key, []).append((t_us, value))
                 continue
             t_s = t_us / 1e6
             if kind == "module":
-                module_seen.add(module)
-                for event in combiner.push(module, t_s, type_string, value):
+                module_seen.add(entry[4])
+                for event in combiner.push(entry[4], t_s, entry[2], value):
                     if isinstance(event.value, Invalid):
                         result.undecodable[key] = result.undecodable.get(key, 0) + 1
-                    events.append(event)
+                    append(event)
                 continue
             event = decode_wire(
-                key, t_s, _NT_TYPE.get(type_string, type_string), value,
-                camera_kind=camera_kind, extension_type=extension_types.get(key),
+                key, t_s, entry[8], value, camera_kind=entry[3], extension_type=extension_types.get(key),
             )
             if event is not None:
-                events.append(event)
+                append(event)
+        result.record_count = count
     except RecordingError:
         raise
     except Exception as exc:
