@@ -457,19 +457,10 @@ class SampleAssembler:
     def _validate(self, key: str, value: Any) -> Any:
         if isinstance(value, Invalid):
             return value
-        if key == "pose" or key.startswith("vision:"):
-            pose = _as_kind(value, Pose2, 3)
-            return pose if pose else Invalid(f"expected a finite pose (x, y, heading), got {_show(value)}")
-        if key == "chassis_speeds":
-            speeds = _as_kind(value, ChassisSpeeds, 3)
-            return speeds if speeds else Invalid(
-                f"expected finite speeds (vx, vy, omega), got {_show(value)}"
-            )
-        if key == "acceleration":
-            accel = _as_kind(value, Vector2, 2)
-            return accel if accel else Invalid(
-                f"expected a finite (x, y) acceleration, got {_show(value)}"
-            )
+        shape = _SHAPES.get(key) or (_SHAPES["pose"] if key in self._vision_keys else None)
+        if shape is not None:  # pose, camera pose, chassis speeds, acceleration
+            checked = _as_kind(value, shape[0], shape[1])
+            return checked if checked else Invalid(f"{shape[2]}, got {_show(value)}")
         if key == "module_states":
             if not isinstance(value, (tuple, list)):
                 return Invalid(f"expected a list of module states, got {_show(value)}")
@@ -591,6 +582,14 @@ class SampleAssembler:
         )
         self._reset_pending = False
         return frame
+
+
+#: key -> (value type, number of fields, what a bad value is told it should be)
+_SHAPES = {
+    "pose": (Pose2, 3, "expected a finite pose (x, y, heading)"),
+    "chassis_speeds": (ChassisSpeeds, 3, "expected finite speeds (vx, vy, omega)"),
+    "acceleration": (Vector2, 2, "expected a finite (x, y) acceleration"),
+}
 
 
 def _event_time(item: tuple[int, InputEvent]) -> float:
