@@ -16,8 +16,13 @@ from physics_core.core.types import (
     PhysicalRobotState,
     Pose2,
     Vector2,
+    new_launch_state,
+    new_quality,
+    new_state,
 )
 from physics_core.errors import ConfigurationError
+
+_tuple_new = tuple.__new__  # Pose2/ChassisSpeeds/Vector2 without the namedtuple __new__'s Python frame
 
 
 class StatePredictor:
@@ -29,6 +34,8 @@ class StatePredictor:
         "confidence_time_constant_s",
         "acceleration_uncertainty_fraction",
         "heading_drift_fraction",
+        "_reason_in",
+        "_reason_out",
     )
 
     def __init__(
@@ -55,6 +62,9 @@ class StatePredictor:
         self.confidence_time_constant_s = confidence_time_constant_s
         self.acceleration_uncertainty_fraction = acceleration_uncertainty_fraction
         self.heading_drift_fraction = heading_drift_fraction
+        # The last start reason and its "(predicted)" text: built once per change, not per call.
+        self._reason_in = ""
+        self._reason_out = "predicted"
 
     @classmethod
     def constant_acceleration(cls, max_horizon_s: float = 1.0) -> StatePredictor:
@@ -68,7 +78,11 @@ class StatePredictor:
 
     def predict(self, start: PhysicalRobotState, horizon_s: float) -> PhysicalRobotState:
         """``start`` advanced by ``horizon_s`` (clamped to [0, max]); h = 0 returns ``start``."""
-        h = self.clamp_horizon(horizon_s)
+        h = horizon_s
+        if h == h:  # clamp_horizon(), inlined: the same comparisons, NaN passing through
+            limit = self.max_horizon_s
+            h = h if h < limit else limit
+            h = h if h > 0.0 else 0.0
         if h == 0.0:
             return start
         tau = self.acceleration_time_constant_s
@@ -80,23 +94,27 @@ class StatePredictor:
             decay = math.exp(-h / tau)
             gain_v = tau * (1.0 - decay)
             gain_p = tau * (h - gain_v)
-        v0 = start.field_velocity
-        a0 = start.field_acceleration_mps2
-        pose = start.pose
-        vx = v0.vx_mps + a0.x * gain_v
-        vy = v0.vy_mps + a0.y * gain_v
-        x = pose.x_m + v0.vx_mps * h + a0.x * gain_p
-        y = pose.y_m + v0.vy_mps * h + a0.y * gain_p
-        omega0 = v0.omega_rad_per_s
+        v0x, v0y, omega0 = start.field_velocity
+        a0x, a0y = start.field_acceleration_mps2
+        px, py, ph = start.pose
+        vx = v0x + a0x * gain_v
+        vy = v0y + a0y * gain_v
+        x = px + v0x * h + a0x * gain_p
+        y = py + v0y * h + a0y * gain_p
         alpha0 = start.angular_acceleration_rad_per_s2
         omega = omega0 + alpha0 * gain_v
-        turned = pose.heading_rad + (omega0 * h + alpha0 * gain_p)
+        turned = ph + (omega0 * h + alpha0 * gain_p)
         # Rotation2d addition goes through cos/sin, so the predicted heading wraps to (-pi, pi].
         heading = math.atan2(math.sin(turned), math.cos(turned))
         q = start.quality
-        accel_norm = math.hypot(a0.x, a0.y)
-        reason = f"{q.reason} (predicted)" if q.reason else "predicted"
-        quality = LocalizationQuality(
+        accel_norm = math.hypot(a0x, a0y)
+        reason = q.reason
+        if reason == self._reason_in:
+            reason = self._reason_out
+        else:
+            self._reason_in = reason
+            reason = self._reason_out = f"{reason} (predicted)" if reason else "predicted"
+        quality = new_quality(
             q.confidence * math.exp(-h / self.confidence_time_constant_s),
             q.translation_std_m + q.velocity_std_mps * h,
             q.rotation_std_rad + self.heading_drift_fraction * abs(omega0) * h,
@@ -104,11 +122,11 @@ class StatePredictor:
             q.seconds_since_absolute_fix + h,
             reason,
         )
-        return PhysicalRobotState(
+        return new_state(
             start.timestamp_s + h,
-            Pose2(x, y, heading),
-            ChassisSpeeds(vx, vy, omega),
-            Vector2(a0.x * decay, a0.y * decay),
+            _tuple_new(Pose2, (x, y, heading)),
+            _tuple_new(ChassisSpeeds, (vx, vy, omega)),
+            _tuple_new(Vector2, (a0x * decay, a0y * decay)),
             alpha0 * decay,
             quality,
         )
@@ -131,7 +149,7 @@ class LaunchStatePredictor:
         """Release at ``release_delay_s + max(0, extra_delay_s)``; the horizon is capped at 0.5 s."""
         delay = self.release_delay_s + (extra_delay_s if extra_delay_s > 0.0 else 0.0)
         at_release = self.predictor.predict(current, delay)
-        return LaunchState(
+        return new_launch_state(
             at_release.pose,
             at_release.field_velocity,
             at_release.timestamp_s,
