@@ -86,6 +86,38 @@ class PhysicsHealth:
         return f"healthy ({self.profile}{self.profile_detail})"
 
 
+_new_object = object.__new__
+(_h_running, _h_age, _h_profile, _h_degraded, _h_notice, _h_dropped, _h_detail) = (
+    PhysicsHealth.__dict__[name].__set__ for name in PhysicsHealth.__dataclass_fields__
+)
+if tuple(PhysicsHealth.__dataclass_fields__) != (
+    "running", "sample_age_s", "profile", "degraded_inputs", "notice", "dropped_samples",
+    "profile_detail",
+):  # pragma: no cover - a field added without updating new_health()
+    raise TypeError("PhysicsHealth: new_health() does not know the dataclass's fields")
+
+
+def new_health(
+    running: bool,
+    sample_age_s: float,
+    profile: str,
+    degraded_inputs: tuple[str, ...],
+    notice: str | None,
+    dropped_samples: int,
+    profile_detail: str,
+) -> PhysicsHealth:
+    """``PhysicsHealth(...)`` in field order, without the frozen __init__'s ~2.5 us here."""
+    h = _new_object(PhysicsHealth)
+    _h_running(h, running)
+    _h_age(h, sample_age_s)
+    _h_profile(h, profile)
+    _h_degraded(h, degraded_inputs)
+    _h_notice(h, notice)
+    _h_dropped(h, dropped_samples)
+    _h_detail(h, profile_detail)
+    return h
+
+
 class InputWatch:
     """Tracks when each optional input last arrived good, and whether it is invalid or frozen."""
 
@@ -159,19 +191,28 @@ class InputWatch:
 
     def degraded(self, latest_sample_s: float | None) -> tuple[str, ...]:
         """The degraded inputs, one entry each, in a fixed order."""
-        out = [f"{name} ({self.problems[name]})" for name in REQUIRED_PARTS if name in self.problems]
+        problems = self.problems
+        if problems:
+            out = [f"{name} ({problems[name]})" for name in REQUIRED_PARTS if name in problems]
+        else:
+            out = []
+        seen = self.last_seen_s
         for name in OPTIONAL_INPUTS:
-            problem = self.problems.get(name)
+            problem = problems.get(name) if problems else None
             if problem is not None:
                 out.append(f"{name} ({problem})")
-            elif name not in self.last_seen_s:
-                if name in self.expected:
-                    out.append(name)
-            elif name != VISION and latest_sample_s is not None:
-                last = self.last_seen_s.get(name)
-                if last is not None and latest_sample_s - last >= STOPPED_AFTER_S:
+            else:
+                last = seen.get(name)
+                if last is None:
+                    if name in self.expected:
+                        out.append(name)
+                elif (
+                    name != VISION
+                    and latest_sample_s is not None
+                    and latest_sample_s - last >= STOPPED_AFTER_S
+                ):
                     out.append(f"{name} (stopped)")
-        return tuple(out)
+        return tuple(out) if out else ()
 
 
 def sample_age_s(now_s: float, last_sample_s: float | None) -> float:

@@ -13,6 +13,13 @@ from decimal import ROUND_HALF_UP, Decimal, localcontext
 
 def java_format(value: float, decimals: int) -> str:
     """Format like Java's ``String.format(Locale.ROOT, "%.Nf", value)``."""
+    if type(value) is float and value - value == 0.0:  # a finite float: the hot path, same rule
+        shortest = repr(value)
+        if "e" not in shortest and (
+            shortest[-1] != "5" or len(shortest) - shortest.index(".") != decimals + 2
+        ):
+            # Not a tie on the shortest representation (see below); "%.*f" is the f-string's format.
+            return "%.*f" % (decimals, value)
     if math.isnan(value):
         return "NaN"
     if math.isinf(value):
