@@ -72,3 +72,70 @@ def test_reason_follows_a_changing_slip_loop_by_loop():
         state = est.update(i * 0.02, pose, ChassisSpeeds(1.0, 0.0, 0.0), Vector2(0.0, 0.0), 0.0, slip)
         reasons.append(state.quality.reason)
     assert reasons == ["nominal", "wheel slip 60%", "wheel slip 60%", "wheel slip 80%", "wheel slip 20%"]
+
+
+def _core():
+    from physics_core.core.physics_core import PhysicsCore
+    from physics_core.models.robot import RobotModel
+
+    modules = ((0.37, 0.37), (0.37, -0.37), (-0.37, 0.37), (-0.37, -0.37))
+    return PhysicsCore(RobotModel(mass_kg=54.4, track_width_m=0.74, wheelbase_m=0.74), modules)
+
+
+def _sample(t, ax, vx=1.0):
+    from physics_core.core.types import ModuleState, PhysicsSample
+
+    modules = tuple(ModuleState(vx, 0.0) for _ in range(4))
+    return PhysicsSample(t, Pose2(vx * t, 0.0, 0.0), ChassisSpeeds(vx, 0.0, 0.0), modules,
+                         Vector2(ax, 0.0), 0.0)
+
+
+def test_reused_telemetry_strings_follow_every_change():
+    """Status, Level and Reason are reused only while their text holds; a hit's topics appear."""
+    core = _core()
+    seen_status, seen_collision = [], []
+    for i in range(60):
+        ax = -40.0 if 20 <= i < 24 else 0.0  # a hard hit from the front
+        core.update(_sample(i * 0.02, ax))
+        values = {v.suffix: v.value for v in core.telemetry()}
+        assert values["Status"] == core.analyze().describe()
+        assert values["Quality/Level"] == core.state().quality.level.value
+        assert values["Quality/Reason"] == core.state().quality.reason
+        seen_status.append(values["Status"])
+        seen_collision.append(values.get("Collision/Timestamp"))
+    assert "nominal" in seen_status and any(s.startswith("external push") for s in seen_status)
+    event = core.analyze().last_collision
+    assert event is not None and seen_collision[-1] == event.timestamp_s
+    core.reset()
+    assert core.telemetry() == []
+    core.update(_sample(5.0, 0.0))
+    values = {v.suffix: v.value for v in core.telemetry()}
+    assert values["Status"] == "nominal" and "Collision/Timestamp" not in values
+
+
+@pytest.mark.parametrize("now", [1.5, 1, True, math.inf, -math.inf, math.nan, None, "1.5"])
+def test_health_age_fast_path_matches_the_rule(now):
+    """Age = now - last sample for a finite number, +inf for anything else (never raises)."""
+    core = _core()
+    assert core.health(1.0).sample_age_s == math.inf  # no sample yet
+    core.update(_sample(1.0, 0.0))
+    age = core.health(now).sample_age_s
+    try:
+        expected = float(now) - 1.0 if math.isfinite(float(now)) else math.inf
+    except (TypeError, ValueError):
+        expected = math.inf
+    assert age == expected
+
+
+@pytest.mark.parametrize("extra, delay", [(0.05, 0.17), (0, 0.12), (-1.0, 0.12), (math.nan, 0.12),
+                                          ("x", 0.12), (math.inf, math.inf)])
+def test_launch_extra_delay_fast_path_matches_the_rule(extra, delay):
+    core = _core()
+    core.release_delay_s = 0.12
+    from physics_core.core.prediction import LaunchStatePredictor
+
+    core._launch_predictor = LaunchStatePredictor(0.12)
+    core.update(_sample(1.0, 0.0))
+    launch = core.predict_launch_state(extra)
+    assert launch.release_delay_s == pytest.approx(delay)
+    assert launch.quality.reason.endswith("(predicted)")

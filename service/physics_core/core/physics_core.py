@@ -16,7 +16,7 @@ from physics_core.core import health as _health
 from physics_core.core.disturbance import CollisionDetector, DisturbanceEstimator
 from physics_core.core.advanced import AdvancedStateEstimator
 from physics_core.core.estimator import PhysicalStateEstimator
-from physics_core.core.health import InputWatch, PhysicsHealth, sample_age_s
+from physics_core.core.health import InputWatch, PhysicsHealth, new_health
 from physics_core.core.numerics import Ema
 from physics_core.core.prediction import LaunchStatePredictor, StatePredictor
 from physics_core.core.slip import SlipEstimator, hold_distrust
@@ -34,6 +34,7 @@ from physics_core.core.types import (
     PoseObservation,
     Vector2,
     VelocityObservation,
+    new_analysis,
 )
 from physics_core.errors import ConfigurationError
 from physics_core.models.robot import DrivetrainModel, RobotModel
@@ -58,6 +59,9 @@ MAX_ABS_TURN_RATE_RAD_PER_S = 1e3
 MAX_ABS_ACCELERATION_MPS2 = 1e4
 
 _DEG_PER_RAD = 180.0 / math.pi
+_INF = math.inf
+#: TelemetryValue without the namedtuple __new__'s Python frame (~0.3 us each, 21 a frame).
+_tuple_new = tuple.__new__
 
 
 class Profile(enum.Enum):
@@ -250,6 +254,14 @@ class PhysicsCore:
         self._wheel_ay = Ema(0.25)
 
         self._watch = InputWatch(expected)
+        # telemetry()'s reused values: the string topics while their text holds, the collision
+        # topics while the event holds (each a TelemetryValue, immutable, safe to hand out again).
+        self._reason_value: TelemetryValue | None = None
+        self._level_value: TelemetryValue | None = None
+        self._status_value: TelemetryValue | None = None
+        self._status_analysis: PhysicsAnalysis | None = None
+        self._collision_event = None
+        self._collision_values: tuple[TelemetryValue, ...] = ()
         self.rejected_observation_count = 0
         self._last_rejection_m: float | None = None
         self.dropped_sample_count = 0
@@ -465,7 +477,7 @@ class PhysicsCore:
             magnitude = 0.0
             direction = 0.0
             last_collision = None
-        self._analysis = PhysicsAnalysis(
+        self._analysis = new_analysis(
             slip_factor,
             peak,
             worst,
@@ -551,9 +563,12 @@ class PhysicsCore:
 
     def predict_launch_state(self, extra_delay_s: float = 0.0) -> LaunchState:
         """The state at release: the configured delay plus ``extra_delay_s`` (NaN means 0)."""
-        extra = _bounded(extra_delay_s, math.inf)
-        if extra is None:
-            extra = math.inf if extra_delay_s == math.inf else 0.0
+        if type(extra_delay_s) is float and -_INF < extra_delay_s < _INF:
+            extra = extra_delay_s  # the daemon's case; what _bounded() would return
+        else:
+            extra = _bounded(extra_delay_s, _INF)
+            if extra is None:
+                extra = _INF if extra_delay_s == _INF else 0.0
         return self._launch_predictor.predict(self._estimator.state, extra)
 
     def health(self, now_s: float) -> PhysicsHealth:
@@ -563,7 +578,14 @@ class PhysicsCore:
         if self._notice_t is not None and last_t is not None:
             if last_t - self._notice_t < _health.NOTICE_HOLD_S:
                 notice = _health.CLOCK_WENT_BACK
-        now = _bounded(now_s, math.inf)
+        # sample_age_s(): +inf without a sample or with a bad (non-finite, non-number) now.
+        if last_t is None:
+            age = _INF
+        elif type(now_s) is float and -_INF < now_s < _INF:
+            age = now_s - last_t
+        else:
+            now = _bounded(now_s, _INF)
+            age = now - last_t if now is not None and -_INF < now < _INF else _INF
         if isinstance(self._estimator, AdvancedStateEstimator):
             profile, detail = self._estimator.health_profile()
         else:
@@ -572,14 +594,14 @@ class PhysicsCore:
                 profile, detail = Profile.BALANCED.value, ", SYSTEMCORE is reserved"
             else:
                 profile, detail = self.profile.value, ""
-        return PhysicsHealth(
-            running=self._estimator.initialized,
-            sample_age_s=sample_age_s(now if now is not None else math.nan, last_t),
-            profile=profile,
-            profile_detail=detail,
-            degraded_inputs=self._watch.degraded(last_t),
-            notice=notice,
-            dropped_samples=self.dropped_sample_count,
+        return new_health(
+            self._estimator.initialized,
+            age,
+            profile,
+            self._watch.degraded(last_t),
+            notice,
+            self.dropped_sample_count,
+            detail,
         )
 
     def drivetrain_model(self) -> DrivetrainModel:
@@ -623,52 +645,64 @@ class PhysicsCore:
         analysis = self._analysis
         pose = state.pose
         velocity = state.field_velocity
+        vx = velocity[0]
+        vy = velocity[1]
+        accel = state.field_acceleration_mps2
+        tv = _tuple_new
+        TV = TelemetryValue
+        pose_value = (pose[0], pose[1], pose[2])
+        # The three strings' values are reused while their text is unchanged (Status is built
+        # here only when the analysis changed; the reason comes formatted from the estimator).
+        reason = quality.reason
+        reason_value = self._reason_value
+        if reason_value is None or reason_value[2] != reason:
+            reason_value = self._reason_value = tv(TV, ("Quality/Reason", "string", reason, None))
+        level = quality.level._value_  # .value is an enum property, ~0.5 us
+        level_value = self._level_value
+        if level_value is None or level_value[2] != level:
+            level_value = self._level_value = tv(TV, ("Quality/Level", "string", level, None))
+        if analysis is not self._status_analysis:
+            status = analysis.describe()
+            if self._status_value is None or self._status_value[2] != status:
+                self._status_value = tv(TV, ("Status", "string", status, None))
+            self._status_analysis = analysis
         out = [
-            TelemetryValue("Pose", "struct:Pose2d", (pose[0], pose[1], pose[2])),
-            TelemetryValue("PoseArray", "double[]", (pose[0], pose[1], pose[2])),
-            TelemetryValue("Velocity/X", "double", velocity[0], "mps"),
-            TelemetryValue("Velocity/Y", "double", velocity[1], "mps"),
-            TelemetryValue("Speed", "double", state.speed_mps, "mps"),
-            TelemetryValue("Acceleration", "double", state.acceleration_mps2, "mps2"),
-            TelemetryValue("Quality/Confidence", "double", quality.confidence),
-            TelemetryValue("Quality/Level", "string", quality.level.value),
-            TelemetryValue("Quality/TranslationStdDev", "double", quality.translation_std_m, "m"),
-            TelemetryValue("Quality/Reason", "string", quality.reason),
-            TelemetryValue("Slip/Factor", "double", self._slip_factor),
-            TelemetryValue("Slip/Peak", "double", analysis.peak_slip),
-            TelemetryValue("Slip/WorstModule", "int", analysis.worst_module),
+            tv(TV, ("Pose", "struct:Pose2d", pose_value, None)),
+            tv(TV, ("PoseArray", "double[]", pose_value, None)),
+            tv(TV, ("Velocity/X", "double", vx, "mps")),
+            tv(TV, ("Velocity/Y", "double", vy, "mps")),
+            tv(TV, ("Speed", "double", math.hypot(vx, vy), "mps")),
+            tv(TV, ("Acceleration", "double", math.hypot(accel[0], accel[1]), "mps2")),
+            tv(TV, ("Quality/Confidence", "double", quality.confidence, None)),
+            level_value,
+            tv(TV, ("Quality/TranslationStdDev", "double", quality.translation_std_m, "m")),
+            reason_value,
+            tv(TV, ("Slip/Factor", "double", self._slip_factor, None)),
+            tv(TV, ("Slip/Peak", "double", analysis.peak_slip, None)),
+            tv(TV, ("Slip/WorstModule", "int", analysis.worst_module, None)),
         ]
+        append = out.append
         if self._slip is not None:
-            out.append(TelemetryValue("Slip/ModuleScores", "double[]", self._slip.module_scores))
-        out.extend(
-            (
-                TelemetryValue("TractionUsage", "double", analysis.traction_usage),
-                TelemetryValue("TippingUsage", "double", analysis.tipping_usage),
-                TelemetryValue("Disturbance/MpsSq", "double", analysis.disturbance_mps2, "mps2"),
-                TelemetryValue("Disturbance/Fraction", "double", analysis.disturbance_fraction),
-                TelemetryValue(
-                    "Disturbance/Degrees",
-                    "double",
-                    analysis.disturbance_direction_rad * _DEG_PER_RAD,
-                ),
-                TelemetryValue(
-                    "SensorDisagreement", "double", estimator.sensor_disagreement_mps, "mps"
-                ),
-                TelemetryValue("Status", "string", analysis.describe()),
-            )
-        )
+            append(tv(TV, ("Slip/ModuleScores", "double[]", self._slip.module_scores, None)))
+        append(tv(TV, ("TractionUsage", "double", analysis.traction_usage, None)))
+        append(tv(TV, ("TippingUsage", "double", analysis.tipping_usage, None)))
+        append(tv(TV, ("Disturbance/MpsSq", "double", analysis.disturbance_mps2, "mps2")))
+        append(tv(TV, ("Disturbance/Fraction", "double", analysis.disturbance_fraction, None)))
+        append(tv(TV, ("Disturbance/Degrees", "double",
+                       analysis.disturbance_direction_rad * _DEG_PER_RAD, None)))
+        append(tv(TV, ("SensorDisagreement", "double", estimator.sensor_disagreement_mps, "mps")))
+        append(self._status_value)
         collision = self._collisions.last_event if self._collisions is not None else None
         if collision is not None:
-            out.extend(
-                (
-                    TelemetryValue("Collision/Timestamp", "double", collision.timestamp_s, "s"),
-                    TelemetryValue("Collision/MpsSq", "double", collision.magnitude_mps2, "mps2"),
-                    TelemetryValue("Collision/Newtons", "double", collision.peak_force_n),
+            if collision is not self._collision_event:
+                self._collision_event = collision
+                self._collision_values = (
+                    tv(TV, ("Collision/Timestamp", "double", collision.timestamp_s, "s")),
+                    tv(TV, ("Collision/MpsSq", "double", collision.magnitude_mps2, "mps2")),
+                    tv(TV, ("Collision/Newtons", "double", collision.peak_force_n, None)),
                 )
-            )
+            out.extend(self._collision_values)
         if self._last_rejection_m is not None:
-            out.append(
-                TelemetryValue("RejectedObservations", "int", self.rejected_observation_count)
-            )
-            out.append(TelemetryValue("LastRejectionMeters", "double", self._last_rejection_m, "m"))
+            append(tv(TV, ("RejectedObservations", "int", self.rejected_observation_count, None)))
+            append(tv(TV, ("LastRejectionMeters", "double", self._last_rejection_m, "m")))
         return out
