@@ -81,13 +81,14 @@ class Capability:
 
     def describe(self) -> str:
         lines = [f"Feasible: {'yes' if self.feasible else 'no'}"]
-        if self.seconds is not None:
+        if self.seconds is not None and math.isfinite(self.seconds):
             lines.append(f"Predicted completion: {java_format(self.seconds, 2)} s")
         if self.minimum_voltage_v is not None:
             lines.append(f"Predicted minimum voltage: {java_format(self.minimum_voltage_v, 1)} V")
-        if math.isfinite(self.position_error_m):
-            lines.append(f"Predicted position error: {java_format(self.position_error_m * 100.0, 1)} cm")
-        if not math.isnan(self.tip_margin_m):
+        error_cm = self.position_error_m * 100.0  # a finite error past 1.8e306 m overflows here
+        if math.isfinite(error_cm):
+            lines.append(f"Predicted position error: {java_format(error_cm, 1)} cm")
+        if math.isfinite(self.tip_margin_m):
             lines.append(f"Tip margin: {java_format(self.tip_margin_m * 100.0, 1)} cm")
         risk = f"Risk: {self.risk.value.lower()}"
         if self.limiting_factor != "nominal":
@@ -191,7 +192,7 @@ class CapabilityEvaluator:
             return Capability(feasible, seconds, error_m, margin_m, volts, accel, risk, reason)
 
         if seconds is None:
-            if distance_m > 0.0:
+            if 0.0 < distance_m < math.inf:
                 reason = (
                     f"cannot stop in {java_format(distance_m, 2)} m from {java_format(approach_mps, 1)} m/s "
                     f"at {java_format(accel, 1)} m/s^2"
@@ -212,7 +213,10 @@ class CapabilityEvaluator:
         if floor is not None and volts is not None and volts < floor + _VOLTS_HIGH_MARGIN_V:
             return answer(True, Risk.HIGH, f"voltage close to the floor ({java_format(volts, 1)} V)")
         if error_m > _POSITION_MODERATE_M:
-            return answer(True, Risk.MODERATE, f"position uncertain to {java_format(error_m * 100.0, 0)} cm on arrival")
+            error_cm = error_m * 100.0
+            if not math.isfinite(error_cm):
+                return answer(True, Risk.MODERATE, "position uncertain on arrival")
+            return answer(True, Risk.MODERATE, f"position uncertain to {java_format(error_cm, 0)} cm on arrival")
         if margin_m < _TIP_MODERATE_M:
             return answer(True, Risk.MODERATE, f"tip margin {java_format(margin_m * 1000.0, 0)} mm")
         return answer(True, Risk.LOW, "nominal")
