@@ -2,10 +2,12 @@
 
     python bench/replay_throughput.py
 
-Prints samples per second for a BALANCED replay (the core alone over assembled frames, and end
-to end: read, assemble, replay) of a long simulated recording with every input, and of the real
-team 302 log; then the wall time of the nine reference scenarios and of the whole validation.
+Prints samples per second for a BALANCED replay (the core alone over assembled frames; reading
+the .wpilog alone; reading and assembling; and end to end: read, assemble, replay) of a long
+simulated recording with every input, and of the real team 302 log, each with its ratio to the
+target; then the wall time of the nine reference scenarios and of the whole validation.
 Targets: >= 30,000 samples/s (600x real time at 50 Hz) and the nine scenarios in under 5 s.
+Figures are wall time, best of several runs: on a shared machine they move with its load.
 """
 
 from __future__ import annotations
@@ -17,13 +19,16 @@ from pathlib import Path
 
 from physics_core.config import default_config, load_config
 from physics_core.simulation.validator import PhysicsValidator
-from physics_core.tools.replay import core_factory, load_recording
+from physics_core.adapters.recordings.wpilog import read_inputs
+from physics_core.tools.replay import core_factory, extension_topics, extensions_for, load_recording
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 from recordings.sim_log import write_sim_log  # noqa: E402
 
 REAL_LOG = Path("/work/shared/data/real/team302-2024-swerve-practice.wpilog")
+#: issue 8: samples per second for a BALANCED replay
+TARGET_SAMPLES_PER_S = 30_000
 
 
 def best_of(runs: int, fn) -> float:
@@ -35,16 +40,40 @@ def best_of(runs: int, fn) -> float:
     return best
 
 
+def best_of_both(runs: int, fn) -> tuple[float, float]:
+    """(best wall time, best CPU time of this process) in seconds: on a shared machine the CPU
+    time is the steadier figure (the wall time includes waiting for a core)."""
+    wall, cpu = float("inf"), float("inf")
+    for _ in range(runs):
+        started, started_cpu = time.perf_counter(), time.process_time()
+        fn()
+        wall = min(wall, time.perf_counter() - started)
+        cpu = min(cpu, time.process_time() - started_cpu)
+    return wall, cpu
+
+
+def rate_line(label: str, samples: int, times: tuple[float, float]) -> None:
+    rate, cpu_rate = samples / times[0], samples / times[1]
+    print(f"  {label:<27}{rate:9,.0f} samples/s = {rate / TARGET_SAMPLES_PER_S:4.2f}x target "
+          f"({rate * 0.02:,.0f}x real time); by CPU time {cpu_rate:9,.0f} = {cpu_rate / TARGET_SAMPLES_PER_S:4.2f}x")
+
+
 def replay_figures(label: str, path: Path, config) -> None:
     loaded = load_recording(path, config)
     replay = loaded.replay
     n = replay.sample_count
     factory = core_factory(config)
-    core_s = best_of(5, lambda: replay.run(factory))
-    whole_s = best_of(2, lambda: load_recording(path, config).replay.run(factory))
-    print(f"{label}: {n} samples ({replay.duration_s():.0f} s of robot time)")
-    print(f"  core replay (BALANCED):       {n / core_s:10,.0f} samples/s  ({n / core_s * 0.02:,.0f}x real time)")
-    print(f"  read + assemble + replay:     {n / whole_s:10,.0f} samples/s")
+    topics = extension_topics(extensions_for(config))
+    core_s = best_of_both(5, lambda: replay.run(factory))
+    read_s = best_of_both(3, lambda: read_inputs(path, config, extra_topics=topics))
+    load_s = best_of_both(3, lambda: load_recording(path, config))
+    whole_s = best_of_both(2, lambda: load_recording(path, config).replay.run(factory))
+    print(f"{label}: {n} samples ({replay.duration_s():.0f} s of robot time); "
+          f"target {TARGET_SAMPLES_PER_S:,} samples/s")
+    rate_line("core replay (BALANCED):", n, core_s)
+    rate_line("read (.wpilog to events):", n, read_s)
+    rate_line("read + assemble:", n, load_s)
+    rate_line("read + assemble + replay:", n, whole_s)
 
 
 def main() -> None:

@@ -320,26 +320,30 @@ def _normalise(topic: str) -> str:
     return strip_entry_prefixes(topic)
 
 
+#: an entry's last payload not decoded yet (None is a value a payload may decode to)
+_UNDECODED = object()
+
+
 def _entry_row(start, marker_names, output_prefixes, output_root, per_module, wanted, sources) -> list | None:
     """How ``read_inputs`` treats a started entry (see its ``entries``); None to skip it."""
     name, type_string = start.name, start.type
     getter = _SCALAR_GETTERS.get(type_string)
     nt_type = _NT_TYPE.get(type_string, type_string)
     if name in marker_names:
-        return ["marker", "", type_string, "", -1, getter, None, None, nt_type]
+        return ["marker", "", type_string, "", -1, getter, None, None, nt_type, _UNDECODED]
     if output_prefixes and name.startswith(output_prefixes):
         suffix = name.split(output_root, 1)[1]
-        return ["output", suffix, type_string, "", -1, getter, None, None, nt_type]
+        return ["output", suffix, type_string, "", -1, getter, None, None, nt_type, _UNDECODED]
     normalised = _normalise(name)
     if normalised in per_module:
         sources.setdefault("module_states", "")
-        return ["module", "module_states", type_string, "", per_module[normalised], getter, None, None, nt_type]
+        return ["module", "module_states", type_string, "", per_module[normalised], getter, None, None, nt_type, _UNDECODED]
     match = wanted.get(normalised)
     if match is None:
         return None
     key, camera_kind = match
     sources[key] = name
-    return ["input", key, type_string, camera_kind, -1, getter, None, None, nt_type]
+    return ["input", key, type_string, camera_kind, -1, getter, None, None, nt_type, _UNDECODED]
 
 
 def read_inputs(
@@ -362,6 +366,7 @@ def read_inputs(
     """
     from physics_core.adapters.assembly import (
         BATCH_MARKER_ENTRY,
+        InputEvent,
         Invalid,
         ModuleStateCombiner,
         decode_wire,
@@ -392,8 +397,8 @@ def read_inputs(
     )
     marker_names = {BATCH_MARKER_ENTRY, "NT:" + BATCH_MARKER_ENTRY}
 
-    # id -> [kind, key/suffix, type, camera kind, module, getter, last payload, its value]: the
-    # last two decode a payload repeated back to back (a robot standing still) only once.
+    # id -> [kind, key/suffix, type, camera kind, module, getter, last payload, its value, NT type,
+    # its decoded value]: a payload repeated back to back (a robot standing still) decodes once.
     entries: dict[int, list] = {}
     # The daemon's NtInputs combines with the same rule; an absent module is named in ``missing``.
     combiner = ModuleStateCombiner(module_topics, name_missing=False)
@@ -434,13 +439,14 @@ def read_inputs(
                 result.batch_ends.append(len(events))
                 continue
             if raw == entry[6]:
-                value = entry[7]
+                value, decoded = entry[7], entry[9]
             else:
                 getter = entry[5]
                 value = raw if getter is None else getattr(record, getter)()
                 if isinstance(value, list):
                     value = tuple(value)
                 entry[6], entry[7] = raw, value
+                decoded = entry[9] = _UNDECODED
             key = entry[1]
             if kind == "output":
                 result.outputs.setdefault(key, []).append((t_us, value))
@@ -453,11 +459,16 @@ def read_inputs(
                         result.undecodable[key] = result.undecodable.get(key, 0) + 1
                     append(event)
                 continue
+            if decoded is not _UNDECODED:  # the payload decoded just before (it has no time in it)
+                append(InputEvent(key, t_s, decoded))
+                continue
             event = decode_wire(
                 key, t_s, entry[8], value, camera_kind=entry[3], extension_type=extension_types.get(key),
             )
             if event is not None:
                 append(event)
+                if entry[3] != "limelight":  # a Limelight event's time depends on its payload
+                    entry[9] = event.value
         result.record_count = count
     except RecordingError:
         raise
