@@ -518,7 +518,7 @@ class SampleAssembler:
             # (the last loop seen here, its members, the members of the one before it)
             seen = getattr(self, "_waiting_history", None)
             if seen is None or seen[0] is not self._last_loop:
-                before = seen[1] if seen is not None else frozenset()
+                before = seen[1] if seen is not None else self._last_members  # one loop known so far
                 seen = self._waiting_history = (self._last_loop, self._last_members, before)
             expected = seen[1] & seen[2]
         newest = loops[-1]
