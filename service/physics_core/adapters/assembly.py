@@ -271,6 +271,7 @@ class SampleAssembler:
         #: every key ``push`` accepts (``_known``), as one set for the per-event check
         self._known_keys = frozenset(self._configured)
         self._vision_keys = frozenset(f"vision:{name}" for name in self.cameras)
+        self._frame_input_keys = ("battery_voltage", "total_current", *self.extension_inputs)
         #: (key, name in health, is a camera) of every input ``degraded()`` may name
         self._health_keys = tuple(
             (key, input_name(key), key.startswith("vision:"))
@@ -310,10 +311,11 @@ class SampleAssembler:
         if key not in self._known_keys:
             self._problem(key, t if _finite(t) else math.nan, "not a configured input")
             return
-        if not _finite(t):
-            self._reject(key, math.nan, f"timestamp is not a finite number ({t!r})")
-            return
-        t = float(t)
+        if type(t) is not float or t - t != 0.0:  # (the common case, a finite float, skips both)
+            if not _finite(t):
+                self._reject(key, math.nan, f"timestamp is not a finite number ({t!r})")
+                return
+            t = float(t)
         if key in DRIVETRAIN_KEYS:
             newest = self._newest_drivetrain_s()
             if newest is not None and t < newest - self.clock_reset_s:
@@ -342,8 +344,9 @@ class SampleAssembler:
         self._order += 1
 
     def push_all(self, events: Iterable[InputEvent]) -> None:
+        push = self.push
         for event in events:
-            self.push(event)
+            push(event)
 
     # --- output --------------------------------------------------------------------------
 
@@ -363,18 +366,23 @@ class SampleAssembler:
         index = 0
         consumed_until = 0
         seen = 0
+        window_s, apply = self.loop_window_s, self._apply
+        n_events, n_vision = len(events), len(vision)
         for loop in loops:
-            end_s = loop.t_s + self.loop_window_s
+            end_s = loop.t_s + window_s
+            start_s = loop.t_s - window_s
             observations: list[PoseObservation] = []
             members: set[str] = set()
-            while seen < len(vision) and vision[seen][0] < loop.first_order:
-                self._apply(vision[seen][1], observations)
+            while seen < n_vision and vision[seen][0] < loop.first_order:
+                apply(vision[seen][1], observations)
                 seen += 1
-            while index < len(events) and events[index][1].timestamp_s <= end_s:
+            while index < n_events:
                 event = events[index][1]
-                if event.timestamp_s >= loop.t_s - self.loop_window_s:
+                if event.timestamp_s > end_s:
+                    break
+                if event.timestamp_s >= start_s:
                     members.add(event.key)
-                self._apply(event, observations)
+                apply(event, observations)
                 index += 1
             consumed_until = index
             frame = self._frame(loop, observations)
@@ -569,10 +577,8 @@ class SampleAssembler:
             yaw_rate_rad_per_s=self._fresh("yaw_rate", t),
         )
         self._last_loop_s = t
-        inputs = {
-            key: (self._held[key].value if key in self._held else None)
-            for key in ("battery_voltage", "total_current", *self.extension_inputs)
-        }
+        held = self._held
+        inputs = {key: (held[key].value if key in held else None) for key in self._frame_input_keys}
         frame = AssembledFrame(
             sample=sample,
             observations=tuple(observations),
