@@ -139,3 +139,39 @@ def test_launch_extra_delay_fast_path_matches_the_rule(extra, delay):
     launch = core.predict_launch_state(extra)
     assert launch.release_delay_s == pytest.approx(delay)
     assert launch.quality.reason.endswith("(predicted)")
+
+
+@pytest.mark.parametrize(
+    "pose, speeds, part",
+    [
+        (Pose2("a", 0.0, 0.0), ChassisSpeeds(1.0, 0.0, 0.0), "pose (invalid)"),
+        (Pose2(0.0, math.nan, 0.0), ChassisSpeeds(1.0, 0.0, 0.0), "pose (invalid)"),
+        (Pose2(0.0, 0.0, 2e6), ChassisSpeeds(1.0, 0.0, 0.0), "pose (invalid)"),
+        (Pose2(0.0, 0.0, 0.0), ChassisSpeeds(None, 0.0, 0.0), "chassis speeds (invalid)"),
+        (Pose2(0.0, 0.0, 0.0), ChassisSpeeds(1.0, 0.0, math.inf), "chassis speeds (invalid)"),
+        (Pose2(0.0, 0.0, 0.0), ChassisSpeeds(1.0, 1e4, 0.0), "chassis speeds (invalid)"),
+    ],
+)
+def test_inlined_checks_drop_a_bad_pose_or_speeds_of_the_exact_type(pose, speeds, part):
+    """The exact-type fast path must be as strict as _check_pose/_check_speeds, and never raise."""
+    from physics_core.core.types import PhysicsSample
+
+    core = _core()
+    core.update(_sample(1.0, 0.0))
+    before = core.state()
+    assert core.update(PhysicsSample(1.02, pose, speeds)) is before
+    assert core.dropped_sample_count == 1
+    assert part in core.health(1.02).degraded_inputs
+
+
+@pytest.mark.parametrize("accel", [Vector2("x", 0.0), Vector2(0.0, math.nan), Vector2(2e4, 0.0)])
+def test_inlined_check_rejects_a_bad_acceleration_of_the_exact_type(accel):
+    from physics_core.core.types import ModuleState, PhysicsSample
+
+    core = _core()
+    core.update(_sample(1.0, 0.0))
+    modules = tuple(ModuleState(1.0, 0.0) for _ in range(4))
+    state = core.update(PhysicsSample(1.02, Pose2(1.02, 0.0, 0.0), ChassisSpeeds(1.0, 0.0, 0.0),
+                                      modules, accel, 0.0))
+    assert state.timestamp_s == 1.02 and math.isfinite(state.speed_mps)
+    assert "accelerometer (invalid)" in core.health(1.02).degraded_inputs

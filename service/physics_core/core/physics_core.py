@@ -236,6 +236,7 @@ class PhysicsCore:
             AdvancedStateEstimator() if self.profile is Profile.ADVANCED else PhysicalStateEstimator()
         )
         self._hold_distrust = self.profile is not Profile.ADVANCED
+        self._advanced = isinstance(self._estimator, AdvancedStateEstimator)
         self._predictor = StatePredictor()
         self._launch_predictor = LaunchStatePredictor(self.release_delay_s)
         self._slip = (
@@ -316,10 +317,30 @@ class PhysicsCore:
         except (TypeError, ValueError):
             return self._drop(_health.TIMESTAMP)
         t = float(t)
-        pose = _check_pose(raw_pose)
+        # _check_pose()/_check_speeds() inlined for the exact types (what they would return);
+        # anything else, or a comparison that raises, goes through them.
+        try:
+            ok = (
+                type(raw_pose) is Pose2
+                and -MAX_ABS_POSITION_M <= raw_pose[0] <= MAX_ABS_POSITION_M
+                and -MAX_ABS_POSITION_M <= raw_pose[1] <= MAX_ABS_POSITION_M
+                and -MAX_ABS_ANGLE_RAD <= raw_pose[2] <= MAX_ABS_ANGLE_RAD
+            )
+        except (TypeError, ValueError):
+            ok = False
+        pose = raw_pose if ok else _check_pose(raw_pose)
         if pose is None:
             return self._drop(_health.POSE)
-        speeds = _check_speeds(raw_speeds)
+        try:
+            ok = (
+                type(raw_speeds) is ChassisSpeeds
+                and -MAX_ABS_SPEED_MPS <= raw_speeds[0] <= MAX_ABS_SPEED_MPS
+                and -MAX_ABS_SPEED_MPS <= raw_speeds[1] <= MAX_ABS_SPEED_MPS
+                and -MAX_ABS_TURN_RATE_RAD_PER_S <= raw_speeds[2] <= MAX_ABS_TURN_RATE_RAD_PER_S
+            )
+        except (TypeError, ValueError):
+            ok = False
+        speeds = raw_speeds if ok else _check_speeds(raw_speeds)
         if speeds is None:
             return self._drop(_health.CHASSIS_SPEEDS)
         last_t = self._last_sample_t
@@ -365,7 +386,15 @@ class PhysicsCore:
                     watch.arrived(_health.MODULE_STATES, t)
         accel = None
         if raw_accel is not None:
-            accel = _check_acceleration(raw_accel)
+            try:
+                ok = (
+                    type(raw_accel) is Vector2
+                    and -MAX_ABS_ACCELERATION_MPS2 <= raw_accel[0] <= MAX_ABS_ACCELERATION_MPS2
+                    and -MAX_ABS_ACCELERATION_MPS2 <= raw_accel[1] <= MAX_ABS_ACCELERATION_MPS2
+                )
+            except (TypeError, ValueError):
+                ok = False
+            accel = raw_accel if ok else _check_acceleration(raw_accel)
             if accel is None:
                 watch.rejected(_health.ACCELEROMETER, "invalid")
             else:
@@ -426,11 +455,24 @@ class PhysicsCore:
                 if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
                     raw_ax = (kin_x - self._prev_kin_x) / dt
                     raw_ay = (kin_y - self._prev_kin_y) / dt
-                    if isinstance(self._estimator, AdvancedStateEstimator):
+                    if self._advanced:
                         # ADVANCED knows when slipping wheels are re-gaining grip (core/advanced.py).
                         raw_ax, raw_ay = self._estimator.diagnostic_wheel_acceleration(raw_ax, raw_ay)
-                    wheel_ax = self._wheel_ax.update(raw_ax)
-                    wheel_ay = self._wheel_ay.update(raw_ay)
+                    # Ema.update() for both, inlined: the same arithmetic on the same objects.
+                    ema = self._wheel_ax
+                    if ema.initialized:
+                        ema.value = ema.alpha * raw_ax + (1.0 - ema.alpha) * ema.value
+                    else:
+                        ema.value = raw_ax
+                        ema.initialized = True
+                    wheel_ax = ema.value
+                    ema = self._wheel_ay
+                    if ema.initialized:
+                        ema.value = ema.alpha * raw_ay + (1.0 - ema.alpha) * ema.value
+                    else:
+                        ema.value = raw_ay
+                        ema.initialized = True
+                    wheel_ay = ema.value
                     has_history = True
             if not has_history:
                 self._wheel_ax.reset()
@@ -586,7 +628,7 @@ class PhysicsCore:
         else:
             now = _bounded(now_s, _INF)
             age = now - last_t if now is not None and -_INF < now < _INF else _INF
-        if isinstance(self._estimator, AdvancedStateEstimator):
+        if self._advanced:
             profile, detail = self._estimator.health_profile()
         else:
             # SYSTEMCORE is reserved and runs BALANCED: health names what actually runs.
