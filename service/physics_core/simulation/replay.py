@@ -8,7 +8,9 @@ is how ``--without accelerometer`` asks what a sensor was worth.
 
 from __future__ import annotations
 
+import gc
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
@@ -22,7 +24,22 @@ from physics_core.core.types import (
     PoseObservation,
 )
 
-__all__ = ["PhysicsReplay", "ReplayFrame", "ReplayResult", "WITHOUT_INPUTS", "without"]
+__all__ = ["PhysicsReplay", "ReplayFrame", "ReplayResult", "WITHOUT_INPUTS", "without", "without_gc_passes"]
+
+
+@contextmanager
+def without_gc_passes():
+    """Pause Python's cycle collector, restored after. Reading, assembling and replaying a long
+    recording make and keep hundreds of thousands of small objects (events, frames, states) with
+    almost no cycles among them (135 garbage cycles in a 15,000-loop read, none in a core run):
+    the collector's passes over that growing heap find nothing yet cost up to a third of the time."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,6 +191,22 @@ class PhysicsReplay:
         extensions: Sequence[Any] = (),
         flight_time_s: float | None = None,
         progress: Callable[[int, int], None] | None = None,
+    ) -> ReplayResult:
+        """Run every frame through ``factory()``'s fresh core, in the daemon's order (see ``_run``),
+        with the cycle collector paused (``without_gc_passes``)."""
+        with without_gc_passes():
+            return self._run(factory, transform, keep_telemetry=keep_telemetry, extensions=extensions,
+                             flight_time_s=flight_time_s, progress=progress)
+
+    def _run(
+        self,
+        factory: Callable[[], Any],
+        transform: Callable[[ReplayFrame], ReplayFrame] | None,
+        *,
+        keep_telemetry: bool,
+        extensions: Sequence[Any],
+        flight_time_s: float | None,
+        progress: Callable[[int, int], None] | None,
     ) -> ReplayResult:
         """Run every frame through ``factory()``'s fresh core, in the daemon's order.
 

@@ -19,7 +19,7 @@ from typing import Callable
 from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.config import ConfigError, PhysicsConfig, default_config, load_config
 from physics_core.errors import ConfigurationError
-from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayResult, without
+from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayResult, without, without_gc_passes
 
 #: Frames above which a progress bar is drawn (when stderr is a terminal).
 PROGRESS_MIN_FRAMES = 2000
@@ -123,6 +123,11 @@ class LoadedRecording:
 
 def load_recording(path: str | Path, config: PhysicsConfig) -> LoadedRecording:
     """Read, assemble and wrap a recording; ``replay`` is None when it holds no drivetrain sample."""
+    with without_gc_passes():  # read + assemble: about a third less CPU time on a long recording
+        return _load_recording(path, config)
+
+
+def _load_recording(path: str | Path, config: PhysicsConfig) -> LoadedRecording:
     from physics_core.adapters.assembly import input_name
     from physics_core.adapters.recordings.wpilog import read_inputs
 
