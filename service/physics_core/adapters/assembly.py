@@ -52,8 +52,9 @@ robot's clock restarting: everything held is forgotten and the next frame has ``
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from physics_core.adapters import structs
 from physics_core.core.types import (
@@ -648,12 +649,48 @@ WIRE_TYPES: dict[str, tuple[str, ...]] = {
     "total_current": ("double", "float"),
 }
 LIMELIGHT_TYPES = ("double[]",)
-#: (key, type) -> struct decoder, for the core inputs whose bytes decode straight to their value.
+_UNPACK2 = struct.Struct("<2d").unpack
+_UNPACK3 = struct.Struct("<3d").unpack
+_ITER2 = struct.Struct("<2d").iter_unpack
+
+
+def _fast_three(kind: type, fallback: Callable[[bytes], Any]) -> Callable[[bytes], Any]:
+    """A decoder for 24 bytes of three finite doubles; anything else goes to ``fallback`` (the
+    ``structs`` decoder), which gives the value or raises with its reason."""
+
+    def decode(data: bytes) -> Any:
+        if len(data) == 24:
+            a, b, c = _UNPACK3(data)
+            if a - a + b - b + c - c == 0.0:  # nan unless all three are finite
+                return kind(a, b, c)
+        return fallback(data)
+
+    return decode
+
+
+def _fast_translation2d(data: bytes) -> Vector2:
+    if len(data) == 16:
+        x, y = _UNPACK2(data)
+        if x - x + y - y == 0.0:
+            return Vector2(x, y)
+    return structs.decode_translation2d(data)
+
+
+def _fast_module_states(data: bytes) -> tuple[ModuleState, ...]:
+    if len(data) % 16 == 0:
+        states = tuple(ModuleState(v, a) for v, a in _ITER2(data))
+        if sum(v - v + a - a for v, a in states) == 0.0:
+            return states
+    return structs.decode_module_states(data)
+
+
+#: (key, type) -> struct decoder, for the core inputs whose bytes decode straight to their value:
+#: the ``structs`` decoders' values for the usual payload, their errors for any other.
 _FAST_DECODERS = {
-    ("pose", "struct:Pose2d"): structs.decode_pose2d,
-    ("chassis_speeds", "struct:ChassisSpeeds"): structs.decode_chassis_speeds,
-    ("module_states", "struct:SwerveModuleState[]"): structs.decode_module_states,
-    ("acceleration", "struct:Translation2d"): structs.decode_translation2d,
+    ("pose", "struct:Pose2d"): _fast_three(Pose2, structs.decode_pose2d),
+    ("chassis_speeds", "struct:ChassisSpeeds"): _fast_three(ChassisSpeeds, structs.decode_chassis_speeds),
+    ("module_states", "struct:SwerveModuleState[]"): _fast_module_states,
+    ("acceleration", "struct:Translation2d"): _fast_translation2d,
 }
 #: (key, type) of the core scalar inputs, whose float payload is their value.
 _PLAIN_SCALARS = frozenset((key, t) for key in _SCALAR_KEYS for t in ("double", "float"))
