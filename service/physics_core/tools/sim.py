@@ -16,7 +16,7 @@ import threading
 import ntcore
 import structlog
 
-log = structlog.get_logger().bind(component="sim")
+log = structlog.get_logger(component="sim")  # lazy: bound at first use, after logging_setup.configure
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
 
     def narrate(step, _t_us) -> None:
         if step.event:
-            log.info("sim_event", t_s=round(step.t_s, 2), event=step.event)
+            log.info("sim_event", t_s=round(step.t_s, 2), what=step.event)
 
     try:
         play(scenario, robot, base_us=robot_clock_us(), stop_event=stop, on_step=narrate)
