@@ -475,6 +475,15 @@ class SampleAssembler:
                 return Invalid(f"expected a list of module states, got {_show(value)}")
             if self.module_count is not None and len(value) != self.module_count:
                 return Invalid(f"expected {self.module_count} modules, got {len(value)}")
+            if type(value) is tuple:  # just decoded: a tuple of ModuleStates of finite floats
+                for state in value:
+                    if type(state) is not ModuleState:
+                        break
+                    speed, angle = state
+                    if type(speed) is not float or type(angle) is not float or speed - speed + angle - angle != 0.0:
+                        break
+                else:
+                    return value
             states = []
             for i, state in enumerate(value):
                 module = _as_kind(state, ModuleState, 2)
@@ -483,6 +492,8 @@ class SampleAssembler:
                 states.append(module)
             return tuple(states)
         if key in _SCALAR_KEYS:
+            if type(value) is float and value - value == 0.0:
+                return value
             return float(value) if _finite(value) else Invalid(f"expected a finite number, got {_show(value)}")
         return _validate_declared(self.extension_inputs[key], value)
 
