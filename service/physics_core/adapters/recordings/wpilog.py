@@ -15,6 +15,7 @@ and named, never raised mid-file.
 
 from __future__ import annotations
 
+import gc
 import struct
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -364,6 +365,18 @@ def read_inputs(
     when one of them is not in the recording at all, no module states are produced and the module
     is named in ``missing`` (nothing is invented for it).
     """
+    # The events made and kept are acyclic: the cycle collector's passes over them (and over
+    # whatever the caller holds) find nothing, yet cost up to half the read. Paused, restored.
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return _read_inputs(path, config, extra_topics, keep_outputs)
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _read_inputs(path, config, extra_topics, keep_outputs) -> RecordedInputs:
     from physics_core.adapters.assembly import (
         BATCH_MARKER_ENTRY,
         InputEvent,
