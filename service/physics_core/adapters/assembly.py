@@ -661,8 +661,8 @@ WIRE_TYPES: dict[str, tuple[str, ...]] = {
 }
 LIMELIGHT_TYPES = ("double[]",)
 _UNPACK2 = struct.Struct("<2d").unpack
+_tuple_new = tuple.__new__
 _UNPACK3 = struct.Struct("<3d").unpack
-_ITER2 = struct.Struct("<2d").iter_unpack
 
 
 def _fast_three(kind: type, fallback: Callable[[bytes], Any]) -> Callable[[bytes], Any]:
@@ -671,9 +671,10 @@ def _fast_three(kind: type, fallback: Callable[[bytes], Any]) -> Callable[[bytes
 
     def decode(data: bytes) -> Any:
         if len(data) == 24:
-            a, b, c = _UNPACK3(data)
+            values = _UNPACK3(data)
+            a, b, c = values
             if a - a + b - b + c - c == 0.0:  # nan unless all three are finite
-                return kind(a, b, c)
+                return _tuple_new(kind, values)  # = kind(a, b, c), without the NamedTuple's __new__
         return fallback(data)
 
     return decode
@@ -681,17 +682,27 @@ def _fast_three(kind: type, fallback: Callable[[bytes], Any]) -> Callable[[bytes
 
 def _fast_translation2d(data: bytes) -> Vector2:
     if len(data) == 16:
-        x, y = _UNPACK2(data)
+        values = _UNPACK2(data)
+        x, y = values
         if x - x + y - y == 0.0:
-            return Vector2(x, y)
+            return _tuple_new(Vector2, values)
     return structs.decode_translation2d(data)
 
 
+_ARRAY_UNPACKERS: dict[int, Callable[[bytes], tuple[float, ...]]] = {}
+_ITER2 = struct.Struct("<2d").iter_unpack
+
+
 def _fast_module_states(data: bytes) -> tuple[ModuleState, ...]:
-    if len(data) % 16 == 0:
-        states = tuple(ModuleState(v, a) for v, a in _ITER2(data))
-        if sum(v - v + a - a for v, a in states) == 0.0:
-            return states
+    size = len(data)
+    if size % 16 == 0 and size <= 1024:  # (64 modules: the unpacker cache stays small)
+        unpack = _ARRAY_UNPACKERS.get(size)
+        if unpack is None:
+            unpack = _ARRAY_UNPACKERS[size] = struct.Struct(f"<{size // 8}d").unpack
+        flat = unpack(data)
+        total = sum(flat)
+        if total - total == 0.0:  # nan for a nan or an infinity (an overflowed sum: the fallback)
+            return tuple([_tuple_new(ModuleState, pair) for pair in _ITER2(data)])  # = ModuleState(*pair)
     return structs.decode_module_states(data)
 
 
