@@ -131,7 +131,9 @@ def soak(minutes: float, restart_every_s: float, seed: int) -> dict:
     counts = {"samples_in": 0, "bad_in": 0, "unsubscribed": 0, "frames_out": 0, "duplicates": 0,
               "restarts": 0, "reboots": 0, "crashed": False}
     pending: dict[int, int] = {}  # counted sample time (us) -> loop index, until its frame arrives
-    lost_late: list[int] = []
+    since_restart: dict[int, int] = {}  # loop index -> loops since the last restart, while pending
+    lost_late: list[int] = []  # loops since the last restart, of each sample that never gave a frame
+    restart_loop = 0
     rss = {"first_minute_kb": None, "peak_kb": 0, "final_kb": 0}
     end = time.monotonic() + minutes * 60.0
     start = time.monotonic()
@@ -157,6 +159,7 @@ def soak(minutes: float, restart_every_s: float, seed: int) -> dict:
                 counts["reboots"] += 1
                 last_t_us = None
             counts["restarts"] += 1
+            restart_loop = loop
             robot.boot()
             next_restart = time.monotonic() + restart_every_s
             next_loop = time.monotonic()
@@ -187,6 +190,7 @@ def soak(minutes: float, restart_every_s: float, seed: int) -> dict:
                 counts["bad_in"] += 1
             else:
                 pending[t_us] = loop
+                since_restart[loop] = loop - restart_loop
         else:
             counts["unsubscribed"] += 1
         if loop % DUPLICATE_EVERY == 0 and bad is None:
@@ -196,11 +200,13 @@ def soak(minutes: float, restart_every_s: float, seed: int) -> dict:
             arrived = list(robot.watch.sample_times)
             robot.watch.sample_times.clear()
         for value in arrived:
-            if pending.pop(round(value * 1e6), None) is not None:
+            at_loop = pending.pop(round(value * 1e6), None)
+            if at_loop is not None:
                 counts["frames_out"] += 1
+                since_restart.pop(at_loop, None)
         for t_pending, at_loop in list(pending.items()):
             if loop - at_loop > 100:  # 2 s and no frame: lost
-                lost_late.append(t_pending)
+                lost_late.append(since_restart.pop(at_loop, -1))
                 del pending[t_pending]
         if now - last_rss_check >= 5.0:
             last_rss_check = now
@@ -229,6 +235,7 @@ def soak(minutes: float, restart_every_s: float, seed: int) -> dict:
         "minutes": round(elapsed_s / 60.0, 2),
         **counts,
         "frames_lost": counts["samples_in"] - counts["bad_in"] - counts["frames_out"],
+        "lost_loops_after_restart": sorted(lost_late + [since_restart.get(v, -1) for v in pending.values()])[:40],
         "clock_resets_logged": service.events.get("robot_clock_reset", 0),
         "reconnects_logged": service.events.get("nt_connected", 0),
         "inputs_dropped_logged": service.events.get("input_dropped", 0),
