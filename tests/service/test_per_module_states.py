@@ -175,10 +175,13 @@ class PerModulePublisher(RobotPublisher):
         self.per_module.clear()
 
 
-def _drive(tmp, present):
+def _drive(tmp, present, *, array_topic_off=False):
+    inputs = {"module_state_topics": TOPICS}
+    if array_topic_off:
+        inputs["module_states"] = ""  # only the per-module topics: they alone must carry the modules
     config = parse_config(
         {
-            "inputs": {"module_state_topics": TOPICS},
+            "inputs": inputs,
             "service": {"heartbeat_file": str(tmp / "heartbeat")},
         },
         source="per-module.toml",
@@ -212,7 +215,7 @@ def four_modules(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def three_modules(tmp_path_factory):
-    return _drive(tmp_path_factory.mktemp("three"), (0, 1, 3))
+    return _drive(tmp_path_factory.mktemp("three"), (0, 1, 3), array_topic_off=True)
 
 
 def _status_by_time(rec):

@@ -40,15 +40,15 @@ from typing import Any, Iterator, Sequence
 import ntcore
 import structlog
 
-from physics_core.adapters.assembly import BATCH_MARKER_ENTRY, SampleAssembler
+from physics_core.adapters.assembly import BATCH_MARKER_ENTRY
 from physics_core.adapters.nt.inputs import NtInputs, RawValue, input_specs
 from physics_core.adapters.nt.outputs import NtOutputs
 from physics_core.core.health import PhysicsHealth
-from physics_core.core.physics_core import PhysicsCore
 from physics_core.core.telemetry import TelemetryValue
 from physics_core.errors import ConfigurationError
 from physics_core.extensions import FrameContext
 from physics_core.tools import sd_notify
+from physics_core.tools.wiring import build_assembler, build_core  # noqa: F401 (build_* re-exported for tests)
 
 __all__ = [
     "Service",
@@ -139,44 +139,6 @@ def build_extensions(config, logger=None) -> list:
         built = factory(config)
         extensions.extend(built or ())
     return extensions
-
-
-def _expected_inputs(config) -> frozenset[str]:
-    expected = set()
-    if config.input_topic("module_states"):
-        expected.add("module states")
-    if config.input_topic("acceleration"):
-        expected.add("accelerometer")
-    if config.input_topic("yaw_rate"):
-        expected.add("yaw rate")
-    if config.vision:
-        expected.add("vision")
-    return frozenset(expected)
-
-
-def build_core(config) -> PhysicsCore:
-    """The core a config describes."""
-    return PhysicsCore(
-        config.robot_model(),
-        module_positions_m=config.drivetrain.module_positions_m,
-        profile=config.core.profile,
-        release_delay_s=config.robot.release_delay_s,
-        pose_outlier_gate_m=config.core.pose_outlier_gate_m,
-        expected_inputs=_expected_inputs(config),
-    )
-
-
-def build_assembler(config, extension_inputs: dict[str, str] | None = None) -> SampleAssembler:
-    """The assembler a config describes (the replay tool builds the same one)."""
-    optional = [k for k in ("module_states", "acceleration", "yaw_rate", "battery_voltage", "total_current")
-                if config.input_topic(k)]
-    return SampleAssembler(
-        module_count=len(config.drivetrain.module_positions_m),
-        cameras={camera.name: camera.std_dev_m for camera in config.vision},
-        optional_keys=optional,
-        extension_inputs=extension_inputs or {},
-        hold_s=config.service.stale_after_s,
-    )
 
 
 class _RateLimited:

@@ -19,6 +19,7 @@ from typing import Callable
 from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.config import ConfigError, PhysicsConfig, default_config, load_config
 from physics_core.errors import ConfigurationError
+from physics_core.tools.wiring import build_assembler, build_core, expected_inputs
 from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayResult, without, without_gc_passes
 
 #: Frames above which a progress bar is drawn (when stderr is a terminal).
@@ -38,39 +39,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="list the recording's entries (name, type, values) to map them in [inputs], and stop")
 
 
-def expected_inputs(config: PhysicsConfig) -> frozenset[str]:
-    """The optional core inputs this config says the robot sends (health names the absent ones)."""
-    names = set()
-    if config.input_topic("acceleration"):
-        names.add("accelerometer")
-    if config.input_topic("module_states") or config.module_state_topics:
-        names.add("module states")
-    if config.input_topic("yaw_rate"):
-        names.add("yaw rate")
-    if config.vision:
-        names.add("vision")
-    return frozenset(names)
-
-
 def core_factory(config: PhysicsConfig, drop: tuple[str, ...] = ()) -> Callable[[], object]:
     """A factory of fresh cores for ``config``; ``drop`` removes inputs from what health expects."""
-    from physics_core.core.physics_core import PhysicsCore
-
     dropped = {name.replace("-", " ") for name in drop}
     expected = expected_inputs(config) - dropped
-    robot = config.robot_model()
-
-    def build():
-        return PhysicsCore(
-            robot,
-            module_positions_m=config.drivetrain.module_positions_m,
-            profile=config.core.profile,
-            release_delay_s=config.robot.release_delay_s,
-            pose_outlier_gate_m=config.core.pose_outlier_gate_m,
-            expected_inputs=expected,
-        )
-
-    return build
+    return lambda: build_core(config, expected)
 
 
 def extensions_for(config: PhysicsConfig) -> list:
@@ -83,29 +56,6 @@ def extensions_for(config: PhysicsConfig) -> list:
 def extension_topics(extensions) -> dict[str, tuple[str, str]]:
     """topic -> (key, NT type) of every extra input the extensions read."""
     return {t.topic: (t.key, t.nt_type) for e in extensions for t in e.input_topics()}
-
-
-def assembler_for(config: PhysicsConfig, extension_inputs: dict[str, str] | None = None,
-                  max_pending: int = 2000):
-    """The SampleAssembler the daemon builds for this config (``daemon.build_assembler``).
-
-    A recording without the daemon's batch markers is assembled at once, so the caller passes a
-    ``max_pending`` that holds every event (the daemon's bound only protects a live service).
-    """
-    from physics_core.adapters.assembly import SampleAssembler
-
-    optional = [
-        key for key in ("module_states", "acceleration", "yaw_rate", "battery_voltage", "total_current")
-        if config.input_topic(key) or (key == "module_states" and config.module_state_topics)
-    ]
-    return SampleAssembler(
-        module_count=len(config.drivetrain.module_positions_m),
-        cameras={camera.name: camera.std_dev_m for camera in config.vision},
-        optional_keys=optional,
-        extension_inputs=extension_inputs or {},
-        hold_s=config.service.stale_after_s,
-        max_pending=max_pending,
-    )
 
 
 @dataclass
@@ -135,7 +85,7 @@ def _load_recording(path: str | Path, config: PhysicsConfig) -> LoadedRecording:
     recorded = read_inputs(path, config, extra_topics=topics)
     extension_inputs = {key: nt_type for key, nt_type in topics.values()}
     pending = 2000 if recorded.batch_ends else max(2000, len(recorded.events) + 1)
-    assembler = assembler_for(config, extension_inputs, max_pending=pending)
+    assembler = build_assembler(config, extension_inputs, max_pending=pending)
     frames = []
     problems: list[str] = []
     start = 0
