@@ -93,6 +93,23 @@ class NtInputs:
         ]
         self.combiner = ModuleStateCombiner([spec.topic for spec in modules]) if modules else None
         self._listeners: list[ntcore.NetworkTableListener] = []
+        # Each topic's type string, read once and again only when a topic is (re)announced: a
+        # lookup per queue read cost ~2.4 us a subscriber. ntcore queues an announcement's event
+        # here before that topic's next value, so a drain that reads this poller after the value
+        # queues labels every value with the type current after its read, as a lookup there did.
+        self._topics = [sub.getTopic() for _, sub in self._subs]
+        self._module_topics = [sub.getTopic() for _, sub in self._module_subs]
+        self._type_strings = [topic.getTypeString() for topic in self._topics]
+        self._module_type_strings = [topic.getTypeString() for topic in self._module_topics]
+        self._topic_poller: ntcore.NetworkTableListenerPoller | None = ntcore.NetworkTableListenerPoller(inst)
+        announce = ntcore.EventFlags.kPublish | ntcore.EventFlags.kUnpublish | ntcore.EventFlags.kProperties
+        for _, sub in self._subs + self._module_subs:
+            self._topic_poller.addListener(sub, announce)
+
+    def _refresh_types(self) -> None:
+        """Re-read every input's type string (a topic was announced, unpublished or changed)."""
+        self._type_strings = [topic.getTypeString() for topic in self._topics]
+        self._module_type_strings = [topic.getTypeString() for topic in self._module_topics]
 
     def on_value(self, callback: Callable[[], None]) -> None:
         """Call ``callback`` (on an ntcore thread) whenever any input value arrives."""
@@ -106,11 +123,19 @@ class NtInputs:
         """Every value received since the last drain, as events (and as raw values)."""
         events: list[InputEvent] = []
         raw: list[RawValue] = []
-        for spec, sub in self._subs:
-            queue = sub.readQueue()
+        queues = [sub.readQueue() for _, sub in self._subs]
+        module_queues = [sub.readQueue() for _, sub in self._module_subs] if self._module_subs else None
+        poller = self._topic_poller
+        if poller is not None and poller.readQueue():  # after the queues: see the comment above
+            self._refresh_types()
+        type_strings = self._type_strings
+        for index, queue in enumerate(queues):
             if not queue:
                 continue
-            type_string = sub.getTopic().getTypeString()
+            spec = self._subs[index][0]
+            type_string = type_strings[index]
+            if not type_string:  # announced before the poller listened (or not yet seen)
+                type_string = type_strings[index] = self._topics[index].getTypeString()
             for value in queue:
                 if value.type() == ntcore.NetworkTableType.kUnassigned:
                     continue  # the announcement of a topic, not a value
@@ -127,20 +152,23 @@ class NtInputs:
                 )
                 if event is not None:
                     events.append(event)
-        if self._module_subs:
-            self._drain_modules(events, raw)
+        if module_queues is not None:
+            self._drain_modules(module_queues, events, raw)
         return events, raw
 
-    def _drain_modules(self, events: list[InputEvent], raw: list[RawValue]) -> None:
+    def _drain_modules(self, queues: list, events: list[InputEvent], raw: list[RawValue]) -> None:
         """The per-module values of this drain in time order (module order at one time), each
         through the combiner: a drain holds each topic's values in a row, and combining them
         topic by topic would pair one module's newest value with another's oldest."""
         arrived = []
-        for spec, sub in self._module_subs:
-            queue = sub.readQueue()
+        type_strings = self._module_type_strings
+        for position, queue in enumerate(queues):
             if not queue:
                 continue
-            type_string = sub.getTopic().getTypeString()
+            spec = self._module_subs[position][0]
+            type_string = type_strings[position]
+            if not type_string:
+                type_string = type_strings[position] = self._module_topics[position].getTypeString()
             for value in queue:
                 if value.type() == ntcore.NetworkTableType.kUnassigned:
                     continue
@@ -152,9 +180,13 @@ class NtInputs:
             events.extend(combiner.push(index, server_us / 1e6, type_string, payload))
 
     def close(self) -> None:
-        """Close the listeners (a live listener at exit aborts the process) and drop subscribers."""
+        """Close the listeners and the poller (a live one at exit aborts the process) and drop
+        subscribers."""
         for listener in self._listeners:
             listener.close()
         self._listeners.clear()
+        if self._topic_poller is not None:
+            self._topic_poller.close()
+            self._topic_poller = None
         self._subs.clear()
         self._module_subs.clear()
