@@ -66,6 +66,9 @@ SCALE_NOTICE_FRACTION = 0.02
 RESYNC_HOLD_S = 0.3
 #: Bias and scale learn from the wheels only while the core's wheel distrust is below this.
 LEARN_DISTRUST_MAX = 0.2
+#: ... and while the bias-corrected acceleration is below this (m/s^2): in a hard speed change the
+#: wheels lag the chassis by more than the lag model covers, and that gap is not scale or bias.
+LEARN_ACCEL_MAX_MPS2 = 4.0
 #: A state variance below this is clamped (keeps the covariance positive definite).
 MIN_VARIANCE = 1e-12
 
@@ -178,6 +181,7 @@ class AdvancedStateEstimator:
         self._state = self._balanced.state
         self._fix_t: float | None = None
         self._disagreement = 0.0
+        self._unexplained_mps = 0.0
         self._distrust = 0.0
         self._rejected_s = 0.0
         self._nis_window[:] = [0.0] * NIS_WINDOW_LOOPS
@@ -352,9 +356,13 @@ class AdvancedStateEstimator:
         p[24] += t.scale_walk_per_sqrt_s ** 2 * dt
 
     def _wheel_update(
-        self, zx: float, zy: float, r: float, r_slip: float, learn: bool = True
+        self, zx: float, zy: float, r: float, r_slip: float, learn: bool = True,
+        lag_x: float = 0.0, lag_y: float = 0.0,
     ) -> tuple[float, float]:
-        """Fuse z = s v with noise variance ``r + r_slip`` per axis, de-weighted beyond the gate.
+        """Fuse z = s (v - lag) with noise variance ``r + r_slip`` per axis, de-weighted beyond the gate.
+
+        ``lag`` (m/s, field frame) is the speed change the wheels have not yet shown: they read
+        the chassis of about ``wheel_lag_s`` ago, so in a hard speed change they trail it.
 
         The gate is judged on the nominal noise ``r`` alone, so a mismatch is noticed whatever
         the slip evidence says. Returns (that NIS, the inflation factor on the innovation
@@ -364,8 +372,8 @@ class AdvancedStateEstimator:
         x = self._x
         p = self._p
         s = x[4]
-        vx = x[0]
-        vy = x[1]
+        vx = x[0] - lag_x
+        vy = x[1] - lag_y
         nux = zx - s * vx
         nuy = zy - s * vy
         u = [s * p[i] + vx * p[i + 4] for i in range(0, 25, 5)]
@@ -515,6 +523,7 @@ class AdvancedStateEstimator:
             self._last_rejected_t = -math.inf
             nis = 0.0
             rejection = 0.0
+            self._unexplained_mps = 0.0
         else:
             rax = robot_acceleration_mps2[0] - x[2]
             ray = robot_acceleration_mps2[1] - x[3]
@@ -525,11 +534,25 @@ class AdvancedStateEstimator:
             lag = t.wheel_lag_s * math.hypot(ax_f, ay_f)
             slip_sigma = distrust * t.slip_wheel_noise_mps
             r = t.wheel_noise_mps ** 2 + lag * lag
-            nux = zx - x[4] * x[0]
-            nuy = zy - x[4] * x[1]
+            lag_x = t.wheel_lag_s * ax_f
+            lag_y = t.wheel_lag_s * ay_f
+            nux = zx - x[4] * (x[0] - lag_x)
+            nuy = zy - x[4] * (x[1] - lag_y)
             innovation = math.hypot(nux, nuy)
-            grip = distrust < LEARN_DISTRUST_MAX and timestamp_s - self._last_rejected_t > RESYNC_HOLD_S
-            nis, factor = self._wheel_update(zx, zy, r, slip_sigma * slip_sigma, grip)
+            grip = (
+                distrust < LEARN_DISTRUST_MAX
+                and ax_f * ax_f + ay_f * ay_f < LEARN_ACCEL_MAX_MPS2 * LEARN_ACCEL_MAX_MPS2
+                and timestamp_s - self._last_rejected_t > RESYNC_HOLD_S
+            )
+            nis, factor = self._wheel_update(
+                zx, zy, r, slip_sigma * slip_sigma, grip, lag_x, lag_y
+            )
+            # The part of the innovation beyond its own 1-sigma (NIS 2 for 2 dof) is what the
+            # filter cannot explain: that, not the raw gap, is what the confidence doubts.
+            if nis > 2.0:
+                self._unexplained_mps = innovation * (1.0 - math.sqrt(2.0 / nis))
+            else:
+                self._unexplained_mps = 0.0
             accepted = nis <= NIS_GATE_2DOF
             if not accepted and innovation > 0.0:
                 # Remember which way the wheels ran ahead (see diagnostic_wheel_acceleration).
@@ -663,9 +686,11 @@ class AdvancedStateEstimator:
                 staleness = 0.0
         staleness_penalty = STALENESS_PENALTY * saturate(staleness / base.absolute_fix_half_life_s)
         slip_penalty = SLIP_PENALTY * saturate(self._distrust)
-        disagreement_penalty = DISAGREEMENT_PENALTY * saturate(
-            self._disagreement / base.residual_scale_mps
-        )
+        # The wheels' distance from what the filter predicted they would read (its innovation):
+        # a wheel scale or a lag it has learned and predicts is not a reason to doubt the
+        # velocity; SensorDisagreement (the raw gap) still shows the scale.
+        unexplained = self._unexplained_mps
+        disagreement_penalty = DISAGREEMENT_PENALTY * saturate(unexplained / base.residual_scale_mps)
         confidence = saturate(1.0 - (staleness_penalty + slip_penalty + disagreement_penalty))
         degradation = 1.0 - confidence
         t_best, t_worst = base.translation_std_range_m
@@ -681,7 +706,7 @@ class AdvancedStateEstimator:
         elif worst == slip_penalty:
             reason = f"wheel slip {java_format(self._distrust * 100.0, 0)}%"
         else:
-            reason = f"wheels vs IMU disagree {java_format(self._disagreement, 2)} m/s"
+            reason = f"wheels vs IMU disagree {java_format(unexplained, 2)} m/s"
         return LocalizationQuality(
             confidence,
             t_best + (t_worst - t_best) * degradation,

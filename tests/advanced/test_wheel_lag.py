@@ -1,0 +1,72 @@
+"""After a hard brake on gripping wheels, ADVANCED's velocity rejoins the truth (issue 9's regressions).
+
+The wheels read the chassis of about 20 ms ago, so in a 10 m/s^2 brake they trail it by 0.2 m/s.
+Fused as if they read the present, they dragged the filter's velocity 0.2-0.3 m/s above the
+truth; once they caught up the core's slip evidence (the acceleration mismatch of the catch-up)
+made them distrusted, so the filter stayed wrong for a second and taught itself a wrong scale.
+"""
+
+from __future__ import annotations
+
+import math
+
+from physics_core.core.physics_core import PhysicsCore
+from physics_core.models.robot import RobotModel
+from physics_core.simulation.robot import REALISTIC_SENSORS, SensorModel, SimulatedRobot
+
+MODULES = ((0.35, 0.35), (0.35, -0.35), (-0.35, 0.35), (-0.35, -0.35))
+ROBOT = RobotModel(55.0, 0.7, 0.7, 0.0508, 0.22, 1.0)
+CLEAN = SensorModel(accelerometer_noise_mps2=0.25, module_speed_noise_mps=0.015)
+
+
+def _brake_errors(profile: str, seed: int) -> list[float]:
+    """|published velocity - truth| over the 0.2-0.6 s after a 4.5 -> 2.0 m/s brake."""
+    sim = SimulatedRobot(ROBOT, MODULES, seed=seed, sensors=CLEAN)
+    core = PhysicsCore(ROBOT, module_positions_m=MODULES, profile=profile)
+    errors = []
+    for speed, loops in ((1.0, 60), (3.0, 60), (4.5, 60), (2.0, 30)):
+        sim.command(speed)
+        for i in range(loops):
+            sim.step()
+            core.update(sim.sample())
+            if speed == 2.0 and i >= 10:
+                v = core.state().field_velocity
+                truth = sim.true_velocity_mps
+                errors.append(math.hypot(v.vx_mps - truth.x, v.vy_mps - truth.y))
+    return errors
+
+
+def test_the_filter_rejoins_the_truth_after_a_hard_brake():
+    for seed in (0, 1, 2):
+        # Before the wheels' lag was predicted: worst 0.18-0.21 m/s, mean 0.16-0.18 (BALANCED 0.034).
+        advanced = _brake_errors("ADVANCED", seed)
+        assert max(advanced) < 0.12, (seed, max(advanced))
+        assert sum(advanced) / len(advanced) < 0.09, (seed, sum(advanced) / len(advanced))
+
+
+def _confidence(profile: str, seed: int, slick: bool) -> float:
+    """Confidence after 0.5 s at 1.5 m/s with vision (realistic sensors: wheels read 3 % fast),
+    then, with ``slick``, 0.3 s more of a 4.5 m/s command on a quarter of the grip."""
+    sim = SimulatedRobot(ROBOT, MODULES, seed=seed, sensors=REALISTIC_SENSORS)
+    core = PhysicsCore(ROBOT, module_positions_m=MODULES, profile=profile)
+    sim.command(1.5)
+    loops = 25
+    for i in range(loops + (15 if slick else 0)):
+        if i == loops:
+            sim.set_friction_scale(0.25)
+            sim.command(4.5)
+        sim.step()
+        sample = sim.sample()
+        core.observe(sim.vision_pose())
+        core.update(sample)
+    return core.state().quality.confidence
+
+
+def test_confidence_doubts_what_the_filter_cannot_explain_not_a_scale_it_expects():
+    # The raw wheels-vs-IMU gap (the 3 % scale at 1.5 m/s, 0.045 m/s) cost ADVANCED 0.01 of
+    # confidence against BALANCED while gripping; the innovation beyond its own sigma costs none.
+    for seed in (0, 1, 2, 3):
+        gripping = _confidence("ADVANCED", seed, slick=False)
+        assert gripping >= _confidence("BALANCED", seed, slick=False) - 0.002, seed
+        # ... and a slip, whose innovation the filter cannot explain, still costs confidence.
+        assert _confidence("ADVANCED", seed, slick=True) < gripping - 0.2, seed
