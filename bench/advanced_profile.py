@@ -12,6 +12,8 @@
    min / mean / max of the estimation-error figures: scenario 1's improvement (the reference's
    wheel model), the same manoeuvre on velocity-controlled wheels, scenario 8's clean and
    miscalibrated biases, and the release-prediction error.
+3. Scenario 8's correct-radius drive graded by RMS against the truth as well as by the
+   validator's signed mean (seeds 0-9 of the reference robot).
 """
 
 from __future__ import annotations
@@ -150,6 +152,36 @@ def validation(seeds: int) -> None:
             print(f"- {title} (min / mean / max): " + " | ".join(cells))
 
 
+def clean_radius_rms(seeds: int) -> None:
+    """Scenario 8's correct-radius drive (1, 3, 4.5, 2 m/s steps), graded by RMS against the truth.
+
+    The validator's figure is |mean signed speed error|: the wheels' lag errors in the three
+    speed-ups (negative) and the brake (positive) cancel, so a filter with less lag can score
+    worse on it while being nearer the truth at every step. This prints both.
+    """
+    from physics_core.simulation.robot import SensorModel
+
+    label, (robot, modules, delay) = list(robots().items())[1]
+    clean = SensorModel(wheel_radius_error=1.0, accelerometer_noise_mps2=0.25, module_speed_noise_mps=0.015)
+    print(f"\n## scenario 8, correct radius, {label}, seeds 0-{seeds - 1}: speed error against the truth (m/s)")
+    for profile in ("BALANCED", "ADVANCED"):
+        signed, rms = [], []
+        for seed in range(seeds):
+            validator = PhysicsValidator(robot, modules, seed=seed, release_delay_s=delay, profile=profile)
+            sim = validator._sim(clean)
+            core = validator._core()
+            errors = []
+            for speed in (1.0, 3.0, 4.5, 2.0):
+                sim.command(speed)
+                for _ in range(60):
+                    validator._loop(sim, core)
+                    errors.append(core.state().speed_mps - sim.true_speed_mps)
+            signed.append(abs(statistics.fmean(errors)))
+            rms.append(math.sqrt(statistics.fmean(e * e for e in errors)))
+        print(f"- {profile:<9} |mean| {statistics.fmean(signed):.4f} (the validator's figure), "
+              f"RMS {min(rms):.4f} / {statistics.fmean(rms):.4f} / {max(rms):.4f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--samples", type=int, default=6000)
@@ -160,6 +192,7 @@ def main() -> None:
     cost(args.samples, args.passes)
     if not args.skip_validation:
         validation(args.seeds)
+        clean_radius_rms(min(args.seeds, 10))
 
 
 if __name__ == "__main__":
