@@ -165,6 +165,21 @@ def _percentiles(values) -> tuple[float, float] | None:
     return statistics.median(ordered), ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))]
 
 
+class _Wake:
+    """Wakes the loop's wait from any thread (a connection event, a stop request): the inputs'
+    wake event once started, nothing before."""
+
+    __slots__ = ("inputs",)
+
+    def __init__(self) -> None:
+        self.inputs: NtInputs | None = None
+
+    def set(self) -> None:
+        inputs = self.inputs
+        if inputs is not None:
+            inputs.wake()
+
+
 class Service:
     """The daemon as an object: NT client, assembler, core, extensions and publishers."""
 
@@ -222,7 +237,7 @@ class Service:
         self.outputs: NtOutputs | None = None
         self.recorder = None
         self.recording_path: Path | None = None
-        self._wake = threading.Event()
+        self._wake = _Wake()
         self._connection_events: deque = deque()
         self._connection_listener = None
         self.connected = False
@@ -266,7 +281,9 @@ class Service:
         self.inst = inst
         self.inputs = NtInputs(inst, input_specs(self.config, self._ext_topics))
         self.outputs = NtOutputs(inst, self.root)
-        self.inputs.on_value(self._wake.set)
+        # the loop waits on a C++ poller of the input values (no Python call per value)
+        self.inputs.enable_wait()
+        self._wake.inputs = self.inputs
         self._connection_listener = ntcore.NetworkTableListener.createConnectionListener(
             inst, True, self._on_connection
         )
@@ -292,6 +309,7 @@ class Service:
             self._connection_listener.close()
             self._connection_listener = None
         if self.inputs is not None:
+            self._wake.inputs = None
             self.inputs.close()
         if self.outputs is not None:
             self.outputs.close()
@@ -353,8 +371,7 @@ class Service:
         """One cycle: wait for input (at most a stale-refresh period), drain, assemble, run the
         core, publish. Returns the number of frames published."""
         wait = STALE_REFRESH_S if timeout_s is None else timeout_s
-        self._wake.wait(wait)
-        self._wake.clear()
+        self.inputs.wait(wait)
         cpu_start_s = time.thread_time()
         now_mono = time.monotonic()
         self._handle_connection_events()
@@ -375,8 +392,7 @@ class Service:
             if not waited:
                 self.settle_waits += 1
                 waited = True
-            self._wake.wait(remaining)
-            self._wake.clear()
+            self.inputs.wait(remaining)
             more, more_raw = self.inputs.drain()
             self.assembler.push_all(more)
             raw.extend(more_raw)

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Callable, NamedTuple, Sequence
 
 import ntcore
+import wpiutil.sync as wpi_sync
 
 from physics_core.adapters.assembly import InputEvent, ModuleStateCombiner, decode_wire
 
@@ -93,6 +94,9 @@ class NtInputs:
         ]
         self.combiner = ModuleStateCombiner([spec.topic for spec in modules]) if modules else None
         self._listeners: list[ntcore.NetworkTableListener] = []
+        self._value_poller: ntcore.NetworkTableListenerPoller | None = None
+        self._wake_handle: int | None = None
+        self._wait_handles: list[int] = []
         # Each topic's type string, read once and again only when a topic is (re)announced: a
         # lookup per queue read cost ~2.4 us a subscriber. ntcore queues an announcement's event
         # here before that topic's next value, so a drain that reads this poller after the value
@@ -118,6 +122,34 @@ class NtInputs:
             self._listeners.append(
                 ntcore.NetworkTableListener.createListener(sub, mask, lambda _event: callback())
             )
+
+    def enable_wait(self) -> None:
+        """Make ``wait()`` usable: a C++ poller on the subscribers' value events and an event for
+        ``wake()``, so a value wakes the loop with no Python call on an ntcore thread."""
+        if self._value_poller is not None:
+            return
+        self._value_poller = ntcore.NetworkTableListenerPoller(self.inst)
+        for _, sub in self._subs + self._module_subs:
+            # on the subscriber (send-all, repeats kept), not the topic: a robot standing still
+            # sends the same value every loop, and a topic listener would miss every repeat
+            self._value_poller.addListener(sub, ntcore.EventFlags.kValueAll)
+        self._wake_handle = wpi_sync.createEvent(False, False)
+        self._wait_handles = [self._value_poller.getHandle(), self._wake_handle]
+
+    def wait(self, timeout_s: float) -> bool:
+        """Block (GIL released) until an input value arrives, ``wake()`` is called or
+        ``timeout_s`` passes; True unless it timed out."""
+        poller = self._value_poller
+        if poller is None:
+            raise RuntimeError("NtInputs.wait: call enable_wait() first (or the inputs are closed)")
+        _, timed_out = wpi_sync.waitForObjects(self._wait_handles, max(0.0, timeout_s))
+        poller.readQueue()  # the events only wake; the values are read by drain()
+        return not timed_out
+
+    def wake(self) -> None:
+        """Wake a ``wait()`` (any thread; a connection event, a stop request)."""
+        if self._wake_handle is not None:
+            wpi_sync.setEvent(self._wake_handle)
 
     def drain(self) -> tuple[list[InputEvent], list[RawValue]]:
         """Every value received since the last drain, as events (and as raw values)."""
@@ -188,5 +220,12 @@ class NtInputs:
         if self._topic_poller is not None:
             self._topic_poller.close()
             self._topic_poller = None
+        if self._value_poller is not None:
+            self._value_poller.close()
+            self._value_poller = None
+        if self._wake_handle is not None:
+            wpi_sync.destroyEvent(self._wake_handle)
+            self._wake_handle = None
+            self._wait_handles = []
         self._subs.clear()
         self._module_subs.clear()
