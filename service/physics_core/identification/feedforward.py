@@ -18,7 +18,7 @@ from physics_core.core.numerics import java_format
 from physics_core.errors import ConfigurationError
 from physics_core.identification.rls import RecursiveLeastSquares
 
-__all__ = ["FeedforwardIdentifier", "GravityType", "Recommendation", "check_identifier_arguments"]
+__all__ = ["FeedforwardIdentifier", "GravityType", "Recommendation", "check_identifier_arguments", "gravity_regressor"]
 
 _INITIAL_COVARIANCE = 100.0
 
@@ -61,6 +61,14 @@ class Recommendation:
         """Mean over kS, kV, kA of ``|measured - current| / max(1e-6, |current|)``."""
         pairs = ((self.kS, kS), (self.kV, kV), (self.kA, kA))
         return sum(abs(m - c) / max(1e-6, abs(c)) for m, c in pairs) / 3.0
+
+
+def gravity_regressor(gravity: GravityType, angle_rad: float | None) -> float:
+    """The gravity term's regressor: 1 for an elevator, cos(angle) for an arm (angle 0 =
+    horizontal). cos(inf) raises, so a non-finite angle becomes NaN, which the fits skip."""
+    if gravity is GravityType.ELEVATOR:
+        return 1.0
+    return math.cos(angle_rad) if angle_rad is not None and math.isfinite(angle_rad) else math.nan
 
 
 def check_identifier_arguments(
@@ -148,11 +156,8 @@ class FeedforwardIdentifier:
             return False
         sign = 1.0 if velocity > 0.0 else (-1.0 if velocity < 0.0 else 0.0)
         regressors = [sign, velocity, acceleration]
-        if self._gravity is GravityType.ELEVATOR:
-            regressors.append(1.0)
-        elif self._gravity is GravityType.ARM:
-            # cos(inf) raises; a non-finite angle becomes a NaN regressor, which the fit skips.
-            regressors.append(math.cos(angle_rad) if math.isfinite(angle_rad) else math.nan)  # type: ignore[arg-type]
+        if self._gravity is not GravityType.NONE:
+            regressors.append(gravity_regressor(self._gravity, angle_rad))
         self._rls.add(regressors, volts)
         return True
 

@@ -21,7 +21,7 @@ import math
 from typing import Sequence
 
 from physics_core.errors import ConfigurationError
-from physics_core.identification.feedforward import GravityType, Recommendation, check_identifier_arguments
+from physics_core.identification.feedforward import GravityType, Recommendation, check_identifier_arguments, gravity_regressor
 from physics_core.identification.rls import MINIMUM_SAMPLES_FOR_CONVERGENCE, RecursiveLeastSquares
 
 __all__ = ["AccelerationFormIdentifier"]
@@ -86,10 +86,8 @@ class AccelerationFormIdentifier:
             return False
         sign = 1.0 if velocity > 0.0 else (-1.0 if velocity < 0.0 else 0.0)
         regressors = [velocity, volts, sign]
-        if self._gravity is GravityType.ELEVATOR:
-            regressors.append(1.0)
-        elif self._gravity is GravityType.ARM:
-            regressors.append(math.cos(angle_rad) if math.isfinite(angle_rad) else math.nan)  # type: ignore[arg-type]
+        if self._gravity is not GravityType.NONE:
+            regressors.append(gravity_regressor(self._gravity, angle_rad))
         before = self._rls.sample_count
         prior = self._rls.add(regressors, acceleration)
         if self._rls.sample_count > before:
