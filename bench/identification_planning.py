@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -23,7 +24,10 @@ from physics_core.identification.extension import IdentificationExtension
 from physics_core.identification.rls import RecursiveLeastSquares
 from physics_core.planning.extension import CAPABILITY_REQUEST_KEY, PlanningExtension
 
-REAL_SYSID = Path("/work/shared/data/real/team581-2022-compbot-drivetrain-sysid.json")
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+from shared_data import TEAM581_SYSID  # noqa: E402
+
+REAL_SYSID = TEAM581_SYSID
 
 
 def _summary(name: str, samples_us: list[float]) -> None:

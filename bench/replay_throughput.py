@@ -25,8 +25,9 @@ from physics_core.tools.replay import core_factory, extension_topics, extensions
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 from recordings.sim_log import write_sim_log  # noqa: E402
+from shared_data import TEAM302_WPILOG  # noqa: E402
 
-REAL_LOG = Path("/work/shared/data/real/team302-2024-swerve-practice.wpilog")
+REAL_LOG = TEAM302_WPILOG
 #: issue 8: samples per second for a BALANCED replay
 TARGET_SAMPLES_PER_S = 30_000
 

@@ -11,8 +11,9 @@ from physics_core.config import default_config
 from physics_core.models.robot import RobotModel
 from physics_core.simulation.validator import PhysicsValidator
 from physics_core.tools import cli
+from shared_data import TEAM302_WPILOG
 
-REAL_LOG = "/work/shared/data/real/team302-2024-swerve-practice.wpilog"
+REAL_LOG = str(TEAM302_WPILOG)
 SLIP = "Fused velocity beats encoders during slip"
 
 

@@ -20,8 +20,9 @@ from physics_core.identification.rls import RecursiveLeastSquares
 from physics_core.tools.cli import main
 
 from ._synth import sysid_tests, write_csv, write_sysid_json, write_wpilog
+from shared_data import TEAM581_SYSID
 
-REAL_SYSID = Path("/work/shared/data/real/team581-2022-compbot-drivetrain-sysid.json")
+REAL_SYSID = TEAM581_SYSID
 
 
 def _identify(tmp_path: Path, *args: str) -> tuple[int, dict]:

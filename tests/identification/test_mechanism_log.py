@@ -15,9 +15,10 @@ from physics_core.adapters.recordings.mechanism_log import (
     load_mechanism_recordings,
     strip_entry_prefixes,
 )
+from shared_data import TEAM302_WPILOG, TEAM581_SYSID
 
-REAL_SYSID = Path("/work/shared/data/real/team581-2022-compbot-drivetrain-sysid.json")
-REAL_SWERVE_LOG = Path("/work/shared/data/real/team302-2024-swerve-practice.wpilog")
+REAL_SYSID = TEAM581_SYSID
+REAL_SWERVE_LOG = TEAM302_WPILOG
 
 
 def test_the_real_drivetrain_file_gives_two_sides_in_radians_with_four_segments():

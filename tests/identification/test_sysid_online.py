@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,8 +14,9 @@ from physics_core.identification.offline import fit_drivetrain, regression_rows
 from physics_core.identification.sysid_online import AccelerationFormIdentifier
 
 from ._synth import sysid_tests
+from shared_data import TEAM581_SYSID
 
-REAL_SYSID = Path("/work/shared/data/real/team581-2022-compbot-drivetrain-sysid.json")
+REAL_SYSID = TEAM581_SYSID
 
 
 def test_fed_the_real_rows_one_at_a_time_it_is_identifys_batch_fit():

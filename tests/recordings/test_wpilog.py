@@ -15,8 +15,9 @@ from physics_core.core.telemetry import TelemetryValue
 from physics_core.core.types import ChassisSpeeds, Pose2, Vector2
 
 from recordings.sim_log import write_sim_log
+from shared_data import TEAM302_WPILOG
 
-REAL_LOG = "/work/shared/data/real/team302-2024-swerve-practice.wpilog"
+REAL_LOG = str(TEAM302_WPILOG)
 TEAM302 = "config/team302-2024.toml"
 
 

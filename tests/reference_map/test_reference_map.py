@@ -7,14 +7,14 @@ from __future__ import annotations
 import ast
 import re
 from functools import cache
-from pathlib import Path
 
 import pytest
 
 from .build_doc import DOC, REPO, render
 from .ported_map import MAP
+from shared_data import REFERENCE
 
-CATALOGUE = Path("/work/shared/reference/spec-validation-and-tests.md")
+CATALOGUE = REFERENCE / "spec-validation-and-tests.md"
 SEEDS = "spec-core-pipeline §17"
 
 

@@ -12,8 +12,9 @@ from physics_core.tools import cli
 from physics_core.tools.replay import core_factory, load_recording
 
 from recordings.sim_log import write_sim_log
+from shared_data import TEAM302_WPILOG
 
-REAL_LOG = "/work/shared/data/real/team302-2024-swerve-practice.wpilog"
+REAL_LOG = str(TEAM302_WPILOG)
 TEAM302 = "config/team302-2024.toml"
 
 
