@@ -97,3 +97,23 @@ def test_seed_reset_and_bad_configuration():
     arm = AccelerationFormIdentifier("Arm", GravityType.ARM)
     arm.add_sample(1.0, 1.0, 0.0, math.inf)
     assert arm.sample_count == 0
+
+
+def test_sigmas_asked_every_frame_follow_every_sample_and_a_reset():
+    """The daemon asks for the sigmas several times a frame; the answer must still be this
+    sample's, not the first one asked for."""
+    sides = load_mechanism_recordings(REAL_SYSID)
+    x, y, _ = regression_rows(sides)
+    rows = list(zip(x.tolist(), y.tolist()))[:400]
+    asked, fresh = AccelerationFormIdentifier("Drive", velocity_deadband=0.0), None
+    for i, ((v, volts, _), a) in enumerate(rows):
+        asked.add_sample(volts, v, a)
+        asked.sigmas()
+        if i % 97 == 96:
+            fresh = AccelerationFormIdentifier("Drive", velocity_deadband=0.0)
+            for (v2, volts2, _), a2 in rows[: i + 1]:
+                fresh.add_sample(volts2, v2, a2)
+            assert asked.sigmas() == fresh.sigmas()
+            assert asked.describe() == fresh.describe()
+    asked.reset()
+    assert all(math.isinf(s) for s in asked.sigmas().values())

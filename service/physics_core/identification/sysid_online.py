@@ -57,6 +57,7 @@ class AccelerationFormIdentifier:
         self._apply_seed()
         self._sse = 0.0
         self._rejected = 0
+        self._sigma_cache: tuple[int, dict[str, float]] | None = None
 
     def _apply_seed(self) -> None:
         if self._seed is None:
@@ -137,7 +138,16 @@ class AccelerationFormIdentifier:
         return self._sse / dof if dof > 0 else math.inf
 
     def sigmas(self) -> dict[str, float]:
-        """1-sigma of each gain from the OLS covariance s^2 P, by the delta method."""
+        """1-sigma of each gain from the OLS covariance s^2 P, by the delta method.
+
+        Kept until the next sample or reset: a frame asks for it several times (pinned,
+        recommendation, describe) and each is a quadratic form over the covariance."""
+        cached = self._sigma_cache
+        if cached is None or cached[0] != self._rls.sample_count:
+            cached = self._sigma_cache = (self._rls.sample_count, self._compute_sigmas())
+        return dict(cached[1])
+
+    def _compute_sigmas(self) -> dict[str, float]:
         theta = self._coefficients()
         alpha, beta, gamma = theta[0], theta[1], theta[2]
         s2 = self.noise_variance()
@@ -214,3 +224,4 @@ class AccelerationFormIdentifier:
         self._apply_seed()
         self._sse = 0.0
         self._rejected = 0
+        self._sigma_cache = None
