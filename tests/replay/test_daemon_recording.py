@@ -13,27 +13,12 @@ import time
 import ntcore
 import pytest
 
-from physics_core.adapters import structs
 from physics_core.config import parse_config
 from physics_core.tools.daemon import Service
 from physics_core.tools.replay import load_recording, run_like_the_daemon
 from physics_core.tools.sim_robot_publisher import DemoScenario, DemoScript, RobotPublisher, play, robot_clock_us
 from loopback import free_port, start_server  # noqa: E402
-
-#: Outputs that come from the service's wall clock or counters, not from the inputs.
-NOT_FROM_INPUTS = {"Heartbeat", "Health/LatencyMs"}
-
-
-def wire(value):
-    """A telemetry value as the recording holds it (structs as bytes, arrays as tuples)."""
-    if value.nt_type.startswith("struct:"):
-        return structs.ENCODERS[value.nt_type](value.value)
-    if value.nt_type in ("double[]", "string[]"):
-        return tuple(value.value)
-    if value.nt_type == "double":
-        return float(value.value)
-    return value.value
-
+from replay_check import compare_with_recording
 
 @pytest.fixture(scope="module")
 def daemon_recording(tmp_path_factory):
@@ -74,20 +59,9 @@ def test_replaying_a_daemon_recording_reproduces_every_published_output(daemon_r
     loaded = load_recording(path, config)
     result = run_like_the_daemon(loaded.replay, config, keep_telemetry=True)
     assert loaded.replay.sample_count == published > 100
-    recorded = {suffix: dict(series) for suffix, series in loaded.outputs.items()}
-    stamps = sorted(recorded["SampleTimestamp"])
+    stamps = sorted(dict(loaded.outputs["SampleTimestamp"]))
     assert [round(f.sample.timestamp_s * 1e6) for f in loaded.replay.frames] == stamps
-    compared = 0
-    suffixes = set()
-    for frame, values in zip(loaded.replay.frames, result.telemetry):
-        t_us = round(frame.sample.timestamp_s * 1e6)
-        for value in values:
-            if value.suffix in NOT_FROM_INPUTS:
-                continue
-            assert t_us in recorded[value.suffix], f"{value.suffix} at {t_us} was not published"
-            assert repr(recorded[value.suffix][t_us]) == repr(wire(value)), (value.suffix, t_us)
-            compared += 1
-            suffixes.add(value.suffix)
+    compared, suffixes = compare_with_recording(loaded, result)
     assert {"Quality/Confidence", "Slip/Peak", "Collision/Timestamp", "Mass/CenterOfMass",
             "Stability/TipMarginMeters", "Launch/Pose", "Constraints/SpeedScale"} <= suffixes
     assert compared > 100 * 30

@@ -28,13 +28,13 @@ from physics_core.tools.daemon import Service
 from physics_core.tools.replay import load_recording, run_like_the_daemon
 from physics_core.tools.sim_robot_publisher import DemoScenario, DemoScript, RobotPublisher, play, robot_clock_us
 
+from replay_check import compare_with_recording
 from service_nt_helpers import OutputRecorder, free_port, start_server, stop_server, wait_for
 
 TOPICS = [f"/Catalyst/Swerve/Module{i}State" for i in range(4)]
 TYPE = "struct:SwerveModuleState"
 SCRIPT = DemoScript(slip_start_s=0.6, slip_end_s=1.2, hit_s=1.6, dark_start_s=10.0, dark_end_s=10.5,
                     stop_s=10.0, length_s=2.2)
-NOT_FROM_INPUTS = {"Heartbeat", "Health/LatencyMs"}
 
 
 def state_bytes(speed_mps: float, angle_rad: float) -> bytes:
@@ -258,25 +258,5 @@ def test_a_per_module_daemon_recording_replays_to_exactly_what_was_published(dri
     assert loaded.replay.sample_count == run["service"].frames_published
     with_modules = sum(f.sample.module_states is not None for f in loaded.replay.frames)
     assert with_modules > 100 if present == 4 else with_modules == 0
-    recorded = {suffix: dict(series) for suffix, series in loaded.outputs.items()}
-    compared = 0
-    for frame, values in zip(loaded.replay.frames, result.telemetry):
-        t_us = round(frame.sample.timestamp_s * 1e6)
-        for value in values:
-            if value.suffix in NOT_FROM_INPUTS:
-                continue
-            assert t_us in recorded[value.suffix], f"{value.suffix} at {t_us} was not published"
-            assert repr(recorded[value.suffix][t_us]) == repr(_wire(value)), (value.suffix, t_us)
-            compared += 1
+    compared, _ = compare_with_recording(loaded, result)
     assert compared > 100 * 20
-
-
-def _wire(value):
-    if value.nt_type.startswith("struct:"):
-        return structs.ENCODERS[value.nt_type](value.value)
-    if value.nt_type in ("double[]", "string[]"):
-        return tuple(value.value)
-    if value.nt_type == "double":
-        return float(value.value)
-    return value.value
-
