@@ -152,8 +152,8 @@ def test_launch_extra_delay_fast_path_matches_the_rule(extra, delay):
         (Pose2(0.0, 0.0, 0.0), ChassisSpeeds(1.0, 1e4, 0.0), "chassis speeds (invalid)"),
     ],
 )
-def test_inlined_checks_drop_a_bad_pose_or_speeds_of_the_exact_type(pose, speeds, part):
-    """The exact-type fast path must be as strict as _check_pose/_check_speeds, and never raise."""
+def test_a_bad_pose_or_speeds_of_the_exact_type_is_dropped(pose, speeds, part):
+    """A Pose2 or ChassisSpeeds holding a bad field is checked as strictly as any other value, and never raises."""
     from physics_core.core.types import PhysicsSample
 
     core = _core()
@@ -165,7 +165,7 @@ def test_inlined_checks_drop_a_bad_pose_or_speeds_of_the_exact_type(pose, speeds
 
 
 @pytest.mark.parametrize("accel", [Vector2("x", 0.0), Vector2(0.0, math.nan), Vector2(2e4, 0.0)])
-def test_inlined_check_rejects_a_bad_acceleration_of_the_exact_type(accel):
+def test_a_bad_acceleration_of_the_exact_type_is_rejected(accel):
     from physics_core.core.types import ModuleState, PhysicsSample
 
     core = _core()

@@ -183,26 +183,7 @@ class PhysicalStateEstimator:
             prev_y = self._vy
             imu_x = prev_x + amx * dt
             imu_y = prev_y + amy * dt
-            # kinematic_weight(slip, has_accel), inlined: the same operations in the same order.
-            w = self.kinematic_trust
-            if has_accel and self.has_accelerometer:
-                full = w
-                s = slip
-                if s < 0.0:
-                    s = 0.0
-                elif s > 1.0:
-                    s = 1.0
-                exhaustion = budget / self.slip_budget_s
-                if exhaustion < 0.0:
-                    exhaustion = 0.0
-                elif exhaustion > 1.0:
-                    exhaustion = 1.0
-                if exhaustion <= BUDGET_RAMP_START:
-                    floor = self.minimum_kinematic_trust
-                else:
-                    ramp = (exhaustion - BUDGET_RAMP_START) / (1.0 - BUDGET_RAMP_START)
-                    floor = self.minimum_kinematic_trust + (full - self.minimum_kinematic_trust) * ramp
-                w = full - s * (full - floor)
+            w = self.kinematic_weight(slip, has_accel)
             vx = w * wx + (1.0 - w) * imu_x
             vy = w * wy + (1.0 - w) * imu_y
             self._disagreement = math.hypot(wx - imu_x, wy - imu_y)
@@ -264,14 +245,7 @@ class PhysicalStateEstimator:
         disagreement_penalty = DISAGREEMENT_PENALTY * (
             1.0 if not x <= 1.0 else (x if x > 0.0 else 0.0)
         )
-        # saturate(), inlined: NaN counts as fully saturated.
-        confidence = 1.0 - (staleness_penalty + slip_penalty + disagreement_penalty)
-        if confidence != confidence:
-            confidence = 1.0
-        elif confidence < 0.0:
-            confidence = 0.0
-        elif confidence > 1.0:
-            confidence = 1.0
+        confidence = saturate(1.0 - (staleness_penalty + slip_penalty + disagreement_penalty))
         degradation = 1.0 - confidence
         t_best, t_worst = self.translation_std_range_m
         r_best, r_worst = self.rotation_std_range_rad

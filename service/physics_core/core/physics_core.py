@@ -317,30 +317,10 @@ class PhysicsCore:
         except (TypeError, ValueError):
             return self._drop(_health.TIMESTAMP)
         t = float(t)
-        # _check_pose()/_check_speeds() inlined for the exact types (what they would return);
-        # anything else, or a comparison that raises, goes through them.
-        try:
-            ok = (
-                type(raw_pose) is Pose2
-                and -MAX_ABS_POSITION_M <= raw_pose[0] <= MAX_ABS_POSITION_M
-                and -MAX_ABS_POSITION_M <= raw_pose[1] <= MAX_ABS_POSITION_M
-                and -MAX_ABS_ANGLE_RAD <= raw_pose[2] <= MAX_ABS_ANGLE_RAD
-            )
-        except (TypeError, ValueError):
-            ok = False
-        pose = raw_pose if ok else _check_pose(raw_pose)
+        pose = _check_pose(raw_pose)
         if pose is None:
             return self._drop(_health.POSE)
-        try:
-            ok = (
-                type(raw_speeds) is ChassisSpeeds
-                and -MAX_ABS_SPEED_MPS <= raw_speeds[0] <= MAX_ABS_SPEED_MPS
-                and -MAX_ABS_SPEED_MPS <= raw_speeds[1] <= MAX_ABS_SPEED_MPS
-                and -MAX_ABS_TURN_RATE_RAD_PER_S <= raw_speeds[2] <= MAX_ABS_TURN_RATE_RAD_PER_S
-            )
-        except (TypeError, ValueError):
-            ok = False
-        speeds = raw_speeds if ok else _check_speeds(raw_speeds)
+        speeds = _check_speeds(raw_speeds)
         if speeds is None:
             return self._drop(_health.CHASSIS_SPEEDS)
         last_t = self._last_sample_t
@@ -386,15 +366,7 @@ class PhysicsCore:
                     watch.arrived(_health.MODULE_STATES, t)
         accel = None
         if raw_accel is not None:
-            try:
-                ok = (
-                    type(raw_accel) is Vector2
-                    and -MAX_ABS_ACCELERATION_MPS2 <= raw_accel[0] <= MAX_ABS_ACCELERATION_MPS2
-                    and -MAX_ABS_ACCELERATION_MPS2 <= raw_accel[1] <= MAX_ABS_ACCELERATION_MPS2
-                )
-            except (TypeError, ValueError):
-                ok = False
-            accel = raw_accel if ok else _check_acceleration(raw_accel)
+            accel = _check_acceleration(raw_accel)
             if accel is None:
                 watch.rejected(_health.ACCELEROMETER, "invalid")
             else:
@@ -458,21 +430,8 @@ class PhysicsCore:
                     if self._advanced:
                         # ADVANCED knows when slipping wheels are re-gaining grip (core/advanced.py).
                         raw_ax, raw_ay = self._estimator.diagnostic_wheel_acceleration(raw_ax, raw_ay)
-                    # Ema.update() for both, inlined: the same arithmetic on the same objects.
-                    ema = self._wheel_ax
-                    if ema.initialized:
-                        ema.value = ema.alpha * raw_ax + (1.0 - ema.alpha) * ema.value
-                    else:
-                        ema.value = raw_ax
-                        ema.initialized = True
-                    wheel_ax = ema.value
-                    ema = self._wheel_ay
-                    if ema.initialized:
-                        ema.value = ema.alpha * raw_ay + (1.0 - ema.alpha) * ema.value
-                    else:
-                        ema.value = raw_ay
-                        ema.initialized = True
-                    wheel_ay = ema.value
+                    wheel_ax = self._wheel_ax.update(raw_ax)
+                    wheel_ay = self._wheel_ay.update(raw_ay)
                     has_history = True
             if not has_history:
                 self._wheel_ax.reset()
