@@ -49,7 +49,7 @@ def test_fast_constructor_builds_the_same_frozen_object(fast, cls, args):
 
 def test_fast_constructor_refuses_a_field_order_it_does_not_know():
     with pytest.raises(TypeError, match="fast constructor fields"):
-        types._slot_setters(LocalizationQuality, "reason", "confidence")
+        types.slot_setters(LocalizationQuality, "reason", "confidence")
 
 
 def test_reason_is_reformatted_when_its_kind_changes_at_the_same_number():

@@ -21,6 +21,7 @@ import math
 from dataclasses import dataclass
 
 from physics_core.core.numerics import java_format
+from physics_core.core.types import slot_setters
 
 MODULE_STATES = "module states"
 ACCELEROMETER = "accelerometer"
@@ -87,14 +88,10 @@ class PhysicsHealth:
 
 
 _new_object = object.__new__
-(_h_running, _h_age, _h_profile, _h_degraded, _h_notice, _h_dropped, _h_detail) = (
-    PhysicsHealth.__dict__[name].__set__ for name in PhysicsHealth.__dataclass_fields__
-)
-if tuple(PhysicsHealth.__dataclass_fields__) != (
-    "running", "sample_age_s", "profile", "degraded_inputs", "notice", "dropped_samples",
+(_h_running, _h_age, _h_profile, _h_degraded, _h_notice, _h_dropped, _h_detail) = slot_setters(
+    PhysicsHealth, "running", "sample_age_s", "profile", "degraded_inputs", "notice", "dropped_samples",
     "profile_detail",
-):  # pragma: no cover - a field added without updating new_health()
-    raise TypeError("PhysicsHealth: new_health() does not know the dataclass's fields")
+)
 
 
 def new_health(

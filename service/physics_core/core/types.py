@@ -271,15 +271,16 @@ class LaunchState:
 _new_object = object.__new__
 
 
-def _slot_setters(cls: type, *names: str) -> tuple:
-    """The slot descriptors' setters for ``names``, checked against the class's own field order."""
+def slot_setters(cls: type, *names: str) -> tuple:
+    """The slot descriptors' setters for ``names``, checked against the class's own field order
+    (a field added to the class without updating its fast constructor fails at import)."""
     fields = cls.__dataclass_fields__  # type: ignore[attr-defined]
     if tuple(fields) != names:
         raise TypeError(f"{cls.__name__}: fast constructor fields {names} != dataclass fields {tuple(fields)}")
     return tuple(cls.__dict__[name].__set__ for name in names)
 
 
-(_q_conf, _q_trans, _q_rot, _q_vel, _q_fix, _q_reason) = _slot_setters(
+(_q_conf, _q_trans, _q_rot, _q_vel, _q_fix, _q_reason) = slot_setters(
     LocalizationQuality,
     "confidence",
     "translation_std_m",
@@ -309,7 +310,7 @@ def new_quality(
     return q
 
 
-(_s_t, _s_pose, _s_vel, _s_acc, _s_alpha, _s_quality) = _slot_setters(
+(_s_t, _s_pose, _s_vel, _s_acc, _s_alpha, _s_quality) = slot_setters(
     PhysicalRobotState,
     "timestamp_s",
     "pose",
@@ -340,7 +341,7 @@ def new_state(
 
 
 (_a_slip, _a_peak, _a_worst, _a_traction, _a_tipping, _a_dist, _a_frac, _a_dir, _a_collision) = (
-    _slot_setters(
+    slot_setters(
         PhysicsAnalysis,
         "slip_factor",
         "peak_slip",
@@ -380,7 +381,7 @@ def new_analysis(
     return a
 
 
-(_l_pose, _l_vel, _l_t, _l_delay, _l_quality) = _slot_setters(
+(_l_pose, _l_vel, _l_t, _l_delay, _l_quality) = slot_setters(
     LaunchState, "pose", "field_velocity", "timestamp_s", "release_delay_s", "quality"
 )
 
