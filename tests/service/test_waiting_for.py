@@ -54,3 +54,21 @@ def test_an_input_that_stops_is_no_longer_waited_for_after_two_loops():
             assert waiting == {"chassis_speeds"}, k
         assembler.push_all(loop[1:])
         assembler.assemble()
+
+
+def test_after_a_clock_reset_only_the_new_clocks_loops_count():
+    """The loops before a robot reboot say nothing about what the new run sends: with one loop
+    known since the reset, its inputs are the ones waited for."""
+    assembler = SampleAssembler(module_count=None, optional_keys=("acceleration",))
+    for k in range(5):  # before the reboot: no accelerometer
+        loop = [e for e in _loop(k) if e.key != "acceleration"]
+        assembler.push(loop[0])
+        assembler.waiting_for()  # as the daemon asks, every step
+        assembler.push_all(loop[1:])
+        assembler.assemble()
+    rebooted = [InputEvent(e.key, e.timestamp_s - 90.0, e.value) for e in _loop(0)]
+    assembler.push_all(rebooted)
+    assert assembler.assemble().frames[0].clock_reset
+    following = [InputEvent(e.key, e.timestamp_s - 90.0, e.value) for e in _loop(1)]
+    assembler.push(following[0])
+    assert assembler.waiting_for() == {"chassis_speeds", "acceleration"}

@@ -269,7 +269,7 @@ class SampleAssembler:
             + tuple(f"vision:{name}" for name in self.cameras)
             + tuple(self.extension_inputs)
         )
-        #: every key ``push`` accepts (``_known``), as one set for the per-event check
+        #: every key ``push`` accepts
         self._known_keys = frozenset(self._configured)
         self._vision_keys = frozenset(f"vision:{name}" for name in self.cameras)
         self._frame_input_keys = ("battery_voltage", "total_current", *self.extension_inputs)
@@ -297,6 +297,8 @@ class SampleAssembler:
         self._last_loop_s: float | None = None
         self._last_loop: _Loop | None = None
         self._last_members: frozenset[str] = frozenset()
+        #: the inputs of the loop before the last one (waiting_for waits for what both had)
+        self._members_before: frozenset[str] = frozenset()
         self._reset_pending = False
 
     @property
@@ -388,8 +390,11 @@ class SampleAssembler:
             consumed_until = index
             frame = self._frame(loop, observations)
             loop.emitted = True
+            current = frozenset(members)
+            # (with one loop known so far, it is also "the loop before": waiting_for)
+            self._members_before = self._last_members if self._last_loop is not None else current
             self._last_loop = loop
-            self._last_members = frozenset(members)
+            self._last_members = current
             if frame is not None:
                 frames.append(frame)
         self._pending = sorted(events[consumed_until:] + vision[seen:], key=lambda item: item[0])
@@ -420,11 +425,6 @@ class SampleAssembler:
         return entries
 
     # --- internals -----------------------------------------------------------------------
-
-    def _known(self, key: str) -> bool:
-        if key in DRIVETRAIN_KEYS or key in self.optional_keys or key in self.extension_inputs:
-            return True
-        return key.startswith("vision:") and key[len("vision:"):] in self.cameras
 
     def _newest_drivetrain_s(self) -> float | None:
         newest = None
@@ -535,12 +535,7 @@ class SampleAssembler:
             # Before the first loop, every configured input (but cameras and requests) is expected.
             expected = frozenset(k for k in self._configured if not k.startswith(("vision:", REQUEST_KEY_PREFIX)))
         else:
-            # (the last loop seen here, its members, the members of the one before it)
-            seen = getattr(self, "_waiting_history", None)
-            if seen is None or seen[0] is not self._last_loop:
-                before = seen[1] if seen is not None else self._last_members  # one loop known so far
-                seen = self._waiting_history = (self._last_loop, self._last_members, before)
-            expected = seen[1] & seen[2]
+            expected = self._last_members & self._members_before
         newest = loops[-1]
         present = {
             e.key for _, e in self._pending
