@@ -655,33 +655,25 @@ WIRE_TYPES: dict[str, tuple[str, ...]] = {
     "total_current": ("double", "float"),
 }
 LIMELIGHT_TYPES = ("double[]",)
-_UNPACK2 = struct.Struct("<2d").unpack
 _tuple_new = tuple.__new__
-_UNPACK3 = struct.Struct("<3d").unpack
 
 
-def _fast_three(kind: type, fallback: Callable[[bytes], Any]) -> Callable[[bytes], Any]:
-    """A decoder for 24 bytes of three finite doubles; anything else goes to ``fallback`` (the
-    ``structs`` decoder), which gives the value or raises with its reason."""
+def _fast_floats(kind: type, count: int, fallback: Callable[[bytes], Any]) -> Callable[[bytes], Any]:
+    """A decoder for ``count`` finite doubles (``kind`` of them, a NamedTuple); anything else,
+    or a sum that overflows, goes to ``fallback`` (the ``structs`` decoder), which gives the value
+    or raises with its reason."""
+    size = 8 * count
+    unpack = struct.Struct(f"<{count}d").unpack
 
     def decode(data: bytes) -> Any:
-        if len(data) == 24:
-            values = _UNPACK3(data)
-            a, b, c = values
-            if a - a + b - b + c - c == 0.0:  # nan unless all three are finite
-                return _tuple_new(kind, values)  # = kind(a, b, c), without the NamedTuple's __new__
+        if len(data) == size:
+            values = unpack(data)
+            total = sum(values)
+            if total - total == 0.0:  # nan for a nan or an infinity among them
+                return _tuple_new(kind, values)  # = kind(*values), without the NamedTuple's __new__
         return fallback(data)
 
     return decode
-
-
-def _fast_translation2d(data: bytes) -> Vector2:
-    if len(data) == 16:
-        values = _UNPACK2(data)
-        x, y = values
-        if x - x + y - y == 0.0:
-            return _tuple_new(Vector2, values)
-    return structs.decode_translation2d(data)
 
 
 _ARRAY_UNPACKERS: dict[int, Callable[[bytes], tuple[float, ...]]] = {}
@@ -704,10 +696,10 @@ def _fast_module_states(data: bytes) -> tuple[ModuleState, ...]:
 #: (key, type) -> struct decoder, for the core inputs whose bytes decode straight to their value:
 #: the ``structs`` decoders' values for the usual payload, their errors for any other.
 _FAST_DECODERS = {
-    ("pose", "struct:Pose2d"): _fast_three(Pose2, structs.decode_pose2d),
-    ("chassis_speeds", "struct:ChassisSpeeds"): _fast_three(ChassisSpeeds, structs.decode_chassis_speeds),
+    ("pose", "struct:Pose2d"): _fast_floats(Pose2, 3, structs.decode_pose2d),
+    ("chassis_speeds", "struct:ChassisSpeeds"): _fast_floats(ChassisSpeeds, 3, structs.decode_chassis_speeds),
     ("module_states", "struct:SwerveModuleState[]"): _fast_module_states,
-    ("acceleration", "struct:Translation2d"): _fast_translation2d,
+    ("acceleration", "struct:Translation2d"): _fast_floats(Vector2, 2, structs.decode_translation2d),
 }
 #: (key, type) of the core scalar inputs, whose float payload is their value.
 _PLAIN_SCALARS = frozenset((key, t) for key in _SCALAR_KEYS for t in ("double", "float"))
