@@ -22,7 +22,6 @@ would not exercise the BALANCED diagnostics; this stream does.
 from __future__ import annotations
 
 import argparse
-import gc
 import math
 import os
 import random
@@ -31,6 +30,7 @@ import sys
 import time
 
 from physics_core.core.physics_core import PhysicsCore
+from physics_core.gc_pause import without_gc_passes
 from physics_core.core.types import ChassisSpeeds, ModuleState, PhysicsSample, Pose2, Vector2
 from physics_core.models.robot import RobotModel
 
@@ -94,16 +94,11 @@ def measure(samples: list[PhysicsSample]) -> list[float]:
     clock = time.perf_counter_ns
     timings = []
     append = timings.append
-    gc_was_enabled = gc.isenabled()
-    gc.disable()  # the daemon's loop allocates little; keep collector pauses out of the figure
-    try:
+    with without_gc_passes():  # the daemon's loop allocates little; keep collector pauses out of the figure
         for s in samples:
             start = clock()
             update(s)
             append(clock() - start)
-    finally:
-        if gc_was_enabled:
-            gc.enable()
     return [ns / 1000.0 for ns in timings]
 
 
@@ -121,9 +116,7 @@ def measure_frame(samples: list[PhysicsSample]) -> list[list[float]]:
     clock = time.perf_counter_ns
     rows: list[tuple[int, int, int, int, int, int]] = []
     append = rows.append
-    gc_was_enabled = gc.isenabled()
-    gc.disable()
-    try:
+    with without_gc_passes():
         for s in samples:
             t0 = clock()
             update(s)
@@ -137,9 +130,6 @@ def measure_frame(samples: list[PhysicsSample]) -> list[list[float]]:
             launch()
             t5 = clock()
             append((t0, t1, t2, t3, t4, t5))
-    finally:
-        if gc_was_enabled:
-            gc.enable()
     parts: list[list[float]] = [[] for _ in FRAME_PARTS]
     for t0, t1, t2, t3, t4, t5 in rows:
         parts[0].append((t1 - t0) / 1000.0)

@@ -8,15 +8,14 @@ is how ``--without accelerometer`` asks what a sensor was worth.
 
 from __future__ import annotations
 
-import gc
 import math
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from physics_core.core.numerics import java_format
 from physics_core.core.telemetry import TelemetryValue
 from physics_core.extensions import FrameContext
+from physics_core.gc_pause import without_gc_passes
 from physics_core.core.types import (
     PhysicalRobotState,
     PhysicsAnalysis,
@@ -24,22 +23,7 @@ from physics_core.core.types import (
     PoseObservation,
 )
 
-__all__ = ["PhysicsReplay", "ReplayFrame", "ReplayResult", "WITHOUT_INPUTS", "without", "without_gc_passes"]
-
-
-@contextmanager
-def without_gc_passes():
-    """Pause Python's cycle collector, restored after. Reading, assembling and replaying a long
-    recording make and keep hundreds of thousands of small objects (events, frames, states) with
-    almost no cycles among them (135 garbage cycles in a 15,000-loop read, none in a core run):
-    the collector's passes over that growing heap find nothing yet cost up to a third of the time."""
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was_enabled:
-            gc.enable()
+__all__ = ["PhysicsReplay", "ReplayFrame", "ReplayResult", "WITHOUT_INPUTS", "without"]
 
 
 @dataclass(frozen=True, slots=True)

@@ -20,7 +20,8 @@ from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.config import ConfigError, PhysicsConfig, default_config, load_config
 from physics_core.errors import ConfigurationError
 from physics_core.tools.wiring import build_assembler, build_core, expected_inputs
-from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayResult, without, without_gc_passes
+from physics_core.gc_pause import without_gc_passes
+from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayResult, without
 
 #: Frames above which a progress bar is drawn (when stderr is a terminal).
 PROGRESS_MIN_FRAMES = 2000

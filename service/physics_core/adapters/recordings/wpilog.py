@@ -15,7 +15,6 @@ and named, never raised mid-file.
 
 from __future__ import annotations
 
-import gc
 import struct
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +24,7 @@ from physics_core.adapters import structs
 from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.adapters.recordings.mechanism_log import strip_entry_prefixes
 from physics_core.core.telemetry import TelemetryValue
+from physics_core.gc_pause import without_gc_passes
 
 __all__ = ["RecordedEntry", "RecordedInputs", "WpilogRecorder", "read_entries", "read_inputs", "seconds_to_us"]
 
@@ -365,15 +365,8 @@ def read_inputs(
     when one of them is not in the recording at all, no module states are produced and the module
     is named in ``missing`` (nothing is invented for it).
     """
-    # The events made and kept are acyclic: the cycle collector's passes over them (and over
-    # whatever the caller holds) find nothing, yet cost up to half the read. Paused, restored.
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
+    with without_gc_passes():  # the events are acyclic: the collector's passes cost up to half the read
         return _read_inputs(path, config, extra_topics, keep_outputs)
-    finally:
-        if was_enabled:
-            gc.enable()
 
 
 def _read_inputs(path, config, extra_topics, keep_outputs) -> RecordedInputs:
