@@ -325,26 +325,43 @@ def _normalise(topic: str) -> str:
 _UNDECODED = object()
 
 
-def _entry_row(start, marker_names, output_prefixes, output_root, per_module, wanted, sources) -> list | None:
-    """How ``read_inputs`` treats a started entry (see its ``entries``); None to skip it."""
+class _Entry:
+    """How ``read_inputs`` treats one started entry, and the last payload it read from it: a
+    payload repeated back to back (a robot standing still) is read and decoded once."""
+
+    __slots__ = ("kind", "key", "type_string", "camera_kind", "module", "getter", "nt_type",
+                 "last_raw", "last_value", "decoded")
+
+    def __init__(self, kind: str, key: str, type_string: str, camera_kind: str = "", module: int = -1) -> None:
+        self.kind = kind  # "marker", "output", "module" or "input"
+        self.key = key  # the input key, or the output's suffix
+        self.type_string = type_string
+        self.camera_kind = camera_kind
+        self.module = module  # kinematics index of a per-module state entry
+        self.getter = _SCALAR_GETTERS.get(type_string)
+        self.nt_type = _NT_TYPE.get(type_string, type_string)
+        self.last_raw: Any = None
+        self.last_value: Any = None
+        self.decoded: Any = _UNDECODED  # last_raw's decoded value, once decoded
+
+
+def _entry_for(start, marker_names, output_prefixes, output_root, per_module, wanted, sources) -> _Entry | None:
+    """How ``read_inputs`` treats a started entry; None to skip it."""
     name, type_string = start.name, start.type
-    getter = _SCALAR_GETTERS.get(type_string)
-    nt_type = _NT_TYPE.get(type_string, type_string)
     if name in marker_names:
-        return ["marker", "", type_string, "", -1, getter, None, None, nt_type, _UNDECODED]
+        return _Entry("marker", "", type_string)
     if output_prefixes and name.startswith(output_prefixes):
-        suffix = name.split(output_root, 1)[1]
-        return ["output", suffix, type_string, "", -1, getter, None, None, nt_type, _UNDECODED]
+        return _Entry("output", name.split(output_root, 1)[1], type_string)
     normalised = _normalise(name)
     if normalised in per_module:
         sources.setdefault("module_states", "")
-        return ["module", "module_states", type_string, "", per_module[normalised], getter, None, None, nt_type, _UNDECODED]
+        return _Entry("module", "module_states", type_string, module=per_module[normalised])
     match = wanted.get(normalised)
     if match is None:
         return None
     key, camera_kind = match
     sources[key] = name
-    return ["input", key, type_string, camera_kind, -1, getter, None, None, nt_type, _UNDECODED]
+    return _Entry("input", key, type_string, camera_kind)
 
 
 def read_inputs(
@@ -403,9 +420,7 @@ def _read_inputs(path, config, extra_topics, keep_outputs) -> RecordedInputs:
     )
     marker_names = {BATCH_MARKER_ENTRY, "NT:" + BATCH_MARKER_ENTRY}
 
-    # id -> [kind, key/suffix, type, camera kind, module, getter, last payload, its value, NT type,
-    # its decoded value]: a payload repeated back to back (a robot standing still) decodes once.
-    entries: dict[int, list] = {}
+    entries: dict[int, _Entry] = {}
     # The daemon's NtInputs combines with the same rule; an absent module is named in ``missing``.
     combiner = ModuleStateCombiner(module_topics, name_missing=False)
     module_seen: set[int] = set()
@@ -422,10 +437,10 @@ def _read_inputs(path, config, extra_topics, keep_outputs) -> RecordedInputs:
                 if record.isStart():
                     start = record.getStartData()
                     entries.pop(start.entry, None)
-                    row = _entry_row(start, marker_names, output_prefixes if keep_outputs else (), output_root,
-                                     per_module, wanted, result.sources)
-                    if row is not None:
-                        entries[start.entry] = row
+                    started = _entry_for(start, marker_names, output_prefixes if keep_outputs else (),
+                                         output_root, per_module, wanted, result.sources)
+                    if started is not None:
+                        entries[start.entry] = started
                 elif record.isFinish():
                     entries.pop(record.getFinishEntry(), None)
                 continue
@@ -440,27 +455,27 @@ def _read_inputs(path, config, extra_topics, keep_outputs) -> RecordedInputs:
             if fingerprint == previous:
                 continue
             previous = fingerprint
-            kind = entry[0]
+            kind = entry.kind
             if kind == "marker":
                 result.batch_ends.append(len(events))
                 continue
-            if raw == entry[6]:
-                value, decoded = entry[7], entry[9]
+            if raw == entry.last_raw:
+                value, decoded = entry.last_value, entry.decoded
             else:
-                getter = entry[5]
+                getter = entry.getter
                 value = raw if getter is None else getattr(record, getter)()
                 if isinstance(value, list):
                     value = tuple(value)
-                entry[6], entry[7] = raw, value
-                decoded = entry[9] = _UNDECODED
-            key = entry[1]
+                entry.last_raw, entry.last_value = raw, value
+                decoded = entry.decoded = _UNDECODED
+            key = entry.key
             if kind == "output":
                 result.outputs.setdefault(key, []).append((t_us, value))
                 continue
             t_s = t_us / 1e6
             if kind == "module":
-                module_seen.add(entry[4])
-                for event in combiner.push(entry[4], t_s, entry[2], value):
+                module_seen.add(entry.module)
+                for event in combiner.push(entry.module, t_s, entry.type_string, value):
                     if isinstance(event.value, Invalid):
                         result.undecodable[key] = result.undecodable.get(key, 0) + 1
                     append(event)
@@ -469,12 +484,12 @@ def _read_inputs(path, config, extra_topics, keep_outputs) -> RecordedInputs:
                 append(InputEvent(key, t_s, decoded))
                 continue
             event = decode_wire(
-                key, t_s, entry[8], value, camera_kind=entry[3], extension_type=extension_types.get(key),
+                key, t_s, entry.nt_type, value, camera_kind=entry.camera_kind, extension_type=extension_types.get(key),
             )
             if event is not None:
                 append(event)
-                if entry[3] != "limelight":  # a Limelight event's time depends on its payload
-                    entry[9] = event.value
+                if entry.camera_kind != "limelight":  # a Limelight event's time depends on its payload
+                    entry.decoded = event.value
         result.record_count = count
     except RecordingError:
         raise
