@@ -165,21 +165,6 @@ def _percentiles(values) -> tuple[float, float] | None:
     return statistics.median(ordered), ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))]
 
 
-class _Wake:
-    """Wakes the loop's wait from any thread (a connection event, a stop request): the inputs'
-    wake event once started, nothing before."""
-
-    __slots__ = ("inputs",)
-
-    def __init__(self) -> None:
-        self.inputs: NtInputs | None = None
-
-    def set(self) -> None:
-        inputs = self.inputs
-        if inputs is not None:
-            inputs.wake()
-
-
 class Service:
     """The daemon as an object: NT client, assembler, core, extensions and publishers."""
 
@@ -237,7 +222,6 @@ class Service:
         self.outputs: NtOutputs | None = None
         self.recorder = None
         self.recording_path: Path | None = None
-        self._wake = _Wake()
         self._connection_events: deque = deque()
         self._connection_listener = None
         self.connected = False
@@ -283,7 +267,6 @@ class Service:
         self.outputs = NtOutputs(inst, self.root)
         # the loop waits on a C++ poller of the input values (no Python call per value)
         self.inputs.enable_wait()
-        self._wake.inputs = self.inputs
         self._connection_listener = ntcore.NetworkTableListener.createConnectionListener(
             inst, True, self._on_connection
         )
@@ -309,7 +292,6 @@ class Service:
             self._connection_listener.close()
             self._connection_listener = None
         if self.inputs is not None:
-            self._wake.inputs = None
             self.inputs.close()
         if self.outputs is not None:
             self.outputs.close()
@@ -349,7 +331,7 @@ class Service:
             yield self
         finally:
             stop_event.set()
-            self._wake.set()
+            self.wake()
             thread.join(timeout=5.0)
             self.stop()
             if self._thread_error is not None:
@@ -594,7 +576,13 @@ class Service:
         self._connection_events.append(
             (event.is_(ntcore.EventFlags.kConnected), getattr(info, "remote_ip", ""), getattr(info, "remote_port", 0))
         )
-        self._wake.set()
+        self.wake()
+
+    def wake(self) -> None:
+        """Wake the loop's wait from any thread (a connection event, a stop request); nothing
+        before start (there is no wait yet) or after stop (closed inputs ignore it)."""
+        if self.inputs is not None:
+            self.inputs.wake()
 
     def _handle_connection_events(self) -> None:
         while self._connection_events:
@@ -783,7 +771,7 @@ def run(args: argparse.Namespace) -> int:
     def request_stop(signum, _frame) -> None:
         log.info("stop_requested", signal=signal.Signals(signum).name)
         stop_event.set()
-        service._wake.set()
+        service.wake()
 
     signal.signal(signal.SIGTERM, request_stop)
     signal.signal(signal.SIGINT, request_stop)

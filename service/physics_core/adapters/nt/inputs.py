@@ -14,7 +14,7 @@ topic, as in replay: each drain's per-module values are taken in time order thro
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, NamedTuple, Sequence
+from typing import NamedTuple, Sequence
 
 import ntcore
 import wpiutil.sync as wpi_sync
@@ -69,6 +69,13 @@ def input_specs(config, extension_topics: Sequence = ()) -> list[InputSpec]:
     return specs
 
 
+def _type_now(type_strings: list[str], topics: list, index: int) -> str:
+    """A topic's type string read now and kept: it was announced before the type poller listened
+    (or not yet seen)."""
+    type_strings[index] = topics[index].getTypeString()
+    return type_strings[index]
+
+
 class NtInputs:
     """Generic subscribers for every input; ``drain()`` returns what arrived since the last call."""
 
@@ -93,7 +100,6 @@ class NtInputs:
             (spec, inst.getTopic(spec.topic).genericSubscribe(INPUT_OPTIONS)) for spec in modules
         ]
         self.combiner = ModuleStateCombiner([spec.topic for spec in modules]) if modules else None
-        self._listeners: list[ntcore.NetworkTableListener] = []
         self._value_poller: ntcore.NetworkTableListenerPoller | None = None
         self._wake_handle: int | None = None
         self._wait_handles: list[int] = []
@@ -114,14 +120,6 @@ class NtInputs:
         """Re-read every input's type string (a topic was announced, unpublished or changed)."""
         self._type_strings = [topic.getTypeString() for topic in self._topics]
         self._module_type_strings = [topic.getTypeString() for topic in self._module_topics]
-
-    def on_value(self, callback: Callable[[], None]) -> None:
-        """Call ``callback`` (on an ntcore thread) whenever any input value arrives."""
-        mask = ntcore.EventFlags.kValueAll
-        for _, sub in self._subs + self._module_subs:
-            self._listeners.append(
-                ntcore.NetworkTableListener.createListener(sub, mask, lambda _event: callback())
-            )
 
     def enable_wait(self) -> None:
         """Make ``wait()`` usable: a C++ poller on the subscribers' value events and an event for
@@ -165,9 +163,7 @@ class NtInputs:
             if not queue:
                 continue
             spec = self._subs[index][0]
-            type_string = type_strings[index]
-            if not type_string:  # announced before the poller listened (or not yet seen)
-                type_string = type_strings[index] = self._topics[index].getTypeString()
+            type_string = type_strings[index] or _type_now(type_strings, self._topics, index)
             for value in queue:
                 if value.type() == ntcore.NetworkTableType.kUnassigned:
                     continue  # the announcement of a topic, not a value
@@ -198,9 +194,7 @@ class NtInputs:
             if not queue:
                 continue
             spec = self._module_subs[position][0]
-            type_string = type_strings[position]
-            if not type_string:
-                type_string = type_strings[position] = self._module_topics[position].getTypeString()
+            type_string = type_strings[position] or _type_now(type_strings, self._module_topics, position)
             for value in queue:
                 if value.type() == ntcore.NetworkTableType.kUnassigned:
                     continue
@@ -212,11 +206,8 @@ class NtInputs:
             events.extend(combiner.push(index, server_us / 1e6, type_string, payload))
 
     def close(self) -> None:
-        """Close the listeners and the poller (a live one at exit aborts the process) and drop
-        subscribers."""
-        for listener in self._listeners:
-            listener.close()
-        self._listeners.clear()
+        """Close the pollers and the wake event (a live poller at exit aborts the process) and drop
+        the subscribers."""
         if self._topic_poller is not None:
             self._topic_poller.close()
             self._topic_poller = None
