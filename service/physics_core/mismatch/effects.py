@@ -589,11 +589,11 @@ class Latency(_SearchEffect):
             return None
         train, test = split
         late_before = onset_lags(prep, before, test)
-        late_after = onset_lags(prep, after, test)
+        every = onset_lags(prep, after, np.concatenate([train, test]))  # each step's lag on its own
+        late_after = every[train.size:]
         ok = np.isfinite(late_before) & np.isfinite(late_after)
         if int(ok.sum()) < MIN_TIMING_EVENTS:
             return None
-        every = onset_lags(prep, after, np.concatenate([train, test]))
         every = every[np.isfinite(every)]
         spread = max(_update_period_s(prep) / math.sqrt(12.0), float(np.sqrt(np.mean(every * every))))
         se = spread / math.sqrt(float(ok.sum()))

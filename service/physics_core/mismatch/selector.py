@@ -298,8 +298,8 @@ def select(
     pruned = True
     while pruned and len(chosen) > 1:
         pruned = False
-        full_pred = simulate_rows(_build(baseline, chosen), prep, "heldout")
         full_model = _build(baseline, chosen)
+        full_pred = simulate_rows(full_model, prep, "heldout")
         for i in range(len(chosen)):
             without_model = _build(baseline, chosen, skip=i)
             own = _own_evidence(chosen[i][0], prep, without_model, full_model)
