@@ -235,7 +235,6 @@ class PhysicsCore:
         self._estimator: PhysicalStateEstimator | AdvancedStateEstimator = (
             AdvancedStateEstimator() if self.profile is Profile.ADVANCED else PhysicalStateEstimator()
         )
-        self._hold_distrust = self.profile is not Profile.ADVANCED
         self._advanced = isinstance(self._estimator, AdvancedStateEstimator)
         self._predictor = StatePredictor()
         self._launch_predictor = LaunchStatePredictor(self.release_delay_s)
@@ -410,7 +409,7 @@ class PhysicsCore:
                 evidence = 1.0
             distrust = slip_factor if slip_factor >= evidence else evidence
             held = self._held_distrust
-            if distrust < held and self._hold_distrust:
+            if distrust < held and not self._advanced:
                 # Re-trust slipping wheels only as they rejoin the IMU (core/slip.py); ADVANCED
                 # judges the velocity mismatch itself and holds its BALANCED twin's distrust.
                 distrust = hold_distrust(distrust, held, self._estimator.sensor_disagreement_mps)
