@@ -29,7 +29,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import socket
 import statistics
 import subprocess
 import sys
@@ -37,11 +36,8 @@ import threading
 import time
 from pathlib import Path
 
-
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+from loopback import free_port, start_server, stop_server  # noqa: E402
 
 
 def _pct(values, q):
@@ -66,8 +62,7 @@ def robot_main(args) -> int:
     from physics_core.tools.sim_robot_publisher import DemoScenario, RobotPublisher, battery_model, robot_clock_us
 
     config = demo_config()
-    server = ntcore.NetworkTableInstance.create()
-    server.startServer("", "127.0.0.1", 0, args.port)
+    server = start_server(args.port)
     robot = RobotPublisher(server, config)
     sent: dict[int, int] = {}  # capture time (us) -> nothing; arrivals below
     arrivals = {"service": {}, "echo": {}}
@@ -129,8 +124,7 @@ def robot_main(args) -> int:
         listener_.close()
     robot.close()
     Path(args.result).write_text(json.dumps({"phases": results, "seconds": time.monotonic() - start}))
-    server.stopServer()
-    ntcore.NetworkTableInstance.destroy(server)
+    stop_server(server)
     return 0
 
 
@@ -177,7 +171,7 @@ def _measure(args, label: str, extensions, memory: bool) -> None:
     from physics_core.tools.demo import demo_config
 
     work = Path(tempfile.mkdtemp(prefix="nt-latency-"))
-    port = _free_port()
+    port = free_port()
     me = [sys.executable, os.path.abspath(__file__), "--port", str(port)]
     files = {k: str(work / k) for k in ("ready", "go", "stop", "result")}
     robot = subprocess.Popen(me + ["--role", "robot", "--ready", files["ready"], "--go", files["go"], "--result", files["result"]])
