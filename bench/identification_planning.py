@@ -5,6 +5,12 @@ Prints microseconds per call (median and 99th percentile) for: one RecursiveLeas
 planning extension's step with a capability request (constraints + one drive evaluation), and the
 whole offline fit of the real team 581 SysId recording. Figures only; no pass/fail.
 Run: ``python bench/identification_planning.py``.
+
+``--demo`` instead prints what the daemon's default extensions cost per frame on the demo config
+(mass tree, identification with the battery, planning constraints), each extension's ``prepare``
+plus ``step`` plus ``degraded_inputs`` in loop-thread CPU time, median and p99 of the best of
+``--rounds`` rounds, against the simulated demo robot (the inputs ``bench/nt_latency.py``'s robot
+publishes). Publishing the values is not counted (that is the NT adapter's cost).
 """
 
 from __future__ import annotations
@@ -102,10 +108,66 @@ def bench_offline() -> None:
     )
 
 
+def bench_demo(loops: int, rounds: int) -> None:
+    """Each default extension's CPU per frame on the demo config; the best round's figures."""
+    from physics_core.tools.daemon import build_extensions
+    from physics_core.tools.demo import demo_config
+    from physics_core.tools.sim_robot_publisher import DemoScenario, battery_model
+
+    clock = time.thread_time_ns
+    best: dict[str, tuple[float, float]] = {}
+    for _ in range(rounds):
+        config = demo_config()
+        extensions = build_extensions(config)
+        core = PhysicsCore(config.robot_model())
+        scenario = DemoScenario(config, repeat=True)
+        elevators = [m.name for m in config.mechanisms if m.kind == "linear"]
+        cpu_ns = {e.name: [] for e in extensions}
+        totals_ns = []
+        for _ in range(loops):
+            step = scenario.step()
+            volts, amps = battery_model(step.sample)
+            wave = math.sin(0.8 * step.t_s)  # RobotPublisher.publish_mechanisms
+            inputs = {"battery_voltage": volts, "total_current": amps}
+            inputs.update({f"{m.name} position": 0.4 + 0.3 * wave if m.name in elevators else 45.0 * wave
+                           for m in config.mechanisms})
+            spent = {}
+            for extension in extensions:
+                prepare = getattr(extension, "prepare", None)
+                start = clock()
+                if prepare is not None:
+                    prepare(core, inputs)
+                spent[extension.name] = clock() - start
+            state = core.update(step.sample)
+            frame = FrameContext(step.sample, state, core.analyze(), inputs, core)
+            for extension in extensions:
+                degraded = getattr(extension, "degraded_inputs", None)
+                start = clock()
+                extension.step(frame)
+                if degraded is not None:
+                    degraded()
+                spent[extension.name] += clock() - start
+                cpu_ns[extension.name].append(spent[extension.name])
+            totals_ns.append(sum(spent.values()))
+        cpu_ns["all together"] = totals_ns
+        for name, values in cpu_ns.items():
+            ordered = sorted(values[loops // 10:])  # the first tenth warms up
+            figures = (statistics.median(ordered) / 1000.0, ordered[int(0.99 * len(ordered))] / 1000.0)
+            best[name] = min(best.get(name, figures), figures)
+    print(f"demo config, CPU per frame, best of {rounds} rounds of {loops} frames:")
+    for name, (median, p99) in best.items():
+        print(f"  {name:<14} median {median:7.1f} us   p99 {p99:7.1f} us")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--loops", type=int, default=3000)
+    parser.add_argument("--demo", action="store_true", help="only the demo config's per-extension breakdown")
+    parser.add_argument("--rounds", type=int, default=3, help="rounds of --demo (the best one is printed)")
     args = parser.parse_args()
+    if args.demo:
+        bench_demo(args.loops, args.rounds)
+        return
     bench_rls(args.loops * 10)
     bench_extensions(args.loops)
     bench_offline()
