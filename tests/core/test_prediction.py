@@ -174,3 +174,35 @@ def test_pose_covariance_is_diagonal_from_the_translation_and_rotation_stds():
     assert cov[0, 0] == pytest.approx(0.09) and cov[1, 1] == pytest.approx(0.09)
     assert cov[2, 2] == pytest.approx(0.01)
     assert cov[0, 1] == 0.0 and cov[1, 0] == 0.0 and cov[0, 2] == 0.0 and cov[2, 1] == 0.0
+
+
+def _turning(t: float) -> PhysicalRobotState:
+    return PhysicalRobotState(t, Pose2(1.0 + t, -2.0, 3.0 + t), ChassisSpeeds(2.0 - t, 0.5, 1.5),
+                              Vector2(0.7, -1.1 * t), 0.3, GOOD)
+
+
+@pytest.mark.parametrize("delay, extra", [(0.12, 0.0), (0.12, 0.05), (0.0, 0.0), (0.4, 0.4), (0.1, math.inf)])
+def test_the_launch_state_is_the_predicted_state_at_release(delay, extra):
+    """The launch path builds no predicted state; it must still equal predict() at the release."""
+    launch = LaunchStatePredictor(delay)
+    reference = StatePredictor.constant_acceleration(0.5)
+    for t in (0.0, 0.02, 0.04):
+        start = _turning(t)
+        got = launch.predict(start, extra)
+        at_release = reference.predict(start, delay + (extra if extra > 0.0 else 0.0))
+        assert got == LaunchState(at_release.pose, at_release.field_velocity, at_release.timestamp_s,
+                                  got.release_delay_s, at_release.quality)
+
+
+def test_the_kept_horizon_factors_follow_the_horizon_and_the_time_constants():
+    """Alternating horizons, or a time constant changed between calls, give what a fresh predictor gives."""
+    kept = StatePredictor()
+    start = _turning(0.5)
+    for h in (0.12, 0.12, 0.3, 0.12, math.nan, 0.3):
+        got, fresh = kept.predict(start, h), StatePredictor().predict(start, h)
+        assert repr(got) == repr(fresh)
+    kept.acceleration_time_constant_s = 0.8
+    assert kept.predict(start, 0.3) == StatePredictor(acceleration_time_constant_s=0.8).predict(start, 0.3)
+    kept.confidence_time_constant_s = 0.2
+    expected = StatePredictor(acceleration_time_constant_s=0.8, confidence_time_constant_s=0.2)
+    assert kept.predict(start, 0.3) == expected.predict(start, 0.3)

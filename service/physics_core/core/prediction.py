@@ -29,13 +29,18 @@ class StatePredictor:
     """Predicts a PhysicalRobotState forward under a decaying-acceleration model."""
 
     __slots__ = (
-        "acceleration_time_constant_s",
+        "_acceleration_time_constant_s",
         "max_horizon_s",
-        "confidence_time_constant_s",
+        "_confidence_time_constant_s",
         "acceleration_uncertainty_fraction",
         "heading_drift_fraction",
         "_reason_in",
         "_reason_out",
+        "_factors_h",
+        "_decay",
+        "_gain_v",
+        "_gain_p",
+        "_confidence_factor",
     )
 
     def __init__(
@@ -57,6 +62,7 @@ class StatePredictor:
             raise ConfigurationError(
                 f"StatePredictor.confidenceHalfLife must be > 0 s, got {confidence_time_constant_s}"
             )
+        self._factors_h = math.nan
         self.acceleration_time_constant_s = acceleration_time_constant_s
         self.max_horizon_s = max_horizon_s
         self.confidence_time_constant_s = confidence_time_constant_s
@@ -65,6 +71,28 @@ class StatePredictor:
         # The last start reason and its "(predicted)" text: built once per change, not per call.
         self._reason_in = ""
         self._reason_out = "predicted"
+        self._decay = self._gain_v = self._gain_p = self._confidence_factor = math.nan
+
+    # The two time constants are properties so that setting one forgets the last horizon's
+    # exponentials (_advance keeps them keyed on the horizon alone; NaN matches no horizon).
+
+    @property
+    def acceleration_time_constant_s(self) -> float:
+        return self._acceleration_time_constant_s
+
+    @acceleration_time_constant_s.setter
+    def acceleration_time_constant_s(self, value: float) -> None:
+        self._acceleration_time_constant_s = value
+        self._factors_h = math.nan
+
+    @property
+    def confidence_time_constant_s(self) -> float:
+        return self._confidence_time_constant_s
+
+    @confidence_time_constant_s.setter
+    def confidence_time_constant_s(self, value: float) -> None:
+        self._confidence_time_constant_s = value
+        self._factors_h = math.nan
 
     @classmethod
     def constant_acceleration(cls, max_horizon_s: float = 1.0) -> StatePredictor:
@@ -78,22 +106,55 @@ class StatePredictor:
 
     def predict(self, start: PhysicalRobotState, horizon_s: float) -> PhysicalRobotState:
         """``start`` advanced by ``horizon_s`` (clamped to [0, max]); h = 0 returns ``start``."""
+        advanced = self._advance(start, horizon_s)
+        if advanced is None:
+            return start
+        timestamp_s, pose, velocity, quality, decay = advanced
+        a0x, a0y = start.field_acceleration_mps2
+        return new_state(
+            timestamp_s,
+            pose,
+            velocity,
+            _tuple_new(Vector2, (a0x * decay, a0y * decay)),
+            start.angular_acceleration_rad_per_s2 * decay,
+            quality,
+        )
+
+    def _advance(
+        self, start: PhysicalRobotState, horizon_s: float
+    ) -> tuple[float, Pose2, ChassisSpeeds, LocalizationQuality, float] | None:
+        """(time, pose, velocity, quality, acceleration decay) ``horizon_s`` ahead, or None for a
+        zero horizon: the motion shared by ``predict`` and the launch state, which needs no
+        predicted acceleration (so it builds no PhysicalRobotState)."""
         h = horizon_s
         if h == h:  # clamp_horizon(), inlined: the same comparisons, NaN passing through
             limit = self.max_horizon_s
             h = h if h < limit else limit
             h = h if h > 0.0 else 0.0
         if h == 0.0:
-            return start
-        tau = self.acceleration_time_constant_s
-        if math.isinf(tau):
-            gain_v = h
-            gain_p = 0.5 * h * h
-            decay = 1.0
+            return None
+        if h == self._factors_h:
+            # The daemon's launch horizon is the same every frame: its exponentials were computed.
+            decay = self._decay
+            gain_v = self._gain_v
+            gain_p = self._gain_p
+            confidence_factor = self._confidence_factor
         else:
-            decay = math.exp(-h / tau)
-            gain_v = tau * (1.0 - decay)
-            gain_p = tau * (h - gain_v)
+            tau = self._acceleration_time_constant_s
+            if math.isinf(tau):
+                gain_v = h
+                gain_p = 0.5 * h * h
+                decay = 1.0
+            else:
+                decay = math.exp(-h / tau)
+                gain_v = tau * (1.0 - decay)
+                gain_p = tau * (h - gain_v)
+            confidence_factor = math.exp(-h / self._confidence_time_constant_s)
+            self._factors_h = h
+            self._decay = decay
+            self._gain_v = gain_v
+            self._gain_p = gain_p
+            self._confidence_factor = confidence_factor
         v0x, v0y, omega0 = start.field_velocity
         a0x, a0y = start.field_acceleration_mps2
         px, py, ph = start.pose
@@ -115,20 +176,19 @@ class StatePredictor:
             self._reason_in = reason
             reason = self._reason_out = f"{reason} (predicted)" if reason else "predicted"
         quality = new_quality(
-            q.confidence * math.exp(-h / self.confidence_time_constant_s),
+            q.confidence * confidence_factor,
             q.translation_std_m + q.velocity_std_mps * h,
             q.rotation_std_rad + self.heading_drift_fraction * abs(omega0) * h,
             q.velocity_std_mps + self.acceleration_uncertainty_fraction * accel_norm * h,
             q.seconds_since_absolute_fix + h,
             reason,
         )
-        return new_state(
+        return (
             start.timestamp_s + h,
             _tuple_new(Pose2, (x, y, heading)),
             _tuple_new(ChassisSpeeds, (vx, vy, omega)),
-            _tuple_new(Vector2, (a0x * decay, a0y * decay)),
-            alpha0 * decay,
             quality,
+            decay,
         )
 
 
@@ -148,14 +208,13 @@ class LaunchStatePredictor:
     def predict(self, current: PhysicalRobotState, extra_delay_s: float = 0.0) -> LaunchState:
         """Release at ``release_delay_s + max(0, extra_delay_s)``; the horizon is capped at 0.5 s."""
         delay = self.release_delay_s + (extra_delay_s if extra_delay_s > 0.0 else 0.0)
-        at_release = self.predictor.predict(current, delay)
-        return new_launch_state(
-            at_release.pose,
-            at_release.field_velocity,
-            at_release.timestamp_s,
-            delay,
-            at_release.quality,
-        )
+        advanced = self.predictor._advance(current, delay)
+        if advanced is None:  # no delay: the release state is the current one
+            return new_launch_state(
+                current.pose, current.field_velocity, current.timestamp_s, delay, current.quality
+            )
+        timestamp_s, pose, velocity, quality, _decay = advanced
+        return new_launch_state(pose, velocity, timestamp_s, delay, quality)
 
 
 def pose_covariance(quality: LocalizationQuality):
