@@ -39,9 +39,12 @@ def _brake_errors(profile: str, seed: int) -> list[float]:
 def test_the_filter_rejoins_the_truth_after_a_hard_brake():
     for seed in (0, 1, 2):
         # Before the wheels' lag was predicted: worst 0.18-0.21 m/s, mean 0.16-0.18 (BALANCED 0.034).
+        # With it but the slip noise linear in the distrust (0.1-0.33 while the wheels re-sync):
+        # mean 0.056-0.074, the wheels weighing too little to pull the filter back.
         advanced = _brake_errors("ADVANCED", seed)
-        assert max(advanced) < 0.12, (seed, max(advanced))
-        assert sum(advanced) / len(advanced) < 0.09, (seed, sum(advanced) / len(advanced))
+        balanced = _brake_errors("BALANCED", seed)
+        assert max(advanced) < 0.06, (seed, max(advanced))
+        assert sum(advanced) / len(advanced) <= sum(balanced) / len(balanced), seed
 
 
 def _confidence(profile: str, seed: int, slick: bool) -> float:

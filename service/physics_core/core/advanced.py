@@ -71,6 +71,14 @@ LEARN_DISTRUST_MAX = 0.2
 LEARN_ACCEL_MAX_MPS2 = 4.0
 #: A state variance below this is clamped (keeps the covariance positive definite).
 MIN_VARIANCE = 1e-12
+#: The slip evidence's extra wheel noise grows with this power of the core's distrust: the small
+#: distrust that accelerometer noise and the wheels' re-sync after a brake raise (0.02-0.3) is not
+#: slip, and linearly it made right wheels weigh up to 30x less; full evidence still costs 3 m/s.
+SLIP_NOISE_POWER = 3
+#: Floor of the innovation-adaptive wheel noise (a fraction of wheel_noise_mps squared).
+MIN_WHEEL_NOISE_FRACTION = 0.01
+#: Time constant (s) of the mean NIS of accepted wheel readings that scales the wheel noise.
+WHEEL_NIS_TAU_S = 0.25
 
 
 class FilterTuning:
@@ -80,6 +88,7 @@ class FilterTuning:
         "wheel_noise_mps",
         "wheel_lag_s",
         "slip_wheel_noise_mps",
+        "lag_accel_floor_mps2",
         "accel_noise_mps2",
         "accel_scale_error",
         "bias_walk_mps2_per_sqrt_s",
@@ -95,6 +104,7 @@ class FilterTuning:
         wheel_noise_mps: float = 0.03,
         wheel_lag_s: float = 0.02,
         slip_wheel_noise_mps: float = 3.0,
+        lag_accel_floor_mps2: float = 0.75,
         accel_noise_mps2: float = 0.6,
         accel_scale_error: float = 0.05,
         bias_walk_mps2_per_sqrt_s: float = 0.005,
@@ -117,18 +127,23 @@ class FilterTuning:
         for name, value in (
             ("wheel_lag_s", wheel_lag_s),
             ("slip_wheel_noise_mps", slip_wheel_noise_mps),
+            ("lag_accel_floor_mps2", lag_accel_floor_mps2),
             ("accel_scale_error", accel_scale_error),
             ("bias_walk_mps2_per_sqrt_s", bias_walk_mps2_per_sqrt_s),
             ("scale_walk_per_sqrt_s", scale_walk_per_sqrt_s),
         ):
             if not (value >= 0.0) or math.isinf(value):
                 raise ValueError(f"FilterTuning.{name}: must be a finite number >= 0, got {value!r}")
-        #: Encoder noise plus unmodelled wheel behaviour at a steady speed.
+        #: Encoder noise plus unmodelled wheel behaviour at a steady speed: the most the wheels
+        #: are assumed to have; it falls (to a tenth) while their innovations show them quieter.
         self.wheel_noise_mps = wheel_noise_mps
         #: Wheels vs IMU timing mismatch: adds lag * |acceleration| to the wheel noise.
         self.wheel_lag_s = wheel_lag_s
-        #: Extra wheel noise at full slip evidence (scaled by the core's distrust).
+        #: Extra wheel noise at full slip evidence (scaled by the core's distrust cubed).
         self.slip_wheel_noise_mps = slip_wheel_noise_mps
+        #: The lag is predicted from the acceleration beyond this: below it the accelerometer
+        #: reads mostly its own noise, and a lag predicted from noise is noise in the output.
+        self.lag_accel_floor_mps2 = lag_accel_floor_mps2
         #: White accelerometer noise per sample, plus tilt and vibration.
         self.accel_noise_mps2 = accel_noise_mps2
         #: Fractional error of the accelerometer's own scale (grows the noise with |a|).
@@ -188,6 +203,7 @@ class AdvancedStateEstimator:
         self._nis_sum = 0.0
         self._nis_count = 0
         self._nis_index = 0
+        self._wheel_nis_mean = 2.0
         self._fallback = False
         self._fallback_reason = ""
         self._fallback_started_t = math.nan
@@ -285,6 +301,8 @@ class AdvancedStateEstimator:
         var = self.tuning.anchor_velocity_mps ** 2
         p[0] = p[6] = var
         self._live = True
+        # Restarted wheels earn their weight again from the full wheel noise.
+        self._wheel_nis_mean = 2.0
 
     def _restart_filter(self, zx: float, zy: float) -> None:
         """After a divergence: forget the bias (the likely culprit) and start from the wheels."""
@@ -531,11 +549,25 @@ class AdvancedStateEstimator:
             ay_f = rax * sin_h + ray * cos_h
             self._predict(dt, ax_f, ay_f, cos_h, sin_h)
             t = self.tuning
-            lag = t.wheel_lag_s * math.hypot(ax_f, ay_f)
-            slip_sigma = distrust * t.slip_wheel_noise_mps
-            r = t.wheel_noise_mps ** 2 + lag * lag
-            lag_x = t.wheel_lag_s * ax_f
-            lag_y = t.wheel_lag_s * ay_f
+            # The wheels trail the chassis by wheel_lag_s of the acceleration beyond the
+            # accelerometer's noise floor (the magnitude shrunk by it, the direction kept).
+            a_norm = math.hypot(ax_f, ay_f)
+            beyond = a_norm - t.lag_accel_floor_mps2
+            if beyond > 0.0:
+                lag = t.wheel_lag_s * beyond
+                lag_x = lag * ax_f / a_norm
+                lag_y = lag * ay_f / a_norm
+            else:
+                lag = lag_x = lag_y = 0.0
+            slip_sigma = distrust ** SLIP_NOISE_POWER * t.slip_wheel_noise_mps
+            # The wheel noise follows the recent mean NIS of accepted readings (2 expected):
+            # wheels that keep landing well inside their sigma are weighted up, down to a floor.
+            noise_fraction = 0.5 * self._wheel_nis_mean
+            if noise_fraction > 1.0:
+                noise_fraction = 1.0
+            elif noise_fraction < MIN_WHEEL_NOISE_FRACTION:
+                noise_fraction = MIN_WHEEL_NOISE_FRACTION
+            r = t.wheel_noise_mps ** 2 * noise_fraction + lag * lag
             nux = zx - x[4] * (x[0] - lag_x)
             nuy = zy - x[4] * (x[1] - lag_y)
             innovation = math.hypot(nux, nuy)
@@ -564,6 +596,9 @@ class AdvancedStateEstimator:
             self._imu_ay = s_now * ay_f
             rejection = 1.0 - 1.0 / factor if factor > 1.0 else 0.0
             self._push_nis(nis, accepted)
+            if accepted:
+                gain = dt / WHEEL_NIS_TAU_S
+                self._wheel_nis_mean += (gain if gain < 1.0 else 1.0) * (nis - self._wheel_nis_mean)
             self._rejected_s = 0.0 if accepted else self._rejected_s + dt
             if not self._finite():
                 self._enter_fallback(timestamp_s, "filter went non-finite", zx, zy)

@@ -1,0 +1,105 @@
+"""Issue 9's "no regression elsewhere": ADVANCED against BALANCED, graded against the truth.
+
+The clock going back and scenario 8's correct-radius drive are steady driving on gripping wheels
+that are right (up to the realistic 3 % radius error both profiles publish): there ADVANCED must
+follow them as closely as BALANCED. Before, it carried the accelerometer's noise twice (the lag
+predicted from the raw reading, and a wheel noise set for the worst encoders) and a small slip
+distrust de-weighted the wheels linearly.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+
+from physics_core.core.advanced import AdvancedStateEstimator, FilterTuning
+from physics_core.core.types import ChassisSpeeds, Pose2, Vector2
+from physics_core.models.robot import RobotModel
+from physics_core.simulation.robot import SensorModel
+from physics_core.simulation.validator import PhysicsValidator
+
+MODULES = ((0.35, 0.35), (0.35, -0.35), (-0.35, 0.35), (-0.35, -0.35))
+ROBOT = RobotModel(55.0, 0.7, 0.7, 0.0508, 0.22, 1.0)
+
+
+def _validator(profile: str, seed: int) -> PhysicsValidator:
+    return PhysicsValidator(ROBOT, MODULES, seed=seed, profile=profile)
+
+
+def test_after_the_clock_goes_back_the_velocity_is_as_near_the_truth_as_balanced():
+    for seed in range(5):
+        # Before: 0.081-0.101 m/s against BALANCED's 0.076 (the 3 % radius error at 2.5 m/s).
+        figures = [
+            _validator(profile, seed).clock_going_back_is_survived().metrics["worst velocity error (m/s)"]
+            for profile in ("BALANCED", "ADVANCED")
+        ]
+        assert figures[1] < figures[0] + 0.006, (seed, figures)
+
+
+def _clean_drive(profile: str, seed: int) -> list[float]:
+    """Signed speed error against the truth over scenario 8's correct-radius speed steps."""
+    validator = _validator(profile, seed)
+    sim = validator._sim(SensorModel(accelerometer_noise_mps2=0.25, module_speed_noise_mps=0.015))
+    core = validator._core()
+    errors = []
+    for speed in (1.0, 3.0, 4.5, 2.0):
+        sim.command(speed)
+        for _ in range(60):
+            validator._loop(sim, core)
+            errors.append(core.state().speed_mps - sim.true_speed_mps)
+    return errors
+
+
+def test_correct_radius_drive_is_no_worse_than_balanced_by_either_grade():
+    for seed in range(3):
+        advanced = _clean_drive("ADVANCED", seed)
+        balanced = _clean_drive("BALANCED", seed)
+        # The validator's figure, |mean signed error|: before 0.007-0.015 against 0.0022.
+        assert abs(statistics.fmean(advanced)) <= abs(statistics.fmean(balanced)), seed
+        rms = [math.sqrt(statistics.fmean(e * e for e in errors)) for errors in (advanced, balanced)]
+        assert rms[0] < 0.5 * rms[1], (seed, rms)
+
+
+def _steady(est: AdvancedStateEstimator, loops: int, ax: float, slip: float, wheel_x: float = 2.0) -> None:
+    for i in range(loops):
+        est.update(0.02 * (i + 1), Pose2(0.0, 0.0, 0.0), ChassisSpeeds(wheel_x, 0.0, 0.0),
+                   Vector2(ax, 0.0), 0.0, slip)
+
+
+def test_a_small_slip_distrust_barely_changes_the_wheels_weight():
+    # Linear in the distrust, 0.1 added 0.3 m/s to a 0.03 m/s wheel noise (100x the variance).
+    calm = AdvancedStateEstimator()
+    doubtful = AdvancedStateEstimator()
+    _steady(calm, 50, 0.0, 0.0)
+    _steady(doubtful, 50, 0.0, 0.1)
+    for est in (calm, doubtful):
+        # One wheel reading 0.05 m/s away from the filter: how far does it pull?
+        est.update(1.02, Pose2(0.0, 0.0, 0.0), ChassisSpeeds(2.05, 0.0, 0.0), Vector2(0.0, 0.0), 0.0,
+                   0.1 if est is doubtful else 0.0)
+    pulled = [est.state.field_velocity.vx_mps - 2.0 for est in (calm, doubtful)]
+    assert pulled[1] > 0.9 * pulled[0] > 0.0, pulled
+
+
+def test_no_lag_is_predicted_from_an_acceleration_inside_the_noise_floor():
+    floor = FilterTuning().lag_accel_floor_mps2
+    with_lag = AdvancedStateEstimator()
+    without = AdvancedStateEstimator(FilterTuning(wheel_lag_s=0.0))
+    for est in (with_lag, without):
+        _steady(est, 20, 0.9 * floor, 0.0)
+    assert with_lag.state.field_velocity.vx_mps == without.state.field_velocity.vx_mps
+    # ... and beyond it the lag is predicted (from the part beyond the floor).
+    for est in (with_lag, without):
+        est.update(0.42, Pose2(0.0, 0.0, 0.0), ChassisSpeeds(2.0, 0.0, 0.0), Vector2(floor + 3.0, 0.0), 0.0, 0.0)
+    assert with_lag.state.field_velocity.vx_mps > without.state.field_velocity.vx_mps
+
+
+def test_quiet_wheels_earn_weight_and_a_restart_takes_it_back():
+    est = AdvancedStateEstimator()
+    _steady(est, 1, 0.0, 0.0)
+    fresh = est._wheel_nis_mean
+    _steady(est, 100, 0.0, 0.0)
+    # Readings well inside their sigma: the mean NIS falls, the wheel noise with it.
+    assert est._wheel_nis_mean < 0.25 * fresh
+    est.reset()
+    _steady(est, 1, 0.0, 0.0)
+    assert est._wheel_nis_mean == fresh
