@@ -14,6 +14,8 @@
    miscalibrated biases, and the release-prediction error.
 3. Scenario 8's correct-radius drive graded by RMS against the truth as well as by the
    validator's signed mean (seeds 0-9 of the reference robot).
+4. Brake recovery: the mean velocity error against the truth over the 0.2-0.6 s after a
+   4.5 -> 2 m/s brake on gripping wheels (tests/advanced/test_wheel_lag.py's drive, seeds 0-9).
 """
 
 from __future__ import annotations
@@ -44,6 +46,8 @@ FIGURES = (
     ("A wrong wheel radius shows up as sensor disagreement", "6% error (m/s)", "scenario 8 6% bias (m/s)"),
     ("Release-state prediction beats aiming from the present", "predicted mean error (m)", "release error (m)"),
     ("Confidence falls without vision and recovers with it", "with vision", "confidence with vision"),
+    ("The robot clock going back mid-run is survived", "worst velocity error (m/s)",
+     "clock going back: worst velocity error a second later (m/s)"),
 )
 
 
@@ -182,6 +186,33 @@ def clean_radius_rms(seeds: int) -> None:
               f"RMS {min(rms):.4f} / {statistics.fmean(rms):.4f} / {max(rms):.4f}")
 
 
+def brake_recovery(seeds: int) -> None:
+    """Mean |velocity - truth| over the 0.2-0.6 s after a 4.5 -> 2 m/s brake (clean sensors)."""
+    from physics_core.simulation.robot import SensorModel
+
+    label, (robot, modules, _) = list(robots().items())[1]
+    clean = SensorModel(accelerometer_noise_mps2=0.25, module_speed_noise_mps=0.015)
+    print(f"\n## brake recovery, {label}, seeds 0-{seeds - 1}: mean velocity error 0.2-0.6 s after "
+          "a 4.5 -> 2 m/s brake (m/s)")
+    for profile in ("BALANCED", "ADVANCED"):
+        means = []
+        for seed in range(seeds):
+            sim = SimulatedRobot(robot, modules, seed=seed, sensors=clean)
+            core = PhysicsCore(robot, module_positions_m=modules, profile=profile)
+            errors = []
+            for speed, loops in ((1.0, 60), (3.0, 60), (4.5, 60), (2.0, 30)):
+                sim.command(speed)
+                for i in range(loops):
+                    sim.step()
+                    core.update(sim.sample())
+                    if speed == 2.0 and i >= 10:
+                        v = core.state().field_velocity
+                        truth = sim.true_velocity_mps
+                        errors.append(math.hypot(v.vx_mps - truth.x, v.vy_mps - truth.y))
+            means.append(statistics.fmean(errors))
+        print(f"- {profile:<9} {min(means):.4f} / {statistics.fmean(means):.4f} / {max(means):.4f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--samples", type=int, default=6000)
@@ -193,6 +224,7 @@ def main() -> None:
     if not args.skip_validation:
         validation(args.seeds)
         clean_radius_rms(min(args.seeds, 10))
+        brake_recovery(min(args.seeds, 10))
 
 
 if __name__ == "__main__":
