@@ -1,16 +1,26 @@
 """The fast paths behind replay's read + assemble speed give exactly what the general paths give:
 decode_wire's struct decoders against the ``structs`` decoders, on seeded random payloads with
-NaN, infinities and wrong sizes mixed in, and the assembler's kept values against rebuilt ones."""
+NaN, infinities and wrong sizes mixed in, the assembler's kept values against rebuilt ones, and
+the record scanner and the whole-recording assembly against WPILib's reader and push/assemble on
+every kind of recording the tests have (the daemon's own recording: test_daemon_recording.py)."""
 
 from __future__ import annotations
 
 import math
 import random
 import struct
+from pathlib import Path
+
+import pytest
 
 from physics_core.adapters import structs
 from physics_core.adapters.assembly import InputEvent, Invalid, SampleAssembler, decode_wire
+from physics_core.adapters.recordings.wpilog import WpilogRecorder
+from physics_core.config import load_config, parse_config
 from physics_core.core.types import ModuleState, Pose2
+from recordings.sim_log import write_sim_log
+from replay.fast_paths import assert_fast_paths_agree
+from shared_data import TEAM302_WPILOG
 
 CASES = {
     "pose": ("struct:Pose2d", structs.decode_pose2d, 24),
@@ -70,3 +80,77 @@ def test_the_assembler_keeps_decoded_values_equal_to_rebuilt_ones():
     assert sample.module_states == (ModuleState(1.0, 0.5), ModuleState(2.0, 0.0))
     assert all(type(m) is ModuleState for m in sample.module_states)
     assert any("expected a finite pose" in p.reason for p in assembly.problems)
+
+
+# --- the record scanner and the whole-recording assembly against the general paths ---------------
+
+CAMERA = parse_config({"vision": [{"name": "front"}]})
+
+
+@pytest.mark.parametrize("prefix", ["NT:", "/RealOutputs", "/AdvantageKit/RealOutputs"])
+def test_datalogmanager_and_advantagekit_logs_read_and_assemble_alike_both_ways(tmp_path, prefix):
+    path = write_sim_log(tmp_path / "sim.wpilog", prefix=prefix, loops=300)
+    assert_fast_paths_agree(path, CAMERA)
+
+
+def test_the_team302_log_reads_and_assembles_alike_both_ways():
+    config = load_config(Path(__file__).resolve().parents[2] / "config" / "team302-2024.toml")
+    assert_fast_paths_agree(TEAM302_WPILOG, config)
+
+
+def test_a_truncated_log_goes_to_the_reader_and_still_agrees(tmp_path):
+    full = write_sim_log(tmp_path / "full.wpilog", loops=60)
+    cut = tmp_path / "cut.wpilog"
+    cut.write_bytes(full.read_bytes()[:-7])
+    assert_fast_paths_agree(cut, CAMERA, scanned=False)
+
+
+def test_bad_values_go_value_by_value_and_to_the_general_assembly(tmp_path):
+    path = tmp_path / "bad.wpilog"
+    nan = float("nan")
+    with WpilogRecorder(path) as log:
+        for i in range(60):
+            t = 1_000_000 + 20_000 * i
+            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, nan if i == 20 else 0.0))
+            speeds = b"\x00" * 8 if i == 30 else (2.0, 0.0, 0.0)
+            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", speeds)
+            modules = [(2.0, 0.0)] * (3 if 40 <= i < 45 else 4)
+            log.append_struct("NT:/Catalyst/Swerve/ModuleStates", t + 200, "struct:SwerveModuleState[]", modules)
+            log.append_double("NT:/Catalyst/IMU/YawRate", t + 400 if i != 10 else t - 500_000, 0.0)
+    assert_fast_paths_agree(path, CAMERA, whole=False)
+
+
+def test_a_clock_reset_and_a_repeated_value_go_to_the_general_assembly(tmp_path):
+    path = tmp_path / "reset.wpilog"
+    with WpilogRecorder(path) as log:
+        for i in range(80):
+            t = (1_000_000 if i < 50 else 100_000) + 20_000 * i
+            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
+            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+    assert_fast_paths_agree(path, CAMERA, whole=False)
+    repeated = tmp_path / "repeated.wpilog"
+    with WpilogRecorder(repeated) as log:
+        for i in range(40):
+            t = 1_000_000 + 20_000 * (i - (i == 20))  # loop 20 stamped as loop 19 again
+            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
+            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+    assert_fast_paths_agree(repeated, CAMERA, whole=False)
+
+
+def test_limelight_power_and_late_starting_inputs_agree(tmp_path):
+    path = tmp_path / "mixed.wpilog"
+    config = parse_config({"vision": [{"name": "front", "kind": "limelight"}]})
+    with WpilogRecorder(path) as log:
+        for i in range(120):
+            t = 2_000_000 + 20_000 * i
+            if i >= 5:  # the first loops have no pose: their samples are dropped and named
+                log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.01 * i, 0.5, 0.1))
+            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (0.5, 0.0, 0.0))
+            if i < 40 or i > 90:  # the accelerometer stops for a second: stale, then back
+                log.append_struct("NT:/Catalyst/IMU/Acceleration", t + 300, "struct:Translation2d", (0.1, 0.0))
+            if i % 10 == 0:
+                log.append_double("NT:/Catalyst/Power/BatteryVoltage", t + 500, 12.0 - 0.01 * i)
+            if i % 3 == 0:
+                log.append_double_array("NT:/limelight-front/botpose_wpiblue", t - 10_000,
+                                        [0.01 * i, 0.5, 0.0, 0.0, 0.0, 5.0, 30.0, float(i % 2)])
+    assert_fast_paths_agree(path, config)

@@ -53,7 +53,10 @@ from __future__ import annotations
 
 import math
 import struct
+from bisect import bisect_right
 from dataclasses import dataclass, field
+from itertools import chain, islice
+from operator import lt
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from physics_core.adapters import structs
@@ -196,6 +199,24 @@ def _finite(*values: float) -> bool:
         elif not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)):
             return False
     return True
+
+
+_chain = chain.from_iterable
+
+
+def _all_finite_floats(values: Iterable[Any]) -> bool:
+    """Every item a float (not an int, a bool or a numpy scalar) and finite; False too when their
+    sum overflows (the caller then checks them one by one)."""
+    items = list(values)
+    if not set(map(type, items)) <= {float}:
+        return False
+    total = sum(items)
+    return total - total == 0.0  # nan for a nan or an infinity among them
+
+
+def _rising_finite_times(times: list[Any]) -> bool:
+    """Every time a finite float, each later than the one before."""
+    return _all_finite_floats(times) and all(map(lt, times, islice(times, 1, None)))
 
 
 def _as_tuple(value: Any, length: int) -> tuple | None:
@@ -521,6 +542,150 @@ class SampleAssembler:
                 current.bad = True
         return [loop for loop in loops if not loop.emitted]
 
+    def assemble_recording(self, events: Sequence[InputEvent]) -> Assembly | None:
+        """For a fresh assembler, the ``Assembly`` that ``push_all(events)`` then ``assemble()``
+        give (a recording read whole, without a daemon's batch markers), worked out per input
+        rather than per event: the same frames, observations, degraded inputs and problems.
+
+        It covers the common recording: every event a configured input's, on a finite float
+        time rising for each input, with a value the input accepts as it is, and no robot clock
+        reset. For anything else (a bad value, a repeat or a step back, a reset, more events than
+        ``max_pending``, an assembler already used) it returns None and changes nothing: the
+        caller then takes the general path, which names those. It never changes the assembler."""
+        if self._pending or self._last_loop is not None or self._held or self._problems:
+            return None
+        if len(events) > self.max_pending:
+            return None
+        columns: dict[str, list[int]] = {key: [] for key in self._known_keys}
+        try:
+            for order, event in enumerate(events):
+                columns[event.key].append(order)
+        except KeyError:
+            return None  # an input not configured: the general path names it
+        times: dict[str, list[float]] = {}
+        values: dict[str, list[Any]] = {}
+        for key, orders in columns.items():
+            if not orders:
+                continue
+            key_times = [events[i].timestamp_s for i in orders]
+            key_values = [events[i].value for i in orders]
+            if not _rising_finite_times(key_times):
+                return None
+            checked = self._accepted_as_they_are(key, key_values)
+            if checked is None:
+                return None
+            times[key], values[key] = key_times, checked
+        drivetrain = sorted(
+            (events[i].timestamp_s, i, key) for key in DRIVETRAIN_KEYS for i in columns[key]
+        )
+        if not self._no_clock_reset(events, columns):
+            return None
+        return self._assemble_columns(drivetrain, columns, times, values)
+
+    def _accepted_as_they_are(self, key: str, values: list[Any]) -> list[Any] | None:
+        """``values`` as ``push`` queues them when every one is accepted (the same objects, for the
+        core inputs: only values already of their input's exact type are taken here), else None."""
+        shape = _SHAPES.get(key) or (_SHAPES["pose"] if key in self._vision_keys else None)
+        if shape is not None:
+            kind = shape[0]
+            for value in values:
+                if type(value) is not kind:
+                    return None
+            return values if _all_finite_floats(_chain(values)) else None
+        if key == "module_states":
+            count = self.module_count
+            for value in values:
+                if type(value) is not tuple or (count is not None and len(value) != count):
+                    return None
+            states = list(_chain(values))
+            for state in states:
+                if type(state) is not ModuleState:
+                    return None
+            return values if _all_finite_floats(_chain(states)) else None
+        if key in _SCALAR_KEYS:
+            return values if _all_finite_floats(values) else None
+        checked = [_validate_declared(self.extension_inputs[key], value) for value in values]
+        for value in checked:
+            if isinstance(value, Invalid):
+                return None
+        return checked
+
+    def _no_clock_reset(self, events: Sequence[InputEvent], columns: dict[str, list[int]]) -> bool:
+        """True when no drivetrain value, in arrival order, is more than ``clock_reset_s`` behind
+        the newest before it (with each input's times rising, the only reset ``push`` can see)."""
+        newest = -math.inf
+        reset_s = self.clock_reset_s
+        for order in sorted(columns["pose"] + columns["chassis_speeds"]):
+            t = events[order].timestamp_s
+            if t < newest - reset_s:
+                return False
+            if t > newest:
+                newest = t
+        return True
+
+    def _assemble_columns(self, drivetrain, columns, times, values) -> Assembly:
+        """``assemble()``'s loop finding and frames (see there) over each input's (time, value)
+        columns: the value an input holds at a loop is its last one at or before the loop's end."""
+        window_s, hold_s = self.loop_window_s, self.hold_s
+        loops: list[list] = []  # [time, its first drivetrain key, both keys in, first arrival order]
+        for t, order, key in drivetrain:
+            if loops:
+                current = loops[-1]
+                if not current[2] and key != current[1] and t - current[0] <= window_s:
+                    current[2] = True
+                    if order < current[3]:
+                        current[3] = order
+                    continue
+            loops.append([t, key, False, order])
+        vision = sorted(
+            (order, key) for key in self._vision_keys for order in columns[key]
+        )
+        vision_at = {key: dict(zip(columns[key], zip(times[key], values[key]))) for key in self._vision_keys
+                     if key in times}
+        held_keys = [key for key in self._configured if key in times and key not in self._vision_keys]
+        position = dict.fromkeys(held_keys, 0)
+        health = [(key, name) for key, name, camera in self._health_keys if not camera]
+        frame_inputs = self._frame_input_keys
+        frames: list[AssembledFrame] = []
+        problems: list[InputProblem] = []
+        seen, n_vision = 0, len(vision)
+        for t, _, _, first_order in loops:
+            end_s = t + window_s
+            held: dict[str, tuple[float, Any]] = {}
+            for key in held_keys:
+                key_times = times[key]
+                index = bisect_right(key_times, end_s, position[key])
+                position[key] = index
+                if index:
+                    held[key] = (key_times[index - 1], values[key][index - 1])
+            observations: list[PoseObservation] = []
+            while seen < n_vision and vision[seen][0] < first_order:
+                order, key = vision[seen]
+                t_v, pose = vision_at[key][order]
+                camera = key[len("vision:"):]
+                observations.append(PoseObservation(t_v, pose, self.cameras[camera], f"vision {camera}"))
+                seen += 1
+            pose, speeds = held.get("pose"), held.get("chassis_speeds")
+            if pose is None or speeds is None:
+                reason, key = ("no pose yet", "pose") if pose is None else ("no chassis speeds yet", "chassis_speeds")
+                problems.append(InputProblem(key, t, f"sample at {t:.3f} s dropped: {reason}"))
+                continue
+            fresh = []
+            for key in ("module_states", "acceleration", "yaw_rate"):
+                value = held.get(key)
+                fresh.append(None if value is None or t - value[0] > hold_s else value[1])
+            sample = PhysicsSample(t, pose[1], speeds[1], fresh[0], fresh[1], fresh[2])
+            degraded: dict[str, str] = {}
+            for key, name in health:
+                value = held.get(key)
+                if value is None:
+                    degraded[name] = "no value received"
+                elif t - value[0] > hold_s:
+                    degraded[f"{name} (stopped)"] = f"last value {t - value[0]:.1f} s old"
+            inputs = {key: (held[key][1] if key in held else None) for key in frame_inputs}
+            frames.append(AssembledFrame(sample, tuple(observations), inputs, degraded, False))
+        return Assembly(tuple(frames), tuple(problems))
+
     def waiting_for(self) -> frozenset[str]:
         """Inputs the newest queued loop still lacks that each of the last two loops had (the rest
         of a loop still in flight). The daemon may wait a moment for them before ``assemble()``;
@@ -767,6 +932,78 @@ def decode_wire(
         # a payload whose shape does not fit its type string (not iterable, wrong arity ...)
         return InputEvent(key, timestamp_s, Invalid(
             f"{type_string}: cannot read {_show(payload)} ({type(error).__name__}: {error})"))
+
+
+#: (key, type) -> (value type, doubles per value) of the struct inputs ``decode_batch`` decodes;
+#: 0 doubles per value: a whole number of module states, as many as the first payload holds.
+_BATCH_STRUCTS = {
+    ("pose", "struct:Pose2d"): (Pose2, 3),
+    ("chassis_speeds", "struct:ChassisSpeeds"): (ChassisSpeeds, 3),
+    ("acceleration", "struct:Translation2d"): (Vector2, 2),
+    ("module_states", "struct:SwerveModuleState[]"): (ModuleState, 0),
+}
+_new_object = object.__new__
+_set_event_key, _set_event_time, _set_event_value = (
+    InputEvent.__dict__[name].__set__ for name in ("key", "timestamp_s", "value")
+)
+
+
+def batch_shape(key: str, type_string: str, camera_kind: str = "pose2d") -> tuple | None:
+    """How ``decode_batch`` decodes this input's payloads (a recording's, all at once), or None
+    for one it leaves to ``decode_wire`` value by value: a Limelight array (its event time
+    depends on its payload), an extension input, an input under a type it does not accept."""
+    if (key, type_string) in _PLAIN_SCALARS:
+        return ("scalar", 1)
+    if key.startswith("vision:"):
+        return (Pose2, 3) if camera_kind != "limelight" and type_string == "struct:Pose2d" else None
+    return _BATCH_STRUCTS.get((key, type_string))
+
+
+def decode_batch(
+    key: str, type_string: str, camera_kind: str, shape: tuple, records: Sequence[tuple[int, int, bytes]], events: list
+) -> bool:
+    """Decode one input's recorded payloads together: ``records`` holds (index in ``events``,
+    timestamp in integer us, payload bytes), and each index gets ``decode_wire``'s event for
+    that payload. Structs of finite doubles of the usual size unpack in one call; an entry with
+    any other payload (a NaN, a short one) goes to ``decode_wire`` value by value. False when a
+    scalar payload is not one double or float: WPILib's reader refuses it (a damaged file)."""
+    slots, times_us, raws = zip(*records)
+    kind, per_value = shape
+    blob = b"".join(raws)
+    sizes = set(map(len, raws))
+    values: Sequence[Any] | None = None
+    if kind == "scalar":
+        size, code = (8, "d") if type_string == "double" else (4, "f")
+        if sizes != {size}:
+            return False
+        values = struct.unpack(f"<{len(raws)}{code}", blob)  # the value is the float itself
+    elif len(sizes) == 1:
+        size = sizes.pop()
+        if per_value == 0:  # module states: a tuple of as many ModuleStates as the payload holds
+            per_value = size // 8 if size % 16 == 0 else -1
+        if per_value > 0 and size == 8 * per_value:
+            flat = struct.unpack(f"<{len(blob) // 8}d", blob)
+            total = sum(flat)
+            if total - total == 0.0:  # every double finite (an overflowing sum: one by one)
+                if kind is ModuleState:
+                    doubles = iter(flat)
+                    states = iter([_tuple_new(ModuleState, pair) for pair in zip(doubles, doubles)])
+                    values = list(zip(*[states] * (per_value // 2)))
+                else:
+                    doubles = iter(flat)
+                    values = [_tuple_new(kind, numbers) for numbers in zip(*[doubles] * per_value)]
+    if values is None:
+        for slot, t_us, raw in records:
+            events[slot] = decode_wire(key, t_us / 1e6, type_string, raw, camera_kind=camera_kind)
+        return True
+    new, set_key, set_time, set_value = _new_object, _set_event_key, _set_event_time, _set_event_value
+    for slot, t_us, value in zip(slots, times_us, values):
+        event = new(InputEvent)  # = InputEvent(key, t_us / 1e6, value), without the frozen __init__
+        set_key(event, key)
+        set_time(event, t_us / 1e6)
+        set_value(event, value)
+        events[slot] = event
+    return True
 
 
 def _limelight_event(key: str, timestamp_s: float, payload: Any) -> InputEvent | None:

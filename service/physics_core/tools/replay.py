@@ -72,13 +72,38 @@ class LoadedRecording:
     outputs: dict
 
 
-def load_recording(path: str | Path, config: PhysicsConfig) -> LoadedRecording:
-    """Read, assemble and wrap a recording; ``replay`` is None when it holds no drivetrain sample."""
+def load_recording(path: str | Path, config: PhysicsConfig, *, whole: bool = True) -> LoadedRecording:
+    """Read, assemble and wrap a recording; ``replay`` is None when it holds no drivetrain sample.
+    ``whole=False`` assembles event by event even where ``assemble_events`` need not (tests)."""
     with without_gc_passes():  # read + assemble: about a third less CPU time on a long recording
-        return _load_recording(path, config)
+        return _load_recording(path, config, whole)
 
 
-def _load_recording(path: str | Path, config: PhysicsConfig) -> LoadedRecording:
+def assemble_events(assembler, events: list, batch_ends: list[int], *, whole: bool = True) -> tuple[list, list[str]]:
+    """The frames and the problems (as lines) of a recording's events: pushed and assembled at
+    each daemon batch marker, so a daemon recording assembles exactly where the daemon did, or
+    all at once for a recording without them, through ``SampleAssembler.assemble_recording``
+    when it covers the recording (the same frames, several times faster)."""
+    if not batch_ends and whole:
+        assembly = assembler.assemble_recording(events)
+        if assembly is not None:
+            return list(assembly.frames), [p.describe() for p in assembly.problems]
+    frames: list = []
+    problems: list[str] = []
+    start = 0
+    ends = batch_ends or [len(events)]
+    if ends[-1] != len(events):
+        ends = [*ends, len(events)]
+    for end in ends:
+        assembler.push_all(events[start:end])
+        assembly = assembler.assemble()
+        frames.extend(assembly.frames)
+        problems.extend(p.describe() for p in assembly.problems)
+        start = end
+    return frames, problems
+
+
+def _load_recording(path: str | Path, config: PhysicsConfig, whole: bool = True) -> LoadedRecording:
     from physics_core.adapters.assembly import input_name
     from physics_core.adapters.recordings.wpilog import read_inputs
 
@@ -87,18 +112,7 @@ def _load_recording(path: str | Path, config: PhysicsConfig) -> LoadedRecording:
     extension_inputs = {key: nt_type for key, nt_type in topics.values()}
     pending = 2000 if recorded.batch_ends else max(2000, len(recorded.events) + 1)
     assembler = build_assembler(config, extension_inputs, max_pending=pending)
-    frames = []
-    problems: list[str] = []
-    start = 0
-    ends = recorded.batch_ends or [len(recorded.events)]
-    if ends[-1] != len(recorded.events):
-        ends = [*ends, len(recorded.events)]
-    for end in ends:
-        assembler.push_all(recorded.events[start:end])
-        assembly = assembler.assemble()
-        frames.extend(assembly.frames)
-        problems.extend(p.describe() for p in assembly.problems)
-        start = end
+    frames, problems = assemble_events(assembler, recorded.events, recorded.batch_ends, whole=whole)
     degraded = dict(frames[-1].degraded) if frames else {}
     sources = {input_name(k): v for k, v in recorded.sources.items()}
     return LoadedRecording(

@@ -307,6 +307,8 @@ class RecordedInputs:
     outputs: dict[str, list[tuple[int, Any]]] = field(default_factory=dict)
     undecodable: dict[str, int] = field(default_factory=dict)
     record_count: int = 0
+    #: kinematics indexes of the per-module state entries the recording has
+    modules_seen: set[int] = field(default_factory=set)
 
     @property
     def first_s(self) -> float | None:
@@ -327,10 +329,13 @@ _UNDECODED = object()
 
 class _Entry:
     """How ``read_inputs`` treats one started entry, and the last payload it read from it: a
-    payload repeated back to back (a robot standing still) is read and decoded once."""
+    payload repeated back to back (a robot standing still) is read and decoded once.
+
+    ``batch`` (the scanner's path only): how the entry's payloads decode all at once, or None;
+    ``records`` then gathers (event index, timestamp us, payload) to decode after the scan."""
 
     __slots__ = ("kind", "key", "type_string", "camera_kind", "module", "getter", "nt_type",
-                 "last_raw", "last_value", "decoded")
+                 "last_raw", "last_value", "decoded", "batch", "records")
 
     def __init__(self, kind: str, key: str, type_string: str, camera_kind: str = "", module: int = -1) -> None:
         self.kind = kind  # "marker", "output", "module" or "input"
@@ -343,25 +348,52 @@ class _Entry:
         self.last_raw: Any = None
         self.last_value: Any = None
         self.decoded: Any = _UNDECODED  # last_raw's decoded value, once decoded
+        self.batch: tuple | None = None
+        self.records: list[tuple[int, int, bytes]] = []
 
 
-def _entry_for(start, marker_names, output_prefixes, output_root, per_module, wanted, sources) -> _Entry | None:
-    """How ``read_inputs`` treats a started entry; None to skip it."""
-    name, type_string = start.name, start.type
-    if name in marker_names:
-        return _Entry("marker", "", type_string)
-    if output_prefixes and name.startswith(output_prefixes):
-        return _Entry("output", name.split(output_root, 1)[1], type_string)
-    normalised = _normalise(name)
-    if normalised in per_module:
-        sources.setdefault("module_states", "")
-        return _Entry("module", "module_states", type_string, module=per_module[normalised])
-    match = wanted.get(normalised)
-    if match is None:
-        return None
-    key, camera_kind = match
-    sources[key] = name
-    return _Entry("input", key, type_string, camera_kind)
+class _Plan:
+    """What ``read_inputs`` looks for in a recording, from the config: the same for both readers."""
+
+    def __init__(self, config, extra_topics, keep_outputs: bool) -> None:
+        from physics_core.adapters.assembly import BATCH_MARKER_ENTRY
+
+        self.wanted: dict[str, tuple[str, str]] = {}  # normalised topic -> (key, camera kind)
+        for key, topic in config.inputs.items():
+            if topic:
+                self.wanted[_normalise(topic)] = (key, "pose2d")
+        for camera in config.vision:
+            self.wanted[_normalise(camera.topic)] = (f"vision:{camera.name}", camera.kind)
+        self.extension_types: dict[str, str] = {}
+        for topic, (key, nt_type) in (extra_topics or {}).items():
+            self.wanted.setdefault(_normalise(topic), (key, "pose2d"))
+            self.extension_types[key] = nt_type
+        self.module_topics = tuple(getattr(config, "module_state_topics", ()) or ())
+        self.per_module = {_normalise(t): i for i, t in enumerate(self.module_topics)}
+        if self.per_module:
+            self.wanted.pop(_normalise(config.inputs.get("module_states", "") or "/"), None)
+        self.output_root = config.network.output_root + "/"
+        self.output_prefixes = (
+            tuple(p for p in {self.output_root, "NT:" + self.output_root}) if keep_outputs else ()
+        )
+        self.marker_names = {BATCH_MARKER_ENTRY, "NT:" + BATCH_MARKER_ENTRY}
+
+    def entry_for(self, name: str, type_string: str, sources: dict[str, str]) -> _Entry | None:
+        """How ``read_inputs`` treats a started entry; None to skip it."""
+        if name in self.marker_names:
+            return _Entry("marker", "", type_string)
+        if self.output_prefixes and name.startswith(self.output_prefixes):
+            return _Entry("output", name.split(self.output_root, 1)[1], type_string)
+        normalised = _normalise(name)
+        if normalised in self.per_module:
+            sources.setdefault("module_states", "")
+            return _Entry("module", "module_states", type_string, module=self.per_module[normalised])
+        match = self.wanted.get(normalised)
+        if match is None:
+            return None
+        key, camera_kind = match
+        sources[key] = name
+        return _Entry("input", key, type_string, camera_kind)
 
 
 def read_inputs(
@@ -370,6 +402,7 @@ def read_inputs(
     *,
     extra_topics: dict[str, tuple[str, str]] | None = None,
     keep_outputs: bool = True,
+    scanner: bool = True,
 ) -> RecordedInputs:
     """Read a .wpilog into input events for ``config``'s inputs (see the module docstring).
 
@@ -381,54 +414,36 @@ def read_inputs(
     them are known (a value of the wrong type or size is an ``Invalid`` event naming its module);
     when one of them is not in the recording at all, no module states are produced and the module
     is named in ``missing`` (nothing is invented for it).
+
+    A well-formed file is read by this module's own record scanner (``_scan``), several times
+    faster than WPILib's ``DataLogReader``; anything it does not read exactly as that reader does
+    goes to the reader (``scanner=False`` forces that, for the tests comparing the two).
     """
     with without_gc_passes():  # the events are acyclic: the collector's passes cost up to half the read
-        return _read_inputs(path, config, extra_topics, keep_outputs)
+        plan = _Plan(config, extra_topics, keep_outputs)
+        result = _scan(path, plan) if scanner else None
+        if result is None:
+            result = _read_with_reader(path, plan)
+        _name_missing(result, plan, config)
+        return result
 
 
-def _read_inputs(path, config, extra_topics, keep_outputs) -> RecordedInputs:
-    from physics_core.adapters.assembly import (
-        BATCH_MARKER_ENTRY,
-        InputEvent,
-        Invalid,
-        ModuleStateCombiner,
-        decode_wire,
-        input_name,
-        module_names,
-    )
+def _read_with_reader(path, plan: _Plan) -> RecordedInputs:
+    """The general reader: every record through WPILib's ``DataLogReader``."""
+    from physics_core.adapters.assembly import InputEvent, Invalid, ModuleStateCombiner, decode_wire
 
     source = str(path)
     reader = _open_reader(path)
     result = RecordedInputs(path=source)
-
-    wanted: dict[str, tuple[str, str]] = {}  # normalised topic -> (key, camera kind)
-    for key, topic in config.inputs.items():
-        if topic:
-            wanted[_normalise(topic)] = (key, "pose2d")
-    for camera in config.vision:
-        wanted[_normalise(camera.topic)] = (f"vision:{camera.name}", camera.kind)
-    extension_types: dict[str, str] = {}
-    for topic, (key, nt_type) in (extra_topics or {}).items():
-        wanted.setdefault(_normalise(topic), (key, "pose2d"))
-        extension_types[key] = nt_type
-    module_topics = tuple(getattr(config, "module_state_topics", ()) or ())
-    per_module = {_normalise(t): i for i, t in enumerate(module_topics)}
-    if per_module:
-        wanted.pop(_normalise(config.inputs.get("module_states", "") or "/"), None)
-    output_prefixes = tuple(
-        p for p in {config.network.output_root + "/", "NT:" + config.network.output_root + "/"}
-    )
-    marker_names = {BATCH_MARKER_ENTRY, "NT:" + BATCH_MARKER_ENTRY}
-
     entries: dict[int, _Entry] = {}
     # The daemon's NtInputs combines with the same rule; an absent module is named in ``missing``.
-    combiner = ModuleStateCombiner(module_topics, name_missing=False)
+    combiner = ModuleStateCombiner(plan.module_topics, name_missing=False)
     module_seen: set[int] = set()
     events = result.events
     append = events.append
+    extension_types = plan.extension_types
     previous: tuple | None = None
     count = 0
-    output_root = config.network.output_root + "/"
     try:
         for record in reader:
             count += 1
@@ -437,8 +452,7 @@ def _read_inputs(path, config, extra_topics, keep_outputs) -> RecordedInputs:
                 if record.isStart():
                     start = record.getStartData()
                     entries.pop(start.entry, None)
-                    started = _entry_for(start, marker_names, output_prefixes if keep_outputs else (),
-                                         output_root, per_module, wanted, result.sources)
+                    started = plan.entry_for(start.name, start.type, result.sources)
                     if started is not None:
                         entries[start.entry] = started
                 elif record.isFinish():
@@ -496,10 +510,18 @@ def _read_inputs(path, config, extra_topics, keep_outputs) -> RecordedInputs:
     except Exception as exc:
         raise RecordingError(source, f"the file is damaged part-way through ({exc})") from None
     events.extend(combiner.flush())  # the last time's module values (no value after them)
+    result.modules_seen = module_seen
+    return result
 
-    if per_module:
+
+def _name_missing(result: RecordedInputs, plan: _Plan, config) -> None:
+    """Fill ``result.missing``: each configured input the recording cannot supply, and why."""
+    from physics_core.adapters.assembly import input_name, module_names
+
+    module_topics = plan.module_topics
+    if plan.per_module:
         names = module_names(len(module_topics))
-        absent = [i for i in range(len(module_topics)) if i not in module_seen]
+        absent = [i for i in range(len(module_topics)) if i not in result.modules_seen]
         if absent:
             which = ", ".join(f"{names[i]} ({module_topics[i]})" for i in absent)
             result.missing[input_name("module_states")] = (
@@ -508,10 +530,255 @@ def _read_inputs(path, config, extra_topics, keep_outputs) -> RecordedInputs:
         result.sources["module_states"] = ", ".join(module_topics)
     for key, topic in config.inputs.items():
         if topic and key not in result.sources:
-            if key == "module_states" and per_module:
+            if key == "module_states" and plan.per_module:
                 continue
             result.missing[input_name(key)] = f"no entry for {topic} in the recording"
     for camera in config.vision:
         if f"vision:{camera.name}" not in result.sources:
             result.missing[input_name(f"vision:{camera.name}")] = f"no entry for {camera.topic} in the recording"
+
+
+# --- the record scanner --------------------------------------------------------------------------
+
+
+class _NeedsReader(Exception):
+    """Something in the file the scanner does not read exactly as WPILib's reader does."""
+
+
+def _header_table() -> tuple:
+    """Per record header byte: (unpacker of its entry id and payload size, header length,
+    timestamp length); no unpacker for a 3-byte id or size or the spare bit 7 (the reader's)."""
+    codes = {1: "B", 2: "H", 4: "I"}
+    table = []
+    for header in range(256):
+        id_len, size_len, ts_len = (header & 3) + 1, ((header >> 2) & 3) + 1, ((header >> 4) & 7) + 1
+        unpack = None
+        if header < 128 and id_len in codes and size_len in codes:
+            unpack = struct.Struct("<" + codes[id_len] + codes[size_len]).unpack_from
+        table.append((unpack, 1 + id_len + size_len + ts_len, ts_len))
+    return tuple(table)
+
+
+_HEADERS = _header_table()
+#: an 8-byte timestamp at or above this is negative as the reader's int64
+_SIGNED_TIME_LIMIT = 1 << 63
+
+
+def _fixed(fmt: str, size: int) -> Any:
+    unpack = struct.Struct(fmt).unpack
+
+    def get(raw: bytes) -> Any:
+        if len(raw) != size:
+            raise _NeedsReader  # the reader's getter raises: it reports a damaged file
+        return unpack(raw)[0]
+
+    return get
+
+
+def _array(code: str, size: int) -> Any:
+    def get(raw: bytes) -> tuple:
+        if len(raw) % size:
+            raise _NeedsReader
+        return struct.unpack(f"<{len(raw) // size}{code}", raw)
+
+    return get
+
+
+def _string(raw: bytes) -> str:
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise _NeedsReader from None
+
+
+def _boolean(raw: bytes) -> bool:
+    if len(raw) != 1:
+        raise _NeedsReader
+    return raw[0] != 0
+
+
+def _string_array(raw: bytes) -> tuple[str, ...]:
+    """``getStringArray``: a count, then each string with its length; anything left over, or
+    short, is what the reader refuses too."""
+    if len(raw) < 4:
+        raise _NeedsReader
+    count = _UINT32.unpack_from(raw, 0)[0]
+    offset, values = 4, []
+    for _ in range(count):
+        if offset + 4 > len(raw):
+            raise _NeedsReader
+        length = _UINT32.unpack_from(raw, offset)[0]
+        offset += 4
+        if offset + length > len(raw):
+            raise _NeedsReader
+        values.append(_string(raw[offset:offset + length]))
+        offset += length
+    if offset != len(raw):
+        raise _NeedsReader
+    return tuple(values)
+
+
+#: wpilog type -> the value ``DataLogReader``'s typed getter gives (a list as a tuple); a payload
+#: that getter refuses raises ``_NeedsReader``. Types not here are raw bytes.
+_GETTERS = {
+    "double": _fixed("<d", 8),
+    "float": _fixed("<f", 4),
+    "int64": _fixed("<q", 8),
+    "boolean": _boolean,
+    "string": _string,
+    "double[]": _array("d", 8),
+    "float[]": _array("f", 4),
+    "int64[]": _array("q", 8),
+    "boolean[]": lambda raw: tuple(b != 0 for b in raw),
+    "string[]": _string_array,
+}
+assert set(_GETTERS) == set(_SCALAR_GETTERS)
+
+
+def _start(payload: bytes) -> tuple[int, str, str] | None:
+    """(entry id, name, type) of a start record; None for another control record. A control
+    record the reader would read differently (malformed, or not one of the three kinds) raises."""
+    size = len(payload)
+    if size >= 17 and payload[0] == _CONTROL_START:
+        entry_id = _UINT32.unpack_from(payload, 1)[0]
+        offset, parts = 5, []
+        for _ in range(3):
+            if offset + 4 > size:
+                raise _NeedsReader
+            length = _UINT32.unpack_from(payload, offset)[0]
+            offset += 4
+            if offset + length > size:
+                raise _NeedsReader
+            parts.append(_string(payload[offset:offset + length]))
+            offset += length
+        if offset != size or entry_id >= 1 << 31:
+            raise _NeedsReader
+        return entry_id, parts[0], parts[1]
+    if (size == 5 and payload[0] == _CONTROL_FINISH) or (size >= 9 and payload[0] == _CONTROL_SET_METADATA):
+        return None
+    raise _NeedsReader
+
+
+def _scan(path, plan: _Plan) -> RecordedInputs | None:
+    """Read a recording by walking its records over the file's bytes (``wpiutil/doc/datalog.adoc``):
+    only wanted entries' payloads are sliced, and an input's struct or double payloads are decoded
+    together after the walk. The same result as ``_read_with_reader``; None for a file it does not
+    read exactly as that reader does (not a file, not a version 1.0 header, a truncated or damaged
+    record, a 3-byte id or size, a payload a typed getter refuses), which then goes to the reader."""
+    from physics_core.adapters.assembly import (
+        InputEvent,
+        Invalid,
+        ModuleStateCombiner,
+        batch_shape,
+        decode_batch,
+        decode_wire,
+    )
+
+    try:
+        with open(path, "rb") as file:
+            data = file.read()
+    except (OSError, TypeError, ValueError):
+        return None
+    n = len(data)
+    if n < 12 or data[:6] != _HEADER_MAGIC or int.from_bytes(data[6:8], "little") != _VERSION:
+        return None
+    pos = 12 + _UINT32.unpack_from(data, 8)[0]
+    result = RecordedInputs(path=str(path))
+    entries: dict[int, _Entry] = {}
+    batched: list[_Entry] = []
+    combiner = ModuleStateCombiner(plan.module_topics, name_missing=False)
+    module_seen: set[int] = set()
+    events = result.events
+    append = events.append
+    extension_types = plan.extension_types
+    headers = _HEADERS
+    get = entries.get
+    from_bytes = int.from_bytes
+    previous_id, previous_t, previous_raw = -1, -1, b""
+    count = 0
+    try:
+        while pos < n:
+            unpack, header_len, ts_len = headers[data[pos]]
+            if unpack is None:
+                return None
+            entry_id, size = unpack(data, pos + 1)
+            body = pos + header_len
+            pos = body + size
+            count += 1
+            if entry_id == 0:
+                if pos > n:
+                    return None
+                start = _start(data[body:pos])
+                if start is not None:
+                    started_id, name, type_string = start
+                    entries.pop(started_id, None)
+                    started = plan.entry_for(name, type_string, result.sources)
+                    if started is not None:
+                        entries[started_id] = started
+                        if started.kind == "input":
+                            started.batch = batch_shape(started.key, started.nt_type, started.camera_kind)
+                            if started.batch is not None:
+                                batched.append(started)
+                elif data[body] == _CONTROL_FINISH:
+                    entries.pop(_UINT32.unpack_from(data, body + 1)[0], None)
+                continue
+            entry = get(entry_id)
+            if entry is None:
+                continue
+            t_us = from_bytes(data[body - ts_len:body], "little")
+            if ts_len == 8 and t_us >= _SIGNED_TIME_LIMIT:
+                return None  # the reader reads it as a negative int64
+            raw = data[body:pos]
+            # (the reader's truncated-tail repeat never reaches here: a truncated file goes to it)
+            if entry_id == previous_id and t_us == previous_t and raw == previous_raw:
+                continue
+            previous_id, previous_t, previous_raw = entry_id, t_us, raw
+            if entry.batch is not None:
+                entry.records.append((len(events), t_us, raw))
+                append(None)  # filled after the walk
+                continue
+            kind = entry.kind
+            if kind == "marker":
+                result.batch_ends.append(len(events))
+                continue
+            if raw == entry.last_raw:
+                value, decoded = entry.last_value, entry.decoded
+            else:
+                getter = _GETTERS.get(entry.type_string)
+                value = raw if getter is None else getter(raw)
+                entry.last_raw, entry.last_value = raw, value
+                decoded = entry.decoded = _UNDECODED
+            key = entry.key
+            if kind == "output":
+                result.outputs.setdefault(key, []).append((t_us, value))
+                continue
+            t_s = t_us / 1e6
+            if kind == "module":
+                module_seen.add(entry.module)
+                for event in combiner.push(entry.module, t_s, entry.type_string, value):
+                    if isinstance(event.value, Invalid):
+                        result.undecodable[key] = result.undecodable.get(key, 0) + 1
+                    append(event)
+                continue
+            if decoded is not _UNDECODED:
+                append(InputEvent(key, t_s, decoded))
+                continue
+            event = decode_wire(
+                key, t_s, entry.nt_type, value, camera_kind=entry.camera_kind, extension_type=extension_types.get(key),
+            )
+            if event is not None:
+                append(event)
+                if entry.camera_kind != "limelight":
+                    entry.decoded = event.value
+    except (_NeedsReader, struct.error, IndexError):
+        return None
+    if pos != n:
+        return None  # a truncated last record: the reader's own handling of it
+    for entry in batched:
+        if entry.records and not decode_batch(entry.key, entry.nt_type, entry.camera_kind, entry.batch,
+                                              entry.records, events):
+            return None
+    result.record_count = count
+    events.extend(combiner.flush())
+    result.modules_seen = module_seen
     return result

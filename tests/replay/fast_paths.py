@@ -1,0 +1,44 @@
+"""The check behind the replay fast paths: a recording read by the scanner and by WPILib's reader,
+and assembled whole and event by event, must agree on everything, frame by frame."""
+
+from __future__ import annotations
+
+from physics_core.adapters.recordings import wpilog
+from physics_core.adapters.recordings.wpilog import read_inputs
+from physics_core.tools.replay import extension_topics, extensions_for, load_recording
+from physics_core.tools.wiring import build_assembler
+
+RECORDED_FIELDS = ("events", "batch_ends", "sources", "missing", "outputs", "undecodable", "record_count",
+                   "modules_seen")
+
+
+def assert_fast_paths_agree(path, config, *, scanned: bool = True, whole: bool = True) -> None:
+    """The scanner reads ``path`` as the reader does, and ``assemble_recording`` gives what
+    ``push_all`` + ``assemble`` give; ``scanned``/``whole`` say whether each fast path is expected
+    to take the recording (False: it must hand it to the general path)."""
+    topics = extension_topics(extensions_for(config))
+    general = read_inputs(path, config, extra_topics=topics, scanner=False)
+    fast = read_inputs(path, config, extra_topics=topics)
+    for name in RECORDED_FIELDS:
+        assert repr(getattr(fast, name)) == repr(getattr(general, name)), f"{path}: {name} differ"
+    assert (wpilog._scan(path, wpilog._Plan(config, topics, True)) is not None) == scanned
+
+    events = general.events
+    extension_inputs = {key: nt_type for key, nt_type in topics.values()}
+    pending = max(2000, len(events) + 1)
+    assembler = build_assembler(config, extension_inputs, max_pending=pending)
+    assembler.push_all(events)
+    slow = assembler.assemble()
+    quick = build_assembler(config, extension_inputs, max_pending=pending).assemble_recording(events)
+    assert (quick is not None) == whole, f"{path}: the whole-recording assembly was {'not ' if whole else ''}taken"
+    if quick is not None:
+        assert len(quick.frames) == len(slow.frames)
+        for index, (a, b) in enumerate(zip(quick.frames, slow.frames)):
+            assert repr(a) == repr(b), f"{path}: frame {index} differs"
+        assert repr(quick.problems) == repr(slow.problems)
+
+    a, b = load_recording(path, config), load_recording(path, config, whole=False)
+    assert (a.replay is None) == (b.replay is None)
+    if a.replay is not None:
+        assert repr(a.replay.frames) == repr(b.replay.frames)
+    assert (a.problems, a.degraded, a.sources, a.missing) == (b.problems, b.degraded, b.sources, b.missing)
