@@ -175,3 +175,36 @@ def test_a_bad_acceleration_of_the_exact_type_is_rejected(accel):
                                       modules, accel, 0.0))
     assert state.timestamp_s == 1.02 and math.isfinite(state.speed_mps)
     assert "accelerometer (invalid)" in core.health(1.02).degraded_inputs
+
+
+def test_the_core_hands_the_estimator_what_its_own_rotation_would_give():
+    """BALANCED rotates speeds and IMU once and calls update_field: every step must equal a twin
+    estimator's update() with the raw sample, missing, zero (frozen) and turning IMU included."""
+    from physics_core.core.types import ModuleState, PhysicsSample
+
+    class Checked(PhysicalStateEstimator):
+        def __init__(self):
+            super().__init__()
+            self.twin = PhysicalStateEstimator()
+            self.sample = None
+            self.steps = 0
+
+        def update_field(self, t, pose, wx, wy, amx, amy, has_accel, yaw, slip):
+            got = super().update_field(t, pose, wx, wy, amx, amy, has_accel, yaw, slip)
+            s = self.sample
+            accel = s.robot_acceleration_mps2 if has_accel else None
+            assert repr(got) == repr(self.twin.update(t, pose, s.robot_speeds, accel, yaw, slip))
+            self.steps += 1
+            return got
+
+    core = _core()
+    core._estimator = checked = Checked()
+    for i in range(120):
+        t = i * 0.02
+        heading = 0.9 * t
+        accel = None if i % 17 == 3 else (Vector2(0.0, 0.0) if 40 <= i < 50 else Vector2(1.5 - t, 0.4))
+        sample = PhysicsSample(t, Pose2(t, 0.5 * t, heading), ChassisSpeeds(2.0 + t, -0.3, 0.9),
+                               tuple(ModuleState(2.0 + t, 0.1) for _ in range(4)), accel, 0.9)
+        checked.sample = sample
+        core.update(sample)
+    assert checked.steps == 120

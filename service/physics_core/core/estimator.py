@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from physics_core.core.numerics import clamp01, java_format, saturate
+from physics_core.core.numerics import clamp01, java_format
 from physics_core.core.types import (
     UNKNOWN_STATE,
     ChassisSpeeds,
@@ -134,8 +134,11 @@ class PhysicalStateEstimator:
         full = self.kinematic_trust
         if not (acceleration_available and self.has_accelerometer):
             return full
-        s = clamp01(slip)
-        exhaustion = clamp01(self.slip_seconds / self.slip_budget_s)
+        # clamp01() twice, written out (this runs every loop): NaN passes through.
+        s = slip if slip != slip else (0.0 if slip < 0.0 else (1.0 if slip > 1.0 else slip))
+        exhaustion = self.slip_seconds / self.slip_budget_s
+        if exhaustion == exhaustion:
+            exhaustion = 0.0 if exhaustion < 0.0 else (1.0 if exhaustion > 1.0 else exhaustion)
         if exhaustion <= BUDGET_RAMP_START:
             floor = self.minimum_kinematic_trust
         else:
@@ -158,19 +161,50 @@ class PhysicalStateEstimator:
         sin_h = math.sin(heading)
         rvx = robot_speeds[0]
         rvy = robot_speeds[1]
-        wx = rvx * cos_h - rvy * sin_h
-        wy = rvx * sin_h + rvy * cos_h
-        has_accel = robot_acceleration_mps2 is not None
-        if has_accel:
+        if robot_acceleration_mps2 is not None:
             rax = robot_acceleration_mps2[0]
             ray = robot_acceleration_mps2[1]
-            amx = rax * cos_h - ray * sin_h
-            amy = rax * sin_h + ray * cos_h
-        else:
-            amx = amy = 0.0
+            return self.update_field(
+                timestamp_s,
+                pose,
+                rvx * cos_h - rvy * sin_h,
+                rvx * sin_h + rvy * cos_h,
+                rax * cos_h - ray * sin_h,
+                rax * sin_h + ray * cos_h,
+                True,
+                yaw_rate_rad_per_s,
+                slip,
+            )
+        return self.update_field(
+            timestamp_s,
+            pose,
+            rvx * cos_h - rvy * sin_h,
+            rvx * sin_h + rvy * cos_h,
+            0.0,
+            0.0,
+            False,
+            yaw_rate_rad_per_s,
+            slip,
+        )
 
-        dt = timestamp_s - self._last_t if self.initialized else math.nan
-        if self.initialized and 0.0 < dt <= self.max_sample_gap_s:
+    def update_field(
+        self,
+        timestamp_s: float,
+        pose: Pose2,
+        wx: float,
+        wy: float,
+        amx: float,
+        amy: float,
+        has_accel: bool,
+        yaw_rate_rad_per_s: float,
+        slip: float,
+    ) -> PhysicalRobotState:
+        """``update`` with the inputs already in the field frame: the wheel velocity (wx, wy) m/s
+        and, when ``has_accel``, the IMU acceleration (amx, amy) m/s^2 (0 without one). The core
+        rotates them once for the estimator and its diagnostics together."""
+        initialized = self.initialized
+        dt = timestamp_s - self._last_t if initialized else math.nan
+        if initialized and 0.0 < dt <= self.max_sample_gap_s:
             budget = self.slip_seconds + (dt if slip > SLIP_DRAIN_THRESHOLD else -dt)
             if budget < 0.0:
                 budget = 0.0
@@ -214,19 +248,18 @@ class PhysicalStateEstimator:
 
         self._vx = vx
         self._vy = vy
-        quality = self._build_quality(timestamp_s, slip)
-        self._state = new_state(
+        state = self._state = new_state(
             timestamp_s,
             pose,
             _tuple_new(ChassisSpeeds, (vx, vy, yaw_rate_rad_per_s)),
             _tuple_new(Vector2, (ax, ay)),
             alpha,
-            quality,
+            self._build_quality(timestamp_s, slip),
         )
         self._last_t = timestamp_s
         self._last_yaw = yaw_rate_rad_per_s
         self.initialized = True
-        return self._state
+        return state
 
     # --- quality ---------------------------------------------------------------------------
 
@@ -237,7 +270,7 @@ class PhysicalStateEstimator:
             staleness = t - self._fix_t
             if staleness < 0.0:
                 staleness = 0.0
-        # saturate(): NaN counts as fully saturated; inlined because this runs every loop.
+        # saturate() written out (NaN counts as fully saturated): this runs every loop.
         x = staleness / self.absolute_fix_half_life_s
         staleness_penalty = STALENESS_PENALTY * (1.0 if not x <= 1.0 else (x if x > 0.0 else 0.0))
         slip_penalty = SLIP_PENALTY * (1.0 if not slip <= 1.0 else (slip if slip > 0.0 else 0.0))
@@ -245,7 +278,8 @@ class PhysicalStateEstimator:
         disagreement_penalty = DISAGREEMENT_PENALTY * (
             1.0 if not x <= 1.0 else (x if x > 0.0 else 0.0)
         )
-        confidence = saturate(1.0 - (staleness_penalty + slip_penalty + disagreement_penalty))
+        x = 1.0 - (staleness_penalty + slip_penalty + disagreement_penalty)
+        confidence = 1.0 if x != x else (0.0 if x < 0.0 else (1.0 if x > 1.0 else x))  # saturate()
         degradation = 1.0 - confidence
         t_best, t_worst = self.translation_std_range_m
         r_best, r_worst = self.rotation_std_range_rad
@@ -259,7 +293,11 @@ class PhysicalStateEstimator:
                 self._observed_variance = None
             else:
                 velocity_std = math.sqrt(observed)
-        worst = max(staleness_penalty, slip_penalty, disagreement_penalty)
+        worst = staleness_penalty  # max() of the three, written out (none is NaN)
+        if slip_penalty > worst:
+            worst = slip_penalty
+        if disagreement_penalty > worst:
+            worst = disagreement_penalty
         if worst < REASON_THRESHOLD:
             reason = "nominal"
         elif worst == staleness_penalty:

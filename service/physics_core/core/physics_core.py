@@ -415,7 +415,19 @@ class PhysicsCore:
                 distrust = hold_distrust(distrust, held, self._estimator.sensor_disagreement_mps)
             self._held_distrust = distrust
 
-        state = self._estimator.update(t, pose, speeds, accel, yaw, distrust)
+        # The IMU acceleration in the field frame, rotated once for the estimator and the diagnostics.
+        if accel is not None:
+            rax, ray = accel
+            mx = rax * cos_h - ray * sin_h
+            my = rax * sin_h + ray * cos_h
+        else:
+            mx = my = 0.0
+        if self._advanced:
+            state = self._estimator.update(t, pose, speeds, accel, yaw, distrust)
+        else:
+            state = self._estimator.update_field(  # type: ignore[union-attr]
+                t, pose, kin_x, kin_y, mx, my, accel is not None, yaw, distrust
+            )
 
         event = None
         if disturbance is not None and accel is not None:
@@ -438,9 +450,6 @@ class PhysicsCore:
             self._prev_kin_x = kin_x
             self._prev_kin_y = kin_y
             self._last_diagnostics_t = t
-            rax, ray = accel
-            mx = rax * cos_h - ray * sin_h
-            my = rax * sin_h + ray * cos_h
             if has_history:
                 # Wheels running ahead of the fused velocity that now fall back toward it faster
                 # than the IMU says the chassis moves that way are re-gaining grip: their drop in
