@@ -1,16 +1,17 @@
 """Per-frame cost of the identification and planning extensions, and the offline identify fit.
 
-Prints microseconds per call (median and 99th percentile) for: one RecursiveLeastSquares add
-(3 parameters), the identification extension's step with two identifiers and the battery, the
+Prints microseconds of thread CPU per call (median and 99th percentile) for: one
+RecursiveLeastSquares add (3 parameters), the identification extension's step with two identifiers and the battery, the
 planning extension's step with a capability request (constraints + one drive evaluation), and the
 whole offline fit of the real team 581 SysId recording. Figures only; no pass/fail.
 Run: ``python bench/identification_planning.py``.
 
 ``--demo`` instead prints what the daemon's default extensions cost per frame on the demo config
-(mass tree, identification with the battery, planning constraints), each extension's ``prepare``
-plus ``step`` plus ``degraded_inputs`` in loop-thread CPU time, median and p99 of the best of
-``--rounds`` rounds, against the simulated demo robot (the inputs ``bench/nt_latency.py``'s robot
-publishes). Publishing the values is not counted (that is the NT adapter's cost).
+(mass tree, identification with the battery, planning constraints) against the simulated demo
+robot (the inputs ``bench/nt_latency.py``'s robot publishes): each extension's ``prepare`` plus
+``step`` plus ``degraded_inputs`` (median wall time), and all of them in thread CPU (the same
+frames with minus without the extensions), the best of ``--rounds`` rounds. Publishing the values
+is not counted (that is the NT adapter's cost).
 """
 
 from __future__ import annotations
@@ -47,9 +48,9 @@ def bench_rls(loops: int) -> None:
     times = []
     for i in range(loops):
         x = (math.sin(0.37 * i), math.cos(0.21 * i), 1.0)
-        start = time.perf_counter_ns()
+        start = time.thread_time_ns()
         rls.add(x, 2.0 * x[0] - x[1] + 0.5)
-        times.append((time.perf_counter_ns() - start) / 1000.0)
+        times.append((time.thread_time_ns() - start) / 1000.0)
     _summary("RecursiveLeastSquares.add (n=3)", times)
 
 
@@ -61,9 +62,9 @@ def _frames(extension, config, inputs_for, loops: int, name: str) -> None:
         sample = PhysicsSample(t, Pose2(0.0, 0.0, 0.0), ChassisSpeeds(1.0, 0.0, 0.0), None, Vector2(0.5, 0.0), 0.0)
         state = core.update(sample)
         frame = FrameContext(sample, state, core.analyze(), inputs_for(i), core)
-        start = time.perf_counter_ns()
+        start = time.thread_time_ns()
         extension.step(frame)
-        times.append((time.perf_counter_ns() - start) / 1000.0)
+        times.append((time.thread_time_ns() - start) / 1000.0)
     _summary(name, times)
 
 
@@ -108,55 +109,68 @@ def bench_offline() -> None:
     )
 
 
-def bench_demo(loops: int, rounds: int) -> None:
-    """Each default extension's CPU per frame on the demo config; the best round's figures."""
+def _demo_frames(loops: int, with_extensions: bool) -> tuple[dict[str, list[int]], int]:
+    """``loops`` demo frames through the core and (``with_extensions``) the default extensions:
+    each extension's wall time per frame (perf_counter, ns) and the whole loop's thread CPU (ns)."""
     from physics_core.tools.daemon import build_extensions
     from physics_core.tools.demo import demo_config
     from physics_core.tools.sim_robot_publisher import DemoScenario, battery_model
 
-    clock = time.thread_time_ns
-    best: dict[str, tuple[float, float]] = {}
+    config = demo_config()
+    extensions = build_extensions(config) if with_extensions else []
+    core = PhysicsCore(config.robot_model())
+    scenario = DemoScenario(config, repeat=True)
+    linear = {m.name for m in config.mechanisms if m.kind == "linear"}
+    clock = time.perf_counter_ns
+    spent_ns: dict[str, list[int]] = {e.name: [] for e in extensions}
+    cpu_start_ns = time.thread_time_ns()
+    for _ in range(loops):
+        step = scenario.step()
+        volts, amps = battery_model(step.sample)
+        wave = math.sin(0.8 * step.t_s)  # what RobotPublisher.publish_mechanisms sends
+        inputs = {"battery_voltage": volts, "total_current": amps}
+        for mech in config.mechanisms:
+            inputs[f"{mech.name} position"] = 0.4 + 0.3 * wave if mech.name in linear else 45.0 * wave
+        prepared = {}
+        for extension in extensions:
+            prepare = getattr(extension, "prepare", None)
+            start = clock()
+            if prepare is not None:
+                prepare(core, inputs)
+            prepared[extension.name] = clock() - start
+        state = core.update(step.sample)
+        frame = FrameContext(step.sample, state, core.analyze(), inputs, core)
+        for extension in extensions:
+            degraded = getattr(extension, "degraded_inputs", None)
+            start = clock()
+            extension.step(frame)
+            if degraded is not None:
+                degraded()
+            spent_ns[extension.name].append(prepared[extension.name] + clock() - start)
+    return spent_ns, time.thread_time_ns() - cpu_start_ns
+
+
+def bench_demo(loops: int, rounds: int) -> None:
+    """The default extensions' cost per frame on the demo config, the best of ``rounds``.
+
+    Per extension: the median wall time of its prepare + step + degraded_inputs (perf_counter
+    reads cost 0.1 us; the thread CPU clock is a 2 us system call here, more than some stages).
+    All together: thread CPU per frame of the same frames with the extensions minus without
+    them (two thread-clock reads a run), which also counts what they cost the core's caches."""
+    best: dict[str, float] = {}
+    cpu_us: list[float] = []
     for _ in range(rounds):
-        config = demo_config()
-        extensions = build_extensions(config)
-        core = PhysicsCore(config.robot_model())
-        scenario = DemoScenario(config, repeat=True)
-        elevators = [m.name for m in config.mechanisms if m.kind == "linear"]
-        cpu_ns = {e.name: [] for e in extensions}
-        totals_ns = []
-        for _ in range(loops):
-            step = scenario.step()
-            volts, amps = battery_model(step.sample)
-            wave = math.sin(0.8 * step.t_s)  # RobotPublisher.publish_mechanisms
-            inputs = {"battery_voltage": volts, "total_current": amps}
-            inputs.update({f"{m.name} position": 0.4 + 0.3 * wave if m.name in elevators else 45.0 * wave
-                           for m in config.mechanisms})
-            spent = {}
-            for extension in extensions:
-                prepare = getattr(extension, "prepare", None)
-                start = clock()
-                if prepare is not None:
-                    prepare(core, inputs)
-                spent[extension.name] = clock() - start
-            state = core.update(step.sample)
-            frame = FrameContext(step.sample, state, core.analyze(), inputs, core)
-            for extension in extensions:
-                degraded = getattr(extension, "degraded_inputs", None)
-                start = clock()
-                extension.step(frame)
-                if degraded is not None:
-                    degraded()
-                spent[extension.name] += clock() - start
-                cpu_ns[extension.name].append(spent[extension.name])
-            totals_ns.append(sum(spent.values()))
-        cpu_ns["all together"] = totals_ns
-        for name, values in cpu_ns.items():
-            ordered = sorted(values[loops // 10:])  # the first tenth warms up
-            figures = (statistics.median(ordered) / 1000.0, ordered[int(0.99 * len(ordered))] / 1000.0)
-            best[name] = min(best.get(name, figures), figures)
-    print(f"demo config, CPU per frame, best of {rounds} rounds of {loops} frames:")
-    for name, (median, p99) in best.items():
-        print(f"  {name:<14} median {median:7.1f} us   p99 {p99:7.1f} us")
+        spent_ns, with_ns = _demo_frames(loops, True)
+        _, without_ns = _demo_frames(loops, False)
+        cpu_us.append((with_ns - without_ns) / loops / 1000.0)
+        for name, values in spent_ns.items():
+            median_us = statistics.median(values[loops // 10:]) / 1000.0  # the first tenth warms up
+            best[name] = min(best.get(name, median_us), median_us)
+    print(f"demo config, per frame, best of {rounds} rounds of {loops} frames:")
+    for name, median_us in best.items():
+        print(f"  {name:<14} median {median_us:6.1f} us (wall)")
+    print(f"  {'all together':<14} {sum(best.values()):13.1f} us (sum of the medians); thread CPU with minus "
+          f"without the extensions: best {min(cpu_us):.1f} us, median of rounds {statistics.median(cpu_us):.1f} us")
 
 
 def main() -> None:

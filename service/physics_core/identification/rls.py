@@ -97,8 +97,12 @@ class RecursiveLeastSquares:
         (``lambda + x'Px`` not above 1e-12), is skipped: nothing changes and the previous residual
         is returned. (The reference lets a NaN measurement poison theta; this port does not.)
         """
-        self._check_length(regressors, "add")
-        x = [float(v) for v in regressors]
+        n = self._n
+        if regressors is None or len(regressors) != n:
+            self._check_length(regressors, "add")
+        if n == 2:
+            return self._add_pair(float(regressors[0]), float(regressors[1]), float(measurement))
+        x = list(map(float, regressors))
         y = float(measurement)
         # One sum catches any NaN or infinity (inf - inf is NaN too).
         if not math.isfinite(y + sum(x)):
@@ -111,13 +115,16 @@ class RecursiveLeastSquares:
         residual = y - sum(map(mul, self._theta, x))
         scale = residual / denominator
         new_theta = [t + v * scale for t, v in zip(self._theta, px)]
-        inv_lambda = 1.0 / self._lambda
         inv_denominator = 1.0 / denominator
-        # px_i * px_j is px_j * px_i exactly, so P stays exactly symmetric.
+        # px_i * px_j is px_j * px_i exactly, so P stays exactly symmetric. Dividing by a lambda
+        # of 1 changes nothing, so that pass is skipped.
         new_p = [
-            [(pij - pxi * pxj * inv_denominator) * inv_lambda for pij, pxj in zip(row, px)]
+            [pij - pxi * pxj * inv_denominator for pij, pxj in zip(row, px)]
             for row, pxi in zip(p, px)
         ]
+        if self._lambda != 1.0:
+            inv_lambda = 1.0 / self._lambda
+            new_p = [[pij * inv_lambda for pij in row] for row in new_p]
         if not math.isfinite(sum(new_theta) + sum(map(sum, new_p))):
             return self._last_residual
         self._theta = new_theta
@@ -126,9 +133,42 @@ class RecursiveLeastSquares:
         self._count += 1
         return residual
 
+    def _add_pair(self, x0: float, x1: float, y: float) -> float:
+        """``add`` for two parameters (the battery's fit, every frame) written out on plain
+        floats: the same operations in the same order as the general case, so the same floats,
+        at a quarter of the cost of its list comprehensions."""
+        if not math.isfinite(y + (x0 + x1)):
+            return self._last_residual
+        (p00, p01), (_, p11) = self._p  # P is exactly symmetric
+        px0 = p00 * x0 + p01 * x1
+        px1 = p01 * x0 + p11 * x1
+        denominator = self._lambda + (x0 * px0 + x1 * px1)
+        if not (denominator > _DENOMINATOR_FLOOR) or math.isinf(denominator):
+            return self._last_residual
+        t0, t1 = self._theta
+        residual = y - (t0 * x0 + t1 * x1)
+        scale = residual / denominator
+        inv_denominator = 1.0 / denominator
+        n00 = p00 - px0 * px0 * inv_denominator
+        n01 = p01 - px0 * px1 * inv_denominator
+        n11 = p11 - px1 * px1 * inv_denominator
+        if self._lambda != 1.0:
+            inv_lambda = 1.0 / self._lambda
+            n00, n01, n11 = n00 * inv_lambda, n01 * inv_lambda, n11 * inv_lambda
+        t0 += px0 * scale
+        t1 += px1 * scale
+        if not math.isfinite(t0 + t1 + (n00 + n01 + n01 + n11)):
+            return self._last_residual
+        self._theta = [t0, t1]
+        self._p = [[n00, n01], [n01, n11]]
+        self._last_residual = residual
+        self._count += 1
+        return residual
+
     def predict(self, regressors: Sequence[float]) -> float:
-        self._check_length(regressors, "predict")
-        return sum(t * float(x) for t, x in zip(self._theta, regressors))
+        if regressors is None or len(regressors) != self._n:
+            self._check_length(regressors, "predict")
+        return sum(map(mul, self._theta, map(float, regressors)))
 
     def parameters(self) -> tuple[float, ...]:
         return tuple(self._theta)
@@ -138,6 +178,16 @@ class RecursiveLeastSquares:
 
     def covariance(self) -> tuple[tuple[float, ...], ...]:
         return tuple(tuple(row) for row in self._p)
+
+    def quadratic_form(self, vector: Sequence[float]) -> float:
+        """``v' P v`` (the variance of ``v . theta`` up to the noise scale). Zero entries of ``v``
+        are skipped: the other terms are summed in the same order as the full double sum, so
+        it is the same float at a fraction of the n^2 products (a gain's gradient has two or
+        three non-zero entries)."""
+        self._check_length(vector, "quadratic_form")
+        p = self._p
+        nonzero = [(i, float(v)) for i, v in enumerate(vector) if v != 0.0]
+        return sum(vi * p[i][j] * vj for i, vi in nonzero for j, vj in nonzero)
 
     def uncertainty(self, index: int) -> float:
         """sqrt(P_ii): a relative scale (it is not calibrated to the noise level)."""

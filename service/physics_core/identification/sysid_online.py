@@ -18,7 +18,7 @@ most 10% of the gain; for kS and kG, or at most 0.01 V). An arm's gravity regres
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 from physics_core.errors import ConfigurationError
 from physics_core.identification.feedforward import GravityType, Recommendation, check_identifier_arguments, gravity_regressor
@@ -29,6 +29,17 @@ __all__ = ["AccelerationFormIdentifier"]
 _INITIAL_COVARIANCE = 1e6
 _PINNED_RELATIVE = 0.10
 _PINNED_ABSOLUTE_V = 0.01
+_GAIN_INDEX = {"kS": 0, "kV": 1, "kA": 2, "kG": 3}
+
+
+class _Derived(NamedTuple):
+    """What the fit says at one sample count: (kS, kV, kA, kG), sigmas, pinned, recommendation."""
+
+    sample_count: int
+    gains: tuple[float, float, float, float]
+    sigmas: dict[str, float]
+    pinned: dict[str, bool]
+    recommendation: Recommendation | None
 
 
 class AccelerationFormIdentifier:
@@ -57,7 +68,7 @@ class AccelerationFormIdentifier:
         self._apply_seed()
         self._sse = 0.0
         self._rejected = 0
-        self._sigma_cache: tuple[int, dict[str, float]] | None = None
+        self._derived: _Derived | None = None
 
     def _apply_seed(self) -> None:
         if self._seed is None:
@@ -89,40 +100,63 @@ class AccelerationFormIdentifier:
         regressors = [velocity, volts, sign]
         if self._gravity is not GravityType.NONE:
             regressors.append(gravity_regressor(self._gravity, angle_rad))
-        before = self._rls.sample_count
-        prior = self._rls.add(regressors, acceleration)
-        if self._rls.sample_count > before:
+        rls = self._rls
+        before = rls.sample_count
+        prior = rls.add(regressors, acceleration)
+        if rls.sample_count > before:
             # The a-priori times the a-posteriori residual is the exact SSE increment (lambda 1).
-            self._sse += prior * (acceleration - self._rls.predict(regressors))
+            self._sse += prior * (acceleration - rls.predict(regressors))
         return True
 
     def _coefficients(self) -> tuple[float, ...]:
         return self._rls.parameters()
 
-    def _gain(self, index: int) -> float:
+    def _fit_now(self) -> _Derived:
+        """The gains, sigmas, pinned flags and recommendation of the fit as it stands, kept until
+        the next sample or reset: a daemon frame asks for them several times (the gains, pinned,
+        recommendation, describe) and they change only when a sample goes in."""
+        cached = self._derived
+        count = self._rls.sample_count
+        if cached is None or cached.sample_count != count:
+            cached = self._derived = self._derive(count)
+        return cached
+
+    def _derive(self, count: int) -> _Derived:
         theta = self._coefficients()
-        beta = theta[1]
+        alpha, beta, gamma = theta[0], theta[1], theta[2]
+        n = self._count
         if beta == 0.0:
-            return 0.0
-        if index == 0:
-            return -theta[2] / beta
-        if index == 1:
-            return -theta[0] / beta
-        if index == 2:
-            return 1.0 / beta
-        return -theta[3] / beta
+            gains = (0.0, 0.0, 0.0, 0.0)
+        else:
+            gains = (-gamma / beta, -alpha / beta, 1.0 / beta, -theta[3] / beta if n == 4 else 0.0)
+        sigmas = self._compute_sigmas(theta)
+        pinned = {}
+        for k, s in sigmas.items():
+            allowance = _PINNED_RELATIVE * abs(gains[_GAIN_INDEX[k]])
+            if k in ("kS", "kG"):
+                allowance = max(allowance, _PINNED_ABSOLUTE_V)
+            pinned[k] = s <= allowance
+        ks, kv, ka, kg = gains
+        converged = count >= MINIMUM_SAMPLES_FOR_CONVERGENCE and ka > 0.0 and kv > 0.0 and all(pinned.values())
+        recommendation = None
+        if converged:
+            recommendation = Recommendation(
+                mechanism=self._name, kS=ks, kV=kv, kA=ka, kG=kg, gravity=self._gravity,
+                sample_count=count, sigma_kS=sigmas["kS"], sigma_kV=sigmas["kV"], sigma_kA=sigmas["kA"],
+            )
+        return _Derived(count, gains, sigmas, pinned, recommendation)
 
     def kS(self) -> float:
-        return self._gain(0)
+        return self._fit_now().gains[0]
 
     def kV(self) -> float:
-        return self._gain(1)
+        return self._fit_now().gains[1]
 
     def kA(self) -> float:
-        return self._gain(2)
+        return self._fit_now().gains[2]
 
     def kG(self) -> float:
-        return 0.0 if self._gravity is GravityType.NONE else self._gain(3)
+        return self._fit_now().gains[3]
 
     @property
     def sample_count(self) -> int:
@@ -138,17 +172,11 @@ class AccelerationFormIdentifier:
         return self._sse / dof if dof > 0 else math.inf
 
     def sigmas(self) -> dict[str, float]:
-        """1-sigma of each gain from the OLS covariance s^2 P, by the delta method.
+        """1-sigma of each gain from the OLS covariance s^2 P, by the delta method (kept until
+        the next sample or reset, with the rest of the fit's figures)."""
+        return dict(self._fit_now().sigmas)
 
-        Kept until the next sample or reset: a frame asks for it several times (pinned,
-        recommendation, describe) and each is a quadratic form over the covariance."""
-        cached = self._sigma_cache
-        if cached is None or cached[0] != self._rls.sample_count:
-            cached = self._sigma_cache = (self._rls.sample_count, self._compute_sigmas())
-        return dict(cached[1])
-
-    def _compute_sigmas(self) -> dict[str, float]:
-        theta = self._coefficients()
+    def _compute_sigmas(self, theta: tuple[float, ...]) -> dict[str, float]:
         alpha, beta, gamma = theta[0], theta[1], theta[2]
         s2 = self.noise_variance()
         if beta == 0.0 or not math.isfinite(s2):
@@ -161,52 +189,21 @@ class AccelerationFormIdentifier:
         }
         if n == 4:
             grads["kG"] = [0.0, theta[3] / beta**2, 0.0, -1.0 / beta]
-        cov = self._rls.covariance()
-        out = {}
-        for k, g in grads.items():
-            q = sum(g[i] * cov[i][j] * g[j] for i in range(n) for j in range(n))
-            out[k] = math.sqrt(max(0.0, q * s2))
-        return out
+        form = self._rls.quadratic_form
+        return {k: math.sqrt(max(0.0, form(g) * s2)) for k, g in grads.items()}
 
     def pinned(self) -> dict[str, bool]:
-        sig = self.sigmas()
-        gains = {"kS": self.kS(), "kV": self.kV(), "kA": self.kA(), "kG": self.kG()}
-        out = {}
-        for k, s in sig.items():
-            allowance = _PINNED_RELATIVE * abs(gains[k])
-            if k in ("kS", "kG"):
-                allowance = max(allowance, _PINNED_ABSOLUTE_V)
-            out[k] = s <= allowance
-        return out
+        return dict(self._fit_now().pinned)
 
     def is_converged(self) -> bool:
-        return (
-            self._rls.sample_count >= MINIMUM_SAMPLES_FOR_CONVERGENCE
-            and self.kA() > 0.0
-            and self.kV() > 0.0
-            and all(self.pinned().values())
-        )
+        return self._fit_now().recommendation is not None
 
     def fit(self) -> RecursiveLeastSquares:
         """The underlying fit of (alpha, beta, gamma[, delta]); treat it as read-only."""
         return self._rls
 
     def recommendation(self) -> Recommendation | None:
-        if not self.is_converged():
-            return None
-        sig = self.sigmas()
-        return Recommendation(
-            mechanism=self._name,
-            kS=self.kS(),
-            kV=self.kV(),
-            kA=self.kA(),
-            kG=self.kG(),
-            gravity=self._gravity,
-            sample_count=self._rls.sample_count,
-            sigma_kS=sig["kS"],
-            sigma_kV=sig["kV"],
-            sigma_kA=sig["kA"],
-        )
+        return self._fit_now().recommendation
 
     def describe(self) -> str:
         rec = self.recommendation()
@@ -224,4 +221,4 @@ class AccelerationFormIdentifier:
         self._apply_seed()
         self._sse = 0.0
         self._rejected = 0
-        self._sigma_cache = None
+        self._derived = None
