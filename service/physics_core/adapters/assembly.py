@@ -67,6 +67,7 @@ from physics_core.core.types import (
     Pose2,
     PoseObservation,
     Vector2,
+    slot_setters,
 )
 
 __all__ = [
@@ -649,6 +650,9 @@ class SampleAssembler:
         frames: list[AssembledFrame] = []
         problems: list[InputProblem] = []
         seen, n_vision = 0, len(vision)
+        new = object.__new__
+        sample_t, sample_pose, sample_speeds, sample_modules, sample_acceleration, sample_yaw_rate = _SAMPLE_SETTERS
+        frame_sample, frame_observations, frame_inputs_set, frame_degraded, frame_reset = _FRAME_SETTERS
         for t, _, _, first_order in loops:
             end_s = t + window_s
             held: dict[str, tuple[float, Any]] = {}
@@ -674,7 +678,13 @@ class SampleAssembler:
             for key in ("module_states", "acceleration", "yaw_rate"):
                 value = held.get(key)
                 fresh.append(None if value is None or t - value[0] > hold_s else value[1])
-            sample = PhysicsSample(t, pose[1], speeds[1], fresh[0], fresh[1], fresh[2])
+            sample = new(PhysicsSample)  # = PhysicsSample(t, pose, speeds, ...), both of those held
+            sample_t(sample, t)
+            sample_pose(sample, pose[1])
+            sample_speeds(sample, speeds[1])
+            sample_modules(sample, fresh[0])
+            sample_acceleration(sample, fresh[1])
+            sample_yaw_rate(sample, fresh[2])
             degraded: dict[str, str] = {}
             for key, name in health:
                 value = held.get(key)
@@ -683,7 +693,13 @@ class SampleAssembler:
                 elif t - value[0] > hold_s:
                     degraded[f"{name} (stopped)"] = f"last value {t - value[0]:.1f} s old"
             inputs = {key: (held[key][1] if key in held else None) for key in frame_inputs}
-            frames.append(AssembledFrame(sample, tuple(observations), inputs, degraded, False))
+            frame = new(AssembledFrame)  # = AssembledFrame(sample, observations, inputs, degraded, False)
+            frame_sample(frame, sample)
+            frame_observations(frame, tuple(observations))
+            frame_inputs_set(frame, inputs)
+            frame_degraded(frame, degraded)
+            frame_reset(frame, False)
+            frames.append(frame)
         return Assembly(tuple(frames), tuple(problems))
 
     def waiting_for(self) -> frozenset[str]:
@@ -761,6 +777,12 @@ class SampleAssembler:
         self._reset_pending = False
         return frame
 
+
+#: The slot setters of the frames ``assemble_recording`` builds without the frozen __init__
+#: (checked against the classes' field order at import).
+_SAMPLE_SETTERS = slot_setters(PhysicsSample, "timestamp_s", "pose", "robot_speeds", "module_states",
+                               "robot_acceleration_mps2", "yaw_rate_rad_per_s")
+_FRAME_SETTERS = slot_setters(AssembledFrame, "sample", "observations", "inputs", "degraded", "clock_reset")
 
 #: key -> (value type, number of fields, what a bad value is told it should be)
 _SHAPES = {
