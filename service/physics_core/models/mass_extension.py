@@ -81,6 +81,9 @@ class MassTreeExtension:
         self._arrived: set[str] = set()
         self._invalid: set[str] = set()
         self._keys = tuple((input_key(m.name), m.name) for m in mechanisms)
+        #: the value object last absorbed for each mechanism: the daemon hands prepare and step
+        #: the same mapping, so step finds the very same objects and has nothing to redo.
+        self._seen: dict[str, Any] = {m.name: None for m in mechanisms}
         self.tree = ArticulatedRobotModel(chassis, mechanism_links(mechanisms, self._positions), chassis_com)
         self.stability = StabilityModel(self.tree)
         self._link_suffixes = tuple((m.name, f"Mass/Links/{m.name}/FieldPose") for m in mechanisms)
@@ -100,10 +103,12 @@ class MassTreeExtension:
 
     def _absorb(self, inputs: Mapping[str, Any]) -> None:
         """Take the latest positions; an unusable value keeps the last good one and is named."""
+        seen = self._seen
         for key, name in self._keys:
             value = inputs.get(key)
-            if value is None:
-                continue
+            if value is None or value is seen[name]:
+                continue  # absent, or the object this same frame's prepare already took
+            seen[name] = value
             if not _usable(value):
                 self._invalid.add(name)
                 continue
@@ -153,10 +158,9 @@ class MassTreeExtension:
             out.append(TelemetryValue("Mass/CenterOfMass", "struct:Translation3d", com))
         acceleration = to_robot_frame(state.field_acceleration_mps2, pose.heading_rad)
         if _all_finite(acceleration):
-            margin = self.stability.tip_margin_m(acceleration)
+            margin, loads = self.stability.tip_margin_and_wheel_loads(acceleration)
             if math.isfinite(margin):
                 out.append(TelemetryValue("Stability/TipMarginMeters", "double", margin, "m"))
-            loads = self.stability.wheel_loads_n(acceleration)
             if _all_finite(loads):
                 out.append(TelemetryValue("Stability/WheelLoadsNewtons", "double[]", loads))
         robot_pose = (pose.x_m, pose.y_m, pose.heading_rad)

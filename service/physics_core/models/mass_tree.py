@@ -330,8 +330,8 @@ class ArticulatedRobotModel:
         # Each link's frame is (joint, placement in that joint's frame): a moving link owns its
         # joint (placement identity); a fixed link rides on its parent's joint at an offset.
         frame_of: dict[str, tuple[int, pin.SE3]] = {}
-        # (link, supplier, first q index); custom links fill 7 entries, the others one.
-        bindings: list[tuple[MechanismModel, Callable[[], Any], int]] = []
+        # (link, supplier, first q index, custom?); custom links fill 7 entries, the others one.
+        bindings: list[tuple[MechanismModel, Callable[[], Any], int, bool]] = []
         frame_ids: dict[str, int] = {}
         for link in order:
             if link.parent is None:
@@ -352,7 +352,7 @@ class ArticulatedRobotModel:
                     joint = pin.JointModelFreeFlyer()
                 joint_id = model.addJoint(parent_joint, joint, placement, link.name)
                 model.appendBodyToJoint(joint_id, inertia, pin.SE3.Identity())
-                bindings.append((link, link.source, model.joints[joint_id].idx_q))
+                bindings.append((link, link.source, model.joints[joint_id].idx_q, link.kind == CUSTOM))
                 frame_of[link.name] = (joint_id, pin.SE3.Identity())
             joint_id, frame_placement = frame_of[link.name]
             frame_ids[link.name] = model.addFrame(
@@ -377,19 +377,19 @@ class ArticulatedRobotModel:
         """
         q = self._q
         rejected: list[str] = []
-        for link, source, index in self._bindings:
+        for link, source, index, custom in self._bindings:
             value = source()
-            if link.kind == CUSTOM:
+            if custom:
                 if not _set_custom(q, index, value):
                     rejected.append(link.name)
-            elif _finite(value):
-                q[index] = value
+            elif value.__class__ is float and value - value == 0.0 or _finite(value):
+                q[index] = value  # (a finite plain float, the daemon's case, skips _finite's checks)
             else:
                 rejected.append(link.name)
         if self._links:
             com = pin.centerOfMass(self._model, self._data, q, False)
             pin.updateFramePlacements(self._model, self._data)
-            self._com = (float(com[0]), float(com[1]), float(com[2]))
+            self._com = tuple(com.tolist())
         # With no links the chassis CoM is the answer exactly (Pinocchio's m*c/m can be an ulp
         # off), so the stability limits equal DrivetrainModel's bit for bit.
         self._rejected = tuple(rejected)

@@ -139,7 +139,17 @@ class StabilityModel:
     def wheel_loads_n(self, acceleration_mps2: Sequence[float] | None = None) -> tuple[float, float, float, float]:
         """Normal load on each wheel (FL, FR, BL, BR), N, by the bilinear split of the weight
         about the ZMP; a lifted wheel reads 0 (so the sum is then no longer the weight)."""
+        return self._loads_about(*self.zero_moment_point(acceleration_mps2))
+
+    def tip_margin_and_wheel_loads(
+        self, acceleration_mps2: Sequence[float] | None = None
+    ) -> tuple[float, tuple[float, float, float, float]]:
+        """``(tip_margin_m(a), wheel_loads_n(a))`` from one zero-moment point: the mass tree
+        publishes both every frame."""
         zx, zy = self.zero_moment_point(acceleration_mps2)
+        return min(self._half_length_m - abs(zx), self._half_width_m - abs(zy)), self._loads_about(zx, zy)
+
+    def _loads_about(self, zx: float, zy: float) -> tuple[float, float, float, float]:
         px = zx / self._half_length_m if self._half_length_m > 0.0 else 0.0
         py = zy / self._half_width_m if self._half_width_m > 0.0 else 0.0
         quarter = self._weight_n / 4.0
