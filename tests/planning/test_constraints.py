@@ -169,3 +169,49 @@ def test_an_absurd_battery_reading_is_no_limit_rather_than_infinity_in_the_sente
     power = PowerPredictor(lambda: 0.0, lambda: -3.6e306)
     limits = PhysicsConstraints(snapshot(), power=power, acceleration_current_a_per_mps2=5.0)
     assert "Infinity" not in limits.explain() and limits.speed_scale() == 1.0
+
+
+def test_every_evaluation_reads_as_a_fresh_constraints_would_through_changing_inputs():
+    # The sentence is kept while its words' inputs stay the same, and the drivetrain's cap while
+    # the model is the same object: neither may outlive a change.
+    amps = [40.0]
+    power = PowerPredictor(lambda: amps[0], lambda: 12.6 - 0.02 * amps[0], 0.02, 7.5)
+    tree_stability = StabilityModel.of_chassis_only(ROBOT)
+    source = snapshot()
+    kept = PhysicsConstraints(source, tree_stability, power)
+    steps = [
+        dict(confidence=0.5, reason="no absolute fix yet"),
+        dict(confidence=0.5, reason="no absolute fix yet"),
+        dict(confidence=0.5, reason="vision stale"),
+        dict(confidence=0.3, reason="vision stale"),
+        dict(confidence=0.3, reason="vision stale", slip=0.4),
+        dict(confidence=0.3, reason="vision stale", slip=0.6),
+        dict(confidence=0.95, reason="vision fresh"),
+        dict(confidence=0.95, reason="vision fresh", accel=(13.0, 0.0)),
+        dict(confidence=0.95, reason="vision fresh", accel=(13.5, 0.0)),
+        dict(confidence=0.95, reason="vision fresh"),
+    ]
+    for i, step in enumerate(steps * 2):
+        amps[0] = 40.0 if i % 3 else 330.0  # over the budget every third frame
+        fresh_source = snapshot(**step)
+        source.current_state, source.current_analysis = fresh_source.current_state, fresh_source.current_analysis
+        if i == len(steps):
+            source.robot = RobotModel(60.0, 0.8, 0.8, com_height_m=0.25, friction_coefficient=0.5)
+        fresh = PhysicsConstraints(source, tree_stability, power)
+        assert kept.evaluate() == fresh.evaluate(), step
+
+
+def test_the_drivetrain_cap_follows_a_new_model_object():
+    class Swapping(Snapshot):
+        def __init__(self):
+            super().__init__(snapshot().current_state, snapshot().current_analysis)
+            self.model = DrivetrainModel(ROBOT)
+
+        def drivetrain_model(self) -> DrivetrainModel:
+            return self.model
+
+    source = Swapping()
+    limits = PhysicsConstraints(source, None, usable_fraction=1.0)
+    assert limits.max_acceleration_mps2() == pytest.approx(G)
+    source.model = DrivetrainModel(RobotModel(60.0, 0.8, 0.8, com_height_m=0.25, friction_coefficient=0.5))
+    assert limits.max_acceleration_mps2() == pytest.approx(0.5 * G)

@@ -75,6 +75,11 @@ class PhysicsConstraints:
         self._minimum_scale = float(minimum_speed_scale)
         self._amps_per_accel = float(acceleration_current_a_per_mps2)
         self._confidence_scaling = bool(confidence_scaling)
+        #: (drivetrain model, its max safe acceleration at the usable fraction): fixed for a model
+        self._static_cap: tuple[object, float] | None = None
+        #: (scale, cap, reasons) -> the sentence last built from them: the words change far less
+        #: often than the frames (the demo robot's read the same for seconds at a time)
+        self._last_sentence: tuple[tuple, str] | None = None
 
     # --- the inputs, each read defensively ---------------------------------------------------
 
@@ -109,7 +114,11 @@ class PhysicsConstraints:
         return self._cap(self._headroom_a(), field_direction)
 
     def _cap(self, headroom: float | None, field_direction: Sequence[float] | None) -> float:
-        limit = self._physics.drivetrain_model().max_safe_acceleration_mps2(self._fraction)
+        drivetrain = self._physics.drivetrain_model()
+        static = self._static_cap
+        if static is None or static[0] is not drivetrain:
+            static = self._static_cap = (drivetrain, drivetrain.max_safe_acceleration_mps2(self._fraction))
+        limit = static[1]
         if self._stability is not None:
             worst = self._stability.worst_case_acceleration_mps2() * self._fraction
             if not math.isnan(worst):
@@ -178,7 +187,13 @@ class PhysicsConstraints:
             reasons.append(f"tip margin {java_format(margin * 1000.0, 0)} mm")
         if not reasons:
             return "no limit binding - full speed and acceleration available"
-        return (
+        key = (scale, math.copysign(1.0, scale), cap, reasons)  # -0.0 == 0.0, but reads "-0%"
+        last = self._last_sentence
+        if last is not None and last[0] == key:
+            return last[1]
+        sentence = (
             f"speed scaled to {java_format(scale * 100.0, 0)}%, accel capped at "
             f"{java_format(cap, 1)} m/s^2: " + "; ".join(reasons)
         )
+        self._last_sentence = (key, sentence)
+        return sentence

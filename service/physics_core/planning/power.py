@@ -113,8 +113,13 @@ class PowerPredictor:
         return self.predicted_voltage_v(extra_current_a) >= self._floor_v
 
     def headroom_a(self) -> float:
-        """Extra current before the floor; negative when already below it (the amount to shed)."""
-        return (self.open_circuit_v() - self._floor_v) / self._r_ohm - self.present_current_a()
+        """Extra current before the floor; negative when already below it (the amount to shed).
+
+        Each present reading is taken once (the constraints ask every frame):
+        ``(open_circuit_v() - floor) / R - present_current_a()`` on the same two numbers."""
+        current_a = float(self._current())
+        open_circuit_v = float(self._voltage()) + current_a * self._r_ohm
+        return (open_circuit_v - self._floor_v) / self._r_ohm - current_a
 
     def plan(self, *demands: PowerDemand) -> PowerPlan:
         """Pack demands, in the order given, into waves that each fit today's headroom."""
