@@ -69,3 +69,27 @@ def test_wait_after_close_is_an_error_and_wake_is_harmless(rig):
     inputs.wake()  # a stop request racing shutdown must not crash
     with pytest.raises(RuntimeError, match="enable_wait"):
         inputs.wait(0.01)
+
+
+def test_wait_leaves_the_values_for_drain_and_drain_without_raw_gives_the_same_events(rig):
+    server, inputs, pub = rig
+    # the server announces the topic once it has the subscription: no value is sent before that
+    assert wait_for(lambda: inputs.inst.getTopic(TOPIC).getTypeString() == "double", 5.0)
+    for i in range(3):
+        pub.set(11.0 + i, 4_000_000 + i * 20_000)
+        server.flush()  # one robot loop each: values set between two sends are coalesced
+        time.sleep(0.03)
+    assert inputs.wait(2.0)
+    events, raw = [], []
+
+    def all_three() -> bool:
+        more_events, more_raw = inputs.drain(keep_raw=False)
+        events.extend(more_events)
+        raw.extend(more_raw)
+        return len(events) >= 3
+
+    assert wait_for(all_three, 2.0), events
+    assert raw == []
+    assert [(e.key, e.timestamp_s, e.value) for e in events] == [
+        ("battery_voltage", 4.0 + i * 0.02, 11.0 + i) for i in range(3)
+    ]

@@ -265,7 +265,7 @@ class Service:
         self.inst = inst
         self.inputs = NtInputs(inst, input_specs(self.config, self._ext_topics))
         self.outputs = NtOutputs(inst, self.root)
-        # the loop waits on a C++ poller of the input values (no Python call per value)
+        # the loop waits on the C++ poller of the input values (no Python call per value)
         self.inputs.enable_wait()
         self._connection_listener = ntcore.NetworkTableListener.createConnectionListener(
             inst, True, self._on_connection
@@ -360,7 +360,8 @@ class Service:
         offset = self.inst.getServerTimeOffset()
         if offset is not None:
             self._offset_us = offset
-        events, raw = self.inputs.drain()
+        keep_raw = self.recorder is not None
+        events, raw = self.inputs.drain(keep_raw)
         arrival_us = ntcore._now()
         self.assembler.push_all(events)
         # The first value of a loop wakes us while the rest of it may still be in ntcore's
@@ -375,7 +376,7 @@ class Service:
                 self.settle_waits += 1
                 waited = True
             self.inputs.wait(remaining)
-            more, more_raw = self.inputs.drain()
+            more, more_raw = self.inputs.drain(keep_raw)
             self.assembler.push_all(more)
             raw.extend(more_raw)
         if raw and self.recorder is not None:
