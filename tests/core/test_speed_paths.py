@@ -208,3 +208,27 @@ def test_the_core_hands_the_estimator_what_its_own_rotation_would_give():
         checked.sample = sample
         core.update(sample)
     assert checked.steps == 120
+
+
+def test_health_names_the_profile_it_is_given_even_when_it_changes():
+    """The (profile, detail) pair is named once per profile, not once per core."""
+    from physics_core.core.physics_core import Profile
+
+    core = _core()
+    core.update(_sample(1.0, 0.0))
+    assert core.health(1.0).describe() == "healthy (BALANCED)"
+    core.profile = Profile.SYSTEMCORE
+    assert core.health(1.0).describe() == "healthy (BALANCED, SYSTEMCORE is reserved)"
+    core.profile = Profile.MINIMAL
+    assert (core.health(1.0).profile, core.health(1.0).profile_detail) == ("MINIMAL", "")
+
+
+@pytest.mark.parametrize("confidence, level", [(1.0, "HIGH"), (0.75, "HIGH"), (0.7499, "MODERATE"),
+                                               (0.45, "MODERATE"), (0.4499, "LOW"), (0.15, "LOW"),
+                                               (0.1499, "LOST"), (-1.0, "LOST"), (math.nan, "LOST")])
+def test_the_confidence_level_thresholds(confidence, level):
+    """Quality.level and ConfidenceLevel.from_confidence share one rule (a module function)."""
+    from physics_core.core.types import ConfidenceLevel
+
+    quality = LocalizationQuality(confidence, 0.1, 0.1, 0.1, 1.0, "x")
+    assert quality.level is ConfidenceLevel.from_confidence(confidence) is ConfidenceLevel[level]

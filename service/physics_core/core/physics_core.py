@@ -267,6 +267,9 @@ class PhysicsCore:
         self.dropped_sample_count = 0
         self.clock_reset_count = 0
         self._notice_t: float | None = None
+        # health()'s (profile, detail) for a non-ADVANCED profile, and the profile it names.
+        self._named_profile: Profile | None = None
+        self._profile_name = ("", "")
         self._reset_pipeline()
 
     # --- lifecycle -------------------------------------------------------------------------
@@ -598,11 +601,14 @@ class PhysicsCore:
         if self._advanced:
             profile, detail = self._estimator.health_profile()
         else:
-            # SYSTEMCORE is reserved and runs BALANCED: health names what actually runs.
-            if self.profile is Profile.SYSTEMCORE:
-                profile, detail = Profile.BALANCED.value, ", SYSTEMCORE is reserved"
-            else:
-                profile, detail = self.profile.value, ""
+            if self.profile is not self._named_profile:  # named once: enum lookups cost ~1 us a frame
+                self._named_profile = self.profile
+                # SYSTEMCORE is reserved and runs BALANCED: health names what actually runs.
+                if self.profile is Profile.SYSTEMCORE:
+                    self._profile_name = (Profile.BALANCED.value, ", SYSTEMCORE is reserved")
+                else:
+                    self._profile_name = (self.profile.value, "")
+            profile, detail = self._profile_name
         return new_health(
             self._estimator.initialized,
             age,

@@ -96,14 +96,27 @@ class ConfidenceLevel(enum.Enum):
 
     @staticmethod
     def from_confidence(confidence: float) -> ConfidenceLevel:
-        # Comparisons with NaN are false, so a NaN confidence falls through to LOST.
-        if confidence >= 0.75:
-            return ConfidenceLevel.HIGH
-        if confidence >= 0.45:
-            return ConfidenceLevel.MODERATE
-        if confidence >= 0.15:
-            return ConfidenceLevel.LOW
-        return ConfidenceLevel.LOST
+        return _confidence_level(confidence)
+
+
+_HIGH = ConfidenceLevel.HIGH
+_MODERATE = ConfidenceLevel.MODERATE
+_LOW = ConfidenceLevel.LOW
+_LOST = ConfidenceLevel.LOST
+
+
+def _confidence_level(confidence: float) -> ConfidenceLevel:
+    """``ConfidenceLevel.from_confidence``. A module function over module constants: anything
+    looked up on an enum class (a member, the static method) costs ~0.2 us, and Quality/Level
+    asks every frame."""
+    # Comparisons with NaN are false, so a NaN confidence falls through to LOST.
+    if confidence >= 0.75:
+        return _HIGH
+    if confidence >= 0.45:
+        return _MODERATE
+    if confidence >= 0.15:
+        return _LOW
+    return _LOST
 
 
 @dataclass(frozen=True, slots=True)
@@ -119,7 +132,7 @@ class LocalizationQuality:
 
     @property
     def level(self) -> ConfidenceLevel:
-        return ConfidenceLevel.from_confidence(self.confidence)
+        return _confidence_level(self.confidence)
 
     @property
     def is_trustworthy(self) -> bool:
