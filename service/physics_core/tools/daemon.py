@@ -33,6 +33,7 @@ import statistics
 import threading
 import time
 from collections import deque
+from dataclasses import replace
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Iterator, Sequence
@@ -58,6 +59,8 @@ __all__ = [
     "team_addresses",
     "team_to_address",
 ]
+
+_tuple_new = tuple.__new__
 
 # Lazy, with its context: bound at import it would freeze structlog's defaults (console
 # lines, no level filter) before logging_setup.configure() runs.
@@ -241,6 +244,9 @@ class Service:
         self._last_frame_mono: float | None = None
         self._last_sample_s: float | None = None
         self._degraded: tuple[str, ...] = ()
+        #: the last (core, assembler, extension) degraded lists _merge_degraded saw, and its merge
+        self._merge_key: tuple | None = None
+        self._merge_value: tuple[str, ...] = ()
         self._last_status: str | None = None
         self._latencies_ms: deque[float] = deque(maxlen=3000)
         #: CPU time of the loop thread per frame (ms), for the summary line and bench/nt_latency.py
@@ -449,31 +455,35 @@ class Service:
         health = core.health(now_s if now_s is not None else sample.timestamp_s)
         merged = self._merge_degraded(health, frame.degraded, extension_degraded)
         if core.state().quality is not None and telemetry:
-            telemetry.extend(self._launch_values())
+            self._add_launch_values(telemetry)
         self._last_sample_s = sample.timestamp_s
         latency_ms = (ntcore._now() - arrival_us) / 1000.0
-        telemetry.extend(self._service_values(sample.timestamp_s, health, merged, latency_ms))
+        self._add_service_values(telemetry, sample.timestamp_s, health, merged, latency_ms)
         self._publish(telemetry, sample.timestamp_s)
         self._latencies_ms.append(latency_ms)
         self.frames_published += 1
         self._window["frames"] += 1
 
     def _merge_degraded(self, health: PhysicsHealth, assembler: dict[str, str], extension: list[str]) -> PhysicsHealth:
-        merged = list(health.degraded_inputs)
-        for entry in list(assembler) + extension:
-            if entry not in merged:
-                merged.append(entry)
-        # "yaw rate (wrong type)" says more than the core's "yaw rate" (never arrived good): one line each
-        qualified = {entry.split(" (")[0] for entry in merged if " (" in entry}
-        merged = [entry for entry in merged if " (" in entry or entry not in qualified]
-        merged_health = PhysicsHealth(
-            running=health.running, sample_age_s=health.sample_age_s, profile=health.profile,
-            degraded_inputs=tuple(merged), notice=health.notice, dropped_samples=health.dropped_samples,
-        )
-        if merged_health.degraded_inputs != self._degraded:
-            log.warning("degraded_inputs_changed", degraded=list(merged_health.degraded_inputs),
+        """The core's health with the assembler's and the extensions' degraded inputs added (every
+        other field kept, ``profile_detail`` included); the same ``health`` when that adds nothing."""
+        key = (health.degraded_inputs, tuple(assembler), tuple(extension))
+        if key == self._merge_key:
+            merged = self._merge_value  # the same lists as the last frame: the same answer
+        else:
+            entries = list(health.degraded_inputs)
+            for entry in key[1] + key[2]:
+                if entry not in entries:
+                    entries.append(entry)
+            # "yaw rate (wrong type)" says more than the core's "yaw rate" (never arrived good): one line each
+            qualified = {entry.split(" (")[0] for entry in entries if " (" in entry}
+            merged = tuple(entry for entry in entries if " (" in entry or entry not in qualified)
+            self._merge_key, self._merge_value = key, merged
+        merged_health = health if merged == health.degraded_inputs else replace(health, degraded_inputs=merged)
+        if merged != self._degraded:
+            log.warning("degraded_inputs_changed", degraded=list(merged),
                         reasons={k: v for k, v in assembler.items()}, previous=list(self._degraded))
-            self._degraded = merged_health.degraded_inputs
+            self._degraded = merged
         return merged_health
 
     def _status(self, health: PhysicsHealth, stale_for_s: float | None) -> str:
@@ -482,36 +492,38 @@ class Service:
             return text if self.connected else text + " (not connected to the robot)"
         return health.describe()
 
-    def _service_values(self, sample_s: float, health: PhysicsHealth, merged: PhysicsHealth,
-                        latency_ms: float) -> list[TelemetryValue]:
+    def _add_service_values(self, out: list, sample_s: float, health: PhysicsHealth, merged: PhysicsHealth,
+                            latency_ms: float) -> None:
+        """Append SampleTimestamp, Heartbeat and Health/* of this frame to ``out``."""
         self.heartbeat += 1
         status = self._status(merged, None)
         self._note_status(status)
-        return [
-            TelemetryValue("SampleTimestamp", "double", sample_s, "s"),
-            TelemetryValue("Heartbeat", "int", self.heartbeat),
-            TelemetryValue("Health/Healthy", "boolean", merged.is_healthy),
-            TelemetryValue("Health/Status", "string", status),
-            TelemetryValue("Health/DegradedInputs", "string[]", list(merged.degraded_inputs)),
-            TelemetryValue("Health/Profile", "string", health.profile),
-            TelemetryValue("Health/LatencyMs", "double", latency_ms, "ms"),
-            TelemetryValue("Health/RejectedInputs", "int", self.problem_count),
-        ]
+        tv = _tuple_new  # TelemetryValue(...) without the NamedTuple's Python-level __new__
+        TV = TelemetryValue
+        append = out.append
+        append(tv(TV, ("SampleTimestamp", "double", sample_s, "s")))
+        append(tv(TV, ("Heartbeat", "int", self.heartbeat, None)))
+        append(tv(TV, ("Health/Healthy", "boolean", merged.is_healthy, None)))
+        append(tv(TV, ("Health/Status", "string", status, None)))
+        append(tv(TV, ("Health/DegradedInputs", "string[]", merged.degraded_inputs, None)))
+        append(tv(TV, ("Health/Profile", "string", health.profile, None)))
+        append(tv(TV, ("Health/LatencyMs", "double", latency_ms, "ms")))
+        append(tv(TV, ("Health/RejectedInputs", "int", self.problem_count, None)))
 
-    def _launch_values(self) -> list[TelemetryValue]:
+    def _add_launch_values(self, out: list) -> None:
+        """Append Launch/* of this frame to ``out``."""
         launch = self.core.predict_launch_state()
         pose = launch.pose
         velocity = launch.field_velocity
-        values = [
-            TelemetryValue("Launch/Pose", "struct:Pose2d", (pose[0], pose[1], pose[2])),
-            TelemetryValue("Launch/Velocity", "struct:Translation2d", (velocity[0], velocity[1])),
-            TelemetryValue("Launch/DelaySeconds", "double", launch.release_delay_s, "s"),
-            TelemetryValue("Launch/Confidence", "double", launch.quality.confidence),
-        ]
+        tv = _tuple_new
+        TV = TelemetryValue
+        append = out.append
+        append(tv(TV, ("Launch/Pose", "struct:Pose2d", (pose[0], pose[1], pose[2]), None)))
+        append(tv(TV, ("Launch/Velocity", "struct:Translation2d", (velocity[0], velocity[1]), None)))
+        append(tv(TV, ("Launch/DelaySeconds", "double", launch.release_delay_s, "s")))
+        append(tv(TV, ("Launch/Confidence", "double", launch.quality.confidence, None)))
         if self.flight_time_s is not None:
-            values.append(TelemetryValue("Launch/MissRadiusMeters", "double",
-                                         launch.miss_radius_m(self.flight_time_s), "m"))
-        return values
+            append(tv(TV, ("Launch/MissRadiusMeters", "double", launch.miss_radius_m(self.flight_time_s), "m")))
 
     def _publish(self, values: list[TelemetryValue], sample_s: float | None) -> None:
         stamp = self._local_us(sample_s) if sample_s is not None else 0
@@ -563,6 +575,8 @@ class Service:
         self._window["refreshes"] += 1
 
     def _note_status(self, status: str) -> None:
+        if status == self._last_status:
+            return  # the same line as the last frame (most frames): nothing changed kind
         kind = status.split(" - ")[0]
         if self._last_status is None or kind != self._last_status.split(" - ")[0]:
             log.info("health_changed", status=status, previous=self._last_status)
