@@ -109,9 +109,10 @@ def bench_offline() -> None:
     )
 
 
-def _demo_frames(loops: int, with_extensions: bool) -> tuple[dict[str, list[int]], int]:
+def _demo_frames(loops: int, with_extensions: bool, gap_s: float = 0.0) -> tuple[dict[str, list[int]], int]:
     """``loops`` demo frames through the core and (``with_extensions``) the default extensions:
-    each extension's wall time per frame (perf_counter, ns) and the whole loop's thread CPU (ns)."""
+    each extension's wall time per frame (perf_counter, ns) and the whole loop's thread CPU (ns).
+    ``gap_s`` sleeps between frames, as the daemon does between loops: the caches go cold."""
     from physics_core.tools.daemon import build_extensions
     from physics_core.tools.demo import demo_config
     from physics_core.tools.sim_robot_publisher import DemoScenario, battery_model
@@ -125,6 +126,8 @@ def _demo_frames(loops: int, with_extensions: bool) -> tuple[dict[str, list[int]
     spent_ns: dict[str, list[int]] = {e.name: [] for e in extensions}
     cpu_start_ns = time.thread_time_ns()
     for _ in range(loops):
+        if gap_s > 0.0:
+            time.sleep(gap_s)
         step = scenario.step()
         volts, amps = battery_model(step.sample)
         wave = math.sin(0.8 * step.t_s)  # what RobotPublisher.publish_mechanisms sends
@@ -150,23 +153,26 @@ def _demo_frames(loops: int, with_extensions: bool) -> tuple[dict[str, list[int]
     return spent_ns, time.thread_time_ns() - cpu_start_ns
 
 
-def bench_demo(loops: int, rounds: int) -> None:
+def bench_demo(loops: int, rounds: int, gap_ms: float) -> None:
     """The default extensions' cost per frame on the demo config, the best of ``rounds``.
 
     Per extension: the median wall time of its prepare + step + degraded_inputs (perf_counter
     reads cost 0.1 us; the thread CPU clock is a 2 us system call here, more than some stages).
     All together: thread CPU per frame of the same frames with the extensions minus without
-    them (two thread-clock reads a run), which also counts what they cost the core's caches."""
+    them (two thread-clock reads a run), which also counts what they cost the core's caches.
+    With ``gap_ms`` (the daemon's loops are 20 ms apart, other processes run in between) every
+    frame starts with cold caches, and costs several times what it does back to back."""
     best: dict[str, float] = {}
     cpu_us: list[float] = []
     for _ in range(rounds):
-        spent_ns, with_ns = _demo_frames(loops, True)
-        _, without_ns = _demo_frames(loops, False)
+        spent_ns, with_ns = _demo_frames(loops, True, gap_ms / 1000.0)
+        _, without_ns = _demo_frames(loops, False, gap_ms / 1000.0)
         cpu_us.append((with_ns - without_ns) / loops / 1000.0)
         for name, values in spent_ns.items():
             median_us = statistics.median(values[loops // 10:]) / 1000.0  # the first tenth warms up
             best[name] = min(best.get(name, median_us), median_us)
-    print(f"demo config, per frame, best of {rounds} rounds of {loops} frames:")
+    gap = f", {gap_ms:g} ms between frames" if gap_ms > 0.0 else ", back to back"
+    print(f"demo config, per frame, best of {rounds} rounds of {loops} frames{gap}:")
     for name, median_us in best.items():
         print(f"  {name:<14} median {median_us:6.1f} us (wall)")
     print(f"  {'all together':<14} {sum(best.values()):13.1f} us (sum of the medians); thread CPU with minus "
@@ -178,9 +184,10 @@ def main() -> None:
     parser.add_argument("--loops", type=int, default=3000)
     parser.add_argument("--demo", action="store_true", help="only the demo config's per-extension breakdown")
     parser.add_argument("--rounds", type=int, default=3, help="rounds of --demo (the best one is printed)")
+    parser.add_argument("--gap-ms", type=float, default=0.0, help="--demo: sleep between frames (cold caches)")
     args = parser.parse_args()
     if args.demo:
-        bench_demo(args.loops, args.rounds)
+        bench_demo(args.loops, args.rounds, args.gap_ms)
         return
     bench_rls(args.loops * 10)
     bench_extensions(args.loops)

@@ -1,7 +1,7 @@
 """Microseconds per loop to move a three-link mass tree and compute the ZMP and wheel loads.
 
 The loop body is what the daemon does each frame: new positions from three suppliers, one
-``update()`` (Pinocchio centre of mass and frame placements), then the zero-moment point, tip
+``update()`` (Pinocchio centre of mass, which places every joint), then the zero-moment point, tip
 margin and the four wheel loads at the frame's acceleration. Run: ``python bench/mass_tree.py``.
 """
 

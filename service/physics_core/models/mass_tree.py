@@ -4,7 +4,8 @@ The chassis (everything that never moves) plus linear, rotational, custom and fi
 with a mass, a mount point in its parent's frame, an axis, a centre-of-mass offset in its own frame
 and a live position read from a supplier. One ``pinocchio.Model`` is built at start-up; each loop
 ``update()`` reads the suppliers, sets the joint positions and asks Pinocchio for the centre of mass
-and the frame placements, so every reader in that loop sees one consistent tree.
+(and with it every joint's placement; a link's frame is placed from its joint when it is read), so
+every reader in that loop sees one consistent tree.
 
 Frames: the robot frame of WPILib (+x forward, +y left, +z up, origin on the carpet under the
 centre of the wheel rectangle). Poses travel as plain tuples ``(x, y, z, qw, qx, qy, qz)`` (metres,
@@ -270,7 +271,7 @@ class ArticulatedRobotModel:
 
     __slots__ = (
         "chassis", "chassis_com_m", "_links", "_by_name", "_model", "_data", "_q",
-        "_bindings", "_frame_ids", "_placements", "_total_mass_kg", "_com", "_rejected",
+        "_bindings", "_frame_ids", "_total_mass_kg", "_com", "_rejected",
     )
 
     def __init__(
@@ -360,9 +361,6 @@ class ArticulatedRobotModel:
             )
         self._model = model
         self._data = model.createData()
-        # A reference into the data's frame placements, valid for the model's life (saves the
-        # attribute look-up on every pose read).
-        self._placements = self._data.oMf
         self._q = pin.neutral(model)
         self._bindings = tuple(bindings)
         self._frame_ids = frame_ids
@@ -387,8 +385,11 @@ class ArticulatedRobotModel:
             else:
                 rejected.append(link.name)
         if self._links:
+            # centerOfMass runs the forward kinematics (every joint's placement); a link's frame
+            # is placed from its joint only when asked (pose_of): a tree read for its centre of
+            # mass alone (the planning constraints') never pays for the frames, and one read
+            # pays for its own frame only (each Pinocchio call costs ~10 us with cold caches).
             com = pin.centerOfMass(self._model, self._data, q, False)
-            pin.updateFramePlacements(self._model, self._data)
             self._com = tuple(com.tolist())
         # With no links the chassis CoM is the answer exactly (Pinocchio's m*c/m can be an ulp
         # off), so the stability limits equal DrivetrainModel's bit for bit.
@@ -430,7 +431,8 @@ class ArticulatedRobotModel:
         frame_id = self._frame_ids.get(name)
         if frame_id is None:
             return None
-        x, y, z, qx, qy, qz, qw = pin.SE3ToXYZQUAT(self._placements[frame_id]).tolist()
+        placement = pin.updateFramePlacement(self._model, self._data, frame_id)
+        x, y, z, qx, qy, qz, qw = pin.SE3ToXYZQUAT(placement).tolist()
         return (x, y, z, qw, qx, qy, qz)
 
     def rotation_of(self, name: str) -> np.ndarray | None:
@@ -438,7 +440,7 @@ class ArticulatedRobotModel:
         frame_id = self._frame_ids.get(name)
         if frame_id is None:
             return None
-        return np.array(self._placements[frame_id].rotation)
+        return np.array(pin.updateFramePlacement(self._model, self._data, frame_id).rotation)
 
     def field_pose_tuple_of(self, name: str, robot_pose: Sequence[float]) -> Pose3 | None:
         """A link's field pose from the chassis's field pose ``(x, y, heading_rad)``, assuming the
