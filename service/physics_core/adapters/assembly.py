@@ -53,11 +53,12 @@ from __future__ import annotations
 
 import math
 import struct
-from bisect import bisect_right
 from dataclasses import dataclass, field
 from itertools import chain, islice
 from operator import lt
 from typing import Any, Callable, Iterable, Mapping, Sequence
+
+import numpy as np
 
 from physics_core.adapters import structs
 from physics_core.core.types import (
@@ -626,7 +627,10 @@ class SampleAssembler:
 
     def _assemble_columns(self, drivetrain, columns, times, values) -> Assembly:
         """``assemble()``'s loop finding and frames (see there) over each input's (time, value)
-        columns: the value an input holds at a loop is its last one at or before the loop's end."""
+        columns: the value an input holds at a loop is its last one at or before the loop's end.
+        Which value each input holds at every loop, and whether it is stale there, is worked out
+        per input over all loops at once (numpy's searchsorted is bisect_right; the times are the
+        same doubles, so the same comparisons); only the frames are built loop by loop."""
         window_s, hold_s = self.loop_window_s, self.hold_s
         loops: list[list] = []  # [time, its first drivetrain key, both keys in, first arrival order]
         for t, order, key in drivetrain:
@@ -638,66 +642,114 @@ class SampleAssembler:
                         current[3] = order
                     continue
             loops.append([t, key, False, order])
+        loop_times = [loop[0] for loop in loops]
+        loop_t = np.array(loop_times, dtype=float)
+        ends = loop_t + window_s  # = t + window_s for each loop, the same doubles
+        n_loops = len(loops)
+        # per held input: for each loop, 1 + the index of the value it holds (0: none yet), and
+        # whether that value is older than hold_s there
+        held_at: dict[str, list[int]] = {}
+        stale_at: dict[str, np.ndarray] = {}
+        for key in self._configured:
+            if key not in times or key in self._vision_keys:
+                continue
+            key_times = np.array(times[key], dtype=float)
+            at = np.searchsorted(key_times, ends, side="right")
+            held_t = key_times[np.maximum(at - 1, 0)]
+            stale_at[key] = (at > 0) & (loop_t - held_t > hold_s)
+            held_at[key] = at.tolist()
+
+        def column(key: str, fresh_only: bool) -> list:
+            """The value ``key`` holds at each loop (None: none, or stale with ``fresh_only``)."""
+            at = held_at.get(key)
+            if at is None:
+                return [None] * n_loops
+            key_values = values[key]
+            if fresh_only:
+                return [key_values[i - 1] if i and not old else None
+                        for i, old in zip(at, stale_at[key].tolist())]
+            return [key_values[i - 1] if i else None for i in at]
+
+        # degraded inputs: a frame with nothing stale names exactly the inputs with no value yet,
+        # the same for every frame with the same such set (a copy of one dict per set)
+        health = [(key, name) for key, name, camera in self._health_keys if not camera]
+        # (more than 62 inputs would overflow the mask: every frame then takes the full check)
+        any_stale = np.full(n_loops, len(health) > 62, dtype=bool)
+        absent_mask = np.zeros(n_loops, dtype=np.int64)
+        for bit, (key, _) in enumerate(health[:62]):
+            at = held_at.get(key)
+            if at is None:
+                absent_mask |= 1 << bit
+            else:
+                absent_mask |= np.where(np.asarray(at) == 0, 1 << bit, 0)
+                any_stale |= stale_at[key]
+        absent_list, stale_list = absent_mask.tolist(), any_stale.tolist()
+        by_absent: dict[int, dict[str, str]] = {}
+
+        def degraded_at(k: int) -> dict[str, str]:
+            """``degraded()`` at loop ``k`` (one made from the held times when something is stale)."""
+            if not stale_list[k]:
+                template = by_absent.get(absent_list[k])
+                if template is None:
+                    mask = absent_list[k]
+                    template = by_absent[mask] = {
+                        name: "no value received" for bit, (_, name) in enumerate(health) if mask >> bit & 1
+                    }
+                return template.copy()
+            t = loop_times[k]
+            entries: dict[str, str] = {}
+            for key, name in health:
+                at = held_at.get(key)
+                index = 0 if at is None else at[k]
+                if not index:
+                    entries[name] = "no value received"
+                elif t - times[key][index - 1] > hold_s:
+                    entries[f"{name} (stopped)"] = f"last value {t - times[key][index - 1]:.1f} s old"
+            return entries
+
+        frame_inputs = self._frame_input_keys
+        if any(key in held_at for key in frame_inputs):
+            input_rows: Iterable[tuple | None] = zip(*[column(key, False) for key in frame_inputs])
+        else:
+            input_rows = [None] * n_loops
+        no_inputs = dict.fromkeys(frame_inputs)
         vision = sorted(
             (order, key) for key in self._vision_keys for order in columns[key]
         )
         vision_at = {key: dict(zip(columns[key], zip(times[key], values[key]))) for key in self._vision_keys
                      if key in times}
-        held_keys = [key for key in self._configured if key in times and key not in self._vision_keys]
-        position = dict.fromkeys(held_keys, 0)
-        health = [(key, name) for key, name, camera in self._health_keys if not camera]
-        frame_inputs = self._frame_input_keys
         frames: list[AssembledFrame] = []
         problems: list[InputProblem] = []
         seen, n_vision = 0, len(vision)
         new = object.__new__
         sample_t, sample_pose, sample_speeds, sample_modules, sample_acceleration, sample_yaw_rate = _SAMPLE_SETTERS
         frame_sample, frame_observations, frame_inputs_set, frame_degraded, frame_reset = _FRAME_SETTERS
-        for t, _, _, first_order in loops:
-            end_s = t + window_s
-            held: dict[str, tuple[float, Any]] = {}
-            for key in held_keys:
-                key_times = times[key]
-                index = bisect_right(key_times, end_s, position[key])
-                position[key] = index
-                if index:
-                    held[key] = (key_times[index - 1], values[key][index - 1])
+        rows = zip(loops, column("pose", False), column("chassis_speeds", False), column("module_states", True),
+                   column("acceleration", True), column("yaw_rate", True), input_rows)
+        for k, ((t, _, _, first_order), pose, speeds, modules, acceleration, yaw_rate, row) in enumerate(rows):
             observations: list[PoseObservation] = []
             while seen < n_vision and vision[seen][0] < first_order:
                 order, key = vision[seen]
-                t_v, pose = vision_at[key][order]
+                t_v, vision_pose = vision_at[key][order]
                 camera = key[len("vision:"):]
-                observations.append(PoseObservation(t_v, pose, self.cameras[camera], f"vision {camera}"))
+                observations.append(PoseObservation(t_v, vision_pose, self.cameras[camera], f"vision {camera}"))
                 seen += 1
-            pose, speeds = held.get("pose"), held.get("chassis_speeds")
             if pose is None or speeds is None:
                 reason, key = ("no pose yet", "pose") if pose is None else ("no chassis speeds yet", "chassis_speeds")
                 problems.append(InputProblem(key, t, f"sample at {t:.3f} s dropped: {reason}"))
                 continue
-            fresh = []
-            for key in ("module_states", "acceleration", "yaw_rate"):
-                value = held.get(key)
-                fresh.append(None if value is None or t - value[0] > hold_s else value[1])
             sample = new(PhysicsSample)  # = PhysicsSample(t, pose, speeds, ...), both of those held
             sample_t(sample, t)
-            sample_pose(sample, pose[1])
-            sample_speeds(sample, speeds[1])
-            sample_modules(sample, fresh[0])
-            sample_acceleration(sample, fresh[1])
-            sample_yaw_rate(sample, fresh[2])
-            degraded: dict[str, str] = {}
-            for key, name in health:
-                value = held.get(key)
-                if value is None:
-                    degraded[name] = "no value received"
-                elif t - value[0] > hold_s:
-                    degraded[f"{name} (stopped)"] = f"last value {t - value[0]:.1f} s old"
-            inputs = {key: (held[key][1] if key in held else None) for key in frame_inputs}
+            sample_pose(sample, pose)
+            sample_speeds(sample, speeds)
+            sample_modules(sample, modules)
+            sample_acceleration(sample, acceleration)
+            sample_yaw_rate(sample, yaw_rate)
             frame = new(AssembledFrame)  # = AssembledFrame(sample, observations, inputs, degraded, False)
             frame_sample(frame, sample)
             frame_observations(frame, tuple(observations))
-            frame_inputs_set(frame, inputs)
-            frame_degraded(frame, degraded)
+            frame_inputs_set(frame, no_inputs.copy() if row is None else dict(zip(frame_inputs, row)))
+            frame_degraded(frame, degraded_at(k))
             frame_reset(frame, False)
             frames.append(frame)
         return Assembly(tuple(frames), tuple(problems))
