@@ -72,3 +72,21 @@ def test_the_margin_and_loads_together_are_the_two_calls_apart():
         alone = stability.tip_margin_m(accel)
         assert margin == alone or (math.isnan(margin) and math.isnan(alone))
         assert repr(loads) == repr(stability.wheel_loads_n(accel))
+
+
+def test_an_int_or_float_subclass_position_moves_the_joint_as_the_plain_float_does():
+    from physics_core.models.mass_tree import ArticulatedRobotModel, MechanismModel
+    from physics_core.models.robot import RobotModel
+
+    class Metres(float):
+        pass
+
+    chassis = RobotModel(48.0, 0.74, 0.74, com_height_m=0.18)
+    trees = {}
+    for label, value in (("float", 1.0), ("int", 1), ("subclass", Metres(1.0)), ("bool", True)):
+        link = MechanismModel.linear("Elevator", 8.0, lambda v=value: v, mount_m=(0.05, 0.0, 0.15))
+        tree = ArticulatedRobotModel(chassis, [link])
+        trees[label] = (tree.center_of_mass_m(), tree.pose_of("Elevator"), tree.rejected_links)
+    assert trees["int"] == trees["subclass"] == trees["float"]
+    assert trees["float"][0][2] > 0.3 and trees["float"][2] == ()
+    assert trees["bool"][2] == ("Elevator",)  # a bool is refused, as before

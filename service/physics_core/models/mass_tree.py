@@ -270,7 +270,7 @@ class ArticulatedRobotModel:
     """
 
     __slots__ = (
-        "chassis", "chassis_com_m", "_links", "_by_name", "_model", "_data", "_q",
+        "chassis", "chassis_com_m", "_links", "_by_name", "_model", "_data", "_q", "_q_slots",
         "_bindings", "_frame_ids", "_total_mass_kg", "_com", "_rejected",
     )
 
@@ -362,6 +362,9 @@ class ArticulatedRobotModel:
         self._model = model
         self._data = model.createData()
         self._q = pin.neutral(model)
+        # The same memory as a buffer: writing one float through it skips numpy's item
+        # assignment machinery (about half the cost with the caches cold, as each loop's are).
+        self._q_slots = memoryview(self._q)
         self._bindings = tuple(bindings)
         self._frame_ids = frame_ids
 
@@ -374,14 +377,17 @@ class ArticulatedRobotModel:
         quaternion) is refused: that link keeps its last good position. Returns the refused links.
         """
         q = self._q
+        slots = self._q_slots
         rejected: list[str] = []
         for link, source, index, custom in self._bindings:
             value = source()
             if custom:
                 if not _set_custom(q, index, value):
                     rejected.append(link.name)
-            elif value.__class__ is float and value - value == 0.0 or _finite(value):
-                q[index] = value  # (a finite plain float, the daemon's case, skips _finite's checks)
+            elif value.__class__ is float and value - value == 0.0:
+                slots[index] = value  # a finite plain float, the daemon's case
+            elif _finite(value):
+                slots[index] = float(value)  # an int or a float subclass (a buffer takes floats)
             else:
                 rejected.append(link.name)
         if self._links:
