@@ -19,6 +19,10 @@ Both configurations run the demo config against the same robot (drivetrain, IMU,
 mechanism positions every loop): "core inputs only" with ``extensions=[]``, then the default
 extensions (mass tree, identification, planning), which also runs the memory phase.
 
+CPU per sample is the loop thread's ``time.thread_time()`` over each step that published a frame,
+its wait included (``Service._cpu_ms``); the mean over the whole phase, read from the thread's CPU
+clock, also counts the steps that published nothing (a loop split across drains).
+
 Targets (issue 3): added latency over the echo <= 1 ms at p99; CPU per sample <= 0.3 ms at p99;
 memory after 100,000 samples within 5 MB of its value after 10,000. Figures are printed, never
 asserted.
@@ -191,10 +195,14 @@ def _measure(args, label: str, extensions, memory: bool) -> None:
     with service.run_in_thread():
         service.wait_connected(10.0)
         time.sleep(1.0)
+        loop_clock = time.pthread_getcpuclockid(service.loop_thread_id)
+        loop_cpu_s, frames_before = time.clock_gettime(loop_clock), service.frames_published
         Path(files["go"]).write_text(json.dumps(phases))
         latency_done = Path(files["go"] + ".latency.done")
         while not latency_done.exists():
             time.sleep(0.05)
+        loop_cpu_s = time.clock_gettime(loop_clock) - loop_cpu_s
+        phase_frames = service.frames_published - frames_before
         cpu = list(service._cpu_ms)[-latency_loops:]
         settle = (service.settle_waits, service.frames_published)
         for name, _, _ in phases[1:]:
@@ -220,6 +228,8 @@ def _measure(args, label: str, extensions, memory: bool) -> None:
     cpu_p99 = _pct(cpu, 0.99)
     print(f"  service CPU per sample (loop thread): median {statistics.median(cpu):.3f} ms, "
           f"p99 {cpu_p99:.3f} ms (target <= 0.3 ms at p99: {cpu_p99 / 0.3:.2f}x the target)")
+    print(f"  loop thread CPU over the phase: {loop_cpu_s * 1000.0 / max(1, phase_frames):.3f} ms per frame "
+          f"({phase_frames} frames; every step: drains that completed no loop, the settle waits, idle refreshes)")
     if memory:
         (n10, m10), (n_end, m_end) = rss["memory10k"], rss["memory"]
         print(f"  resident memory after {n10} samples {m10:.1f} MB, after {n_end} samples {m_end:.1f} MB "

@@ -249,8 +249,12 @@ class Service:
         self._merge_value: tuple[str, ...] = ()
         self._last_status: str | None = None
         self._latencies_ms: deque[float] = deque(maxlen=3000)
-        #: CPU time of the loop thread per frame (ms), for the summary line and bench/nt_latency.py
+        #: CPU time of the loop thread per frame (ms), for the summary line and bench/nt_latency.py:
+        #: the whole step that published it, its wait included (a blocked wait costs no CPU; its
+        #: wake-up does, and a wait that read values would otherwise hide that work)
         self._cpu_ms: deque[float] = deque(maxlen=3000)
+        #: the thread running ``run()`` (bench/nt_latency.py reads its CPU clock), None before
+        self.loop_thread_id: int | None = None
         self._problem_log = _RateLimited(PROBLEM_LOG_PERIOD_S)
         self._failure_log = _RateLimited(PROBLEM_LOG_PERIOD_S)
         self._watchdog_s = sd_notify.watchdog_interval_s()
@@ -315,6 +319,7 @@ class Service:
 
     def run(self, stop_event: threading.Event) -> None:
         """The loop, in this thread, until ``stop_event`` is set."""
+        self.loop_thread_id = threading.get_ident()
         while not stop_event.is_set():
             self.step()
 
@@ -359,8 +364,8 @@ class Service:
         """One cycle: wait for input (at most a stale-refresh period), drain, assemble, run the
         core, publish. Returns the number of frames published."""
         wait = STALE_REFRESH_S if timeout_s is None else timeout_s
-        self.inputs.wait(wait)
         cpu_start_s = time.thread_time()
+        self.inputs.wait(wait)
         now_mono = time.monotonic()
         self._handle_connection_events()
         offset = self.inst.getServerTimeOffset()
