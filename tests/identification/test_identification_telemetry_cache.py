@@ -49,3 +49,21 @@ def test_every_frame_publishes_what_a_fresh_build_would():
             mismatches.append(i)
     assert mismatches == []
     assert published["Identify/Battery/Samples"] > 100 and published["Identify/Arm/Samples"] > 100
+
+
+def test_the_battery_recommendation_follows_a_reading_the_fit_skips():
+    # The recommendation is kept between readings; a reading too large for the fit (x'Px
+    # overflows, so the RLS skips it) still widens the current spread it is gated on.
+    from physics_core.identification.battery import BatteryResistanceIdentifier
+
+    battery = BatteryResistanceIdentifier(minimum_current_spread_a=50.0)
+    for i in range(400):
+        amps = 30.0 + 20.0 * math.sin(0.3 * i)  # 40 A of spread: settled, but short of the 50 asked
+        battery.add_sample(12.5 - 0.02 * amps, amps)
+    assert battery.fit().is_converged() and battery.recommendation() is None
+    count = battery.sample_count
+    battery.add_sample(12.0, 1e200)
+    assert battery.sample_count == count  # the fit skipped it
+    assert battery.recommendation() is not None and battery.recommendation().current_spread_a > 50.0
+    battery.reset()
+    assert battery.recommendation() is None

@@ -52,11 +52,16 @@ class BatteryResistanceIdentifier:
         self._minimum_spread_a = float(minimum_current_spread_a)
         self._min_current_a = math.inf
         self._max_current_a = -math.inf
+        #: (readings taken, the recommendation then): the telemetry asks for it, and describe()
+        #: again, every frame; it changes only with a reading or a reset
+        self._readings = 0
+        self._recommendation: tuple[int, BatteryRecommendation | None] | None = None
 
     def add_sample(self, bus_voltage_v: float, total_current_a: float) -> None:
         """One reading; a non-finite voltage or current is ignored entirely."""
         if not (math.isfinite(bus_voltage_v) and math.isfinite(total_current_a)):
             return
+        self._readings += 1  # the spread may move even when the fit skips the reading
         self._min_current_a = min(self._min_current_a, total_current_a)
         self._max_current_a = max(self._max_current_a, total_current_a)
         self._rls.add((1.0, -total_current_a), bus_voltage_v)
@@ -86,6 +91,12 @@ class BatteryResistanceIdentifier:
         return self._rls
 
     def recommendation(self) -> BatteryRecommendation | None:
+        cached = self._recommendation
+        if cached is None or cached[0] != self._readings:
+            cached = self._recommendation = (self._readings, self._recommend())
+        return cached[1]
+
+    def _recommend(self) -> BatteryRecommendation | None:
         if not self.is_converged():
             return None
         return BatteryRecommendation(
@@ -112,3 +123,4 @@ class BatteryResistanceIdentifier:
         self._rls.seed(_SEED)
         self._min_current_a = math.inf
         self._max_current_a = -math.inf
+        self._recommendation = None
