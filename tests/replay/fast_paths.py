@@ -3,6 +3,7 @@ and assembled whole and event by event, must agree on everything, frame by frame
 
 from __future__ import annotations
 
+from physics_core.adapters.assembly import event_columns
 from physics_core.adapters.recordings import wpilog
 from physics_core.adapters.recordings.wpilog import read_inputs
 from physics_core.tools.replay import extension_topics, extensions_for, load_recording
@@ -22,6 +23,12 @@ def assert_fast_paths_agree(path, config, *, scanned: bool = True, whole: bool =
     for name in RECORDED_FIELDS:
         assert repr(getattr(fast, name)) == repr(getattr(general, name)), f"{path}: {name} differ"
     assert (wpilog._scan(path, wpilog._Plan(config, topics, True)) is not None) == scanned
+    # the columns a fresh read hands the assembly (its events not made yet) are the events' own
+    columns = read_inputs(path, config, extra_topics=topics).input_columns()
+    assert repr(sorted(columns.items())) == repr(sorted(event_columns(general.events).items())), (
+        f"{path}: input columns differ")
+    quick_columns = build_assembler(config, {key: nt_type for key, nt_type in topics.values()},
+                                    max_pending=max(2000, len(general.events) + 1)).assemble_columns(columns)
 
     events = general.events
     extension_inputs = {key: nt_type for key, nt_type in topics.values()}
@@ -31,6 +38,7 @@ def assert_fast_paths_agree(path, config, *, scanned: bool = True, whole: bool =
     slow = assembler.assemble()
     quick = build_assembler(config, extension_inputs, max_pending=pending).assemble_recording(events)
     assert (quick is not None) == whole, f"{path}: the whole-recording assembly was {'not ' if whole else ''}taken"
+    assert repr(quick) == repr(quick_columns), f"{path}: the assembly of the columns differs"
     if quick is not None:
         assert len(quick.frames) == len(slow.frames)
         for index, (a, b) in enumerate(zip(quick.frames, slow.frames)):

@@ -154,3 +154,17 @@ def test_limelight_power_and_late_starting_inputs_agree(tmp_path):
                 log.append_double_array("NT:/limelight-front/botpose_wpiblue", t - 10_000,
                                         [0.01 * i, 0.5, 0.0, 0.0, 0.0, 5.0, 30.0, float(i % 2)])
     assert_fast_paths_agree(path, config)
+
+
+def test_two_entries_of_one_input_merge_in_file_order(tmp_path):
+    """A log with the pose under two names that both map to the input (NT: and AdvantageKit's
+    /RealOutputs, alternating): the scanner's pose column holds both entries' values in file
+    order, as the reader's events do (the column of the first entry alone would skip half)."""
+    path = tmp_path / "twice.wpilog"
+    with WpilogRecorder(path) as log:
+        for i in range(100):
+            t = 1_000_000 + 20_000 * i
+            name = "NT:/Catalyst/Swerve/Pose" if i % 2 else "/RealOutputs/Catalyst/Swerve/Pose"
+            log.append_struct(name, t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
+            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+    assert_fast_paths_agree(path, CAMERA)

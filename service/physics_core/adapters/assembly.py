@@ -554,35 +554,37 @@ class SampleAssembler:
         reset. For anything else (a bad value, a repeat or a step back, a reset, more events than
         ``max_pending``, an assembler already used) it returns None and changes nothing: the
         caller then takes the general path, which names those. It never changes the assembler."""
+        return self.assemble_columns(event_columns(events))
+
+    def assemble_columns(self, columns: Mapping[str, tuple[list[int], list[float], list[Any]]]) -> Assembly | None:
+        """``assemble_recording`` over the events given per input: key -> (each event's index in
+        arrival order, its time, its value), as ``event_columns`` makes them (a recording's reader
+        hands them over without making the events at all)."""
         if self._pending or self._last_loop is not None or self._held or self._problems:
             return None
-        if len(events) > self.max_pending:
+        if sum(len(column[0]) for column in columns.values()) > self.max_pending:
             return None
-        columns: dict[str, list[int]] = {key: [] for key in self._known_keys}
-        try:
-            for order, event in enumerate(events):
-                columns[event.key].append(order)
-        except KeyError:
+        known = self._known_keys
+        if not known.issuperset(columns):
             return None  # an input not configured: the general path names it
+        orders: dict[str, list[int]] = {key: [] for key in known}
         times: dict[str, list[float]] = {}
         values: dict[str, list[Any]] = {}
-        for key, orders in columns.items():
-            if not orders:
+        for key, (key_orders, key_times, key_values) in columns.items():
+            if not key_orders:
                 continue
-            key_times = [events[i].timestamp_s for i in orders]
-            key_values = [events[i].value for i in orders]
             if not _rising_finite_times(key_times):
                 return None
             checked = self._accepted_as_they_are(key, key_values)
             if checked is None:
                 return None
-            times[key], values[key] = key_times, checked
+            orders[key], times[key], values[key] = key_orders, key_times, checked
         drivetrain = sorted(
-            (events[i].timestamp_s, i, key) for key in DRIVETRAIN_KEYS for i in columns[key]
+            (t, order, key) for key in DRIVETRAIN_KEYS if key in times for order, t in zip(orders[key], times[key])
         )
-        if not self._no_clock_reset(events, columns):
+        if not self._no_clock_reset(drivetrain):
             return None
-        return self._assemble_columns(drivetrain, columns, times, values)
+        return self._assemble_columns(drivetrain, orders, times, values)
 
     def _accepted_as_they_are(self, key: str, values: list[Any]) -> list[Any] | None:
         """``values`` as ``push`` queues them when every one is accepted (the same objects, for the
@@ -612,13 +614,13 @@ class SampleAssembler:
                 return None
         return checked
 
-    def _no_clock_reset(self, events: Sequence[InputEvent], columns: dict[str, list[int]]) -> bool:
+    def _no_clock_reset(self, drivetrain: list[tuple[float, int, str]]) -> bool:
         """True when no drivetrain value, in arrival order, is more than ``clock_reset_s`` behind
-        the newest before it (with each input's times rising, the only reset ``push`` can see)."""
+        the newest before it (with each input's times rising, the only reset ``push`` can see);
+        ``drivetrain`` holds every drivetrain value as (time, arrival order, key)."""
         newest = -math.inf
         reset_s = self.clock_reset_s
-        for order in sorted(columns["pose"] + columns["chassis_speeds"]):
-            t = events[order].timestamp_s
+        for _, t in sorted((order, t) for t, order, _ in drivetrain):
             if t < newest - reset_s:
                 return False
             if t > newest:
@@ -844,6 +846,20 @@ _SHAPES = {
 }
 
 
+def event_columns(events: Sequence[InputEvent]) -> dict[str, tuple[list[int], list[float], list[Any]]]:
+    """Events per input, for ``SampleAssembler.assemble_columns``: key -> (each event's index in
+    ``events``, its time, its value), in the order given."""
+    columns: dict[str, tuple[list[int], list[float], list[Any]]] = {}
+    for order, event in enumerate(events):
+        column = columns.get(event.key)
+        if column is None:
+            column = columns[event.key] = ([], [], [])
+        column[0].append(order)
+        column[1].append(event.timestamp_s)
+        column[2].append(event.value)
+    return columns
+
+
 def _event_time(item: tuple[int, InputEvent]) -> float:
     return item[1].timestamp_s
 
@@ -1034,13 +1050,17 @@ def batch_shape(key: str, type_string: str, camera_kind: str = "pose2d") -> tupl
 
 
 def decode_batch(
-    key: str, type_string: str, camera_kind: str, shape: tuple, records: Sequence[tuple[int, int, bytes]], events: list
+    key: str, type_string: str, camera_kind: str, shape: tuple, records: Sequence[tuple[int, int, bytes]], events: list,
+    columns: dict[str, tuple[list[int], list[float], list[Any]]] | None = None,
 ) -> bool:
     """Decode one input's recorded payloads together: ``records`` holds (index in ``events``,
     timestamp in integer us, payload bytes), and each index gets ``decode_wire``'s event for
     that payload. Structs of finite doubles of the usual size unpack in one call; an entry with
     any other payload (a NaN, a short one) goes to ``decode_wire`` value by value. False when a
-    scalar payload is not one double or float: WPILib's reader refuses it (a damaged file)."""
+    scalar payload is not one double or float: WPILib's reader refuses it (a damaged file).
+
+    With ``columns`` (and ``key`` not in it yet), values decoded in one call are not made into
+    events: ``columns[key]`` gets (the indexes, the times, the values) those events would hold."""
     slots, times_us, raws = zip(*records)
     kind, per_value = shape
     blob = b"".join(raws)
@@ -1070,14 +1090,23 @@ def decode_batch(
         for slot, t_us, raw in records:
             events[slot] = decode_wire(key, t_us / 1e6, type_string, raw, camera_kind=camera_kind)
         return True
+    if columns is not None and key not in columns:
+        columns[key] = (list(slots), [t_us / 1e6 for t_us in times_us], list(values))
+        return True
+    fill_events(key, slots, [t_us / 1e6 for t_us in times_us], values, events)
+    return True
+
+
+def fill_events(key: str, slots: Sequence[int], times_s: Sequence[float], values: Sequence[Any], events: list) -> None:
+    """``events[slot] = InputEvent(key, t, value)`` for each (slot, t, value), without the frozen
+    __init__ (three slot setters)."""
     new, set_key, set_time, set_value = _new_object, _set_event_key, _set_event_time, _set_event_value
-    for slot, t_us, value in zip(slots, times_us, values):
-        event = new(InputEvent)  # = InputEvent(key, t_us / 1e6, value), without the frozen __init__
+    for slot, t_s, value in zip(slots, times_s, values):
+        event = new(InputEvent)  # = InputEvent(key, t_s, value)
         set_key(event, key)
-        set_time(event, t_us / 1e6)
+        set_time(event, t_s)
         set_value(event, value)
         events[slot] = event
-    return True
 
 
 def _limelight_event(key: str, timestamp_s: float, payload: Any) -> InputEvent | None:

@@ -110,9 +110,14 @@ def _load_recording(path: str | Path, config: PhysicsConfig, whole: bool = True)
     topics = extension_topics(extensions_for(config))
     recorded = read_inputs(path, config, extra_topics=topics)
     extension_inputs = {key: nt_type for key, nt_type in topics.values()}
-    pending = 2000 if recorded.batch_ends else max(2000, len(recorded.events) + 1)
+    pending = 2000 if recorded.batch_ends else max(2000, recorded.event_count + 1)
     assembler = build_assembler(config, extension_inputs, max_pending=pending)
-    frames, problems = assemble_events(assembler, recorded.events, recorded.batch_ends, whole=whole)
+    # the whole-recording assembly over the reader's columns: no event objects made at all
+    assembly = assembler.assemble_columns(recorded.input_columns()) if whole and not recorded.batch_ends else None
+    if assembly is not None:
+        frames, problems = list(assembly.frames), [p.describe() for p in assembly.problems]
+    else:  # (assemble_recording would refuse these events as assemble_columns did)
+        frames, problems = assemble_events(assembler, recorded.events, recorded.batch_ends, whole=False)
     degraded = dict(frames[-1].degraded) if frames else {}
     sources = {input_name(k): v for k, v in recorded.sources.items()}
     return LoadedRecording(

@@ -297,10 +297,12 @@ class RecordedInputs:
     ``sources`` maps each input key to the entry (or entries) it came from; ``missing`` names each
     configured input the recording cannot supply, with the reason. ``outputs`` holds the recorded
     values of entries under the output root: suffix -> [(timestamp_us, value)].
+
+    The scanner hands most inputs over as columns (``input_columns``) and makes their
+    ``InputEvent`` objects only when ``events`` is first read: a replay never needs them.
     """
 
     path: str
-    events: list = field(default_factory=list)
     batch_ends: list[int] = field(default_factory=list)
     sources: dict[str, str] = field(default_factory=dict)
     missing: dict[str, str] = field(default_factory=dict)
@@ -309,6 +311,43 @@ class RecordedInputs:
     record_count: int = 0
     #: kinematics indexes of the per-module state entries the recording has
     modules_seen: set[int] = field(default_factory=set)
+    #: the events in file order, None where a column of ``_columns`` holds the event
+    _events: list = field(default_factory=list, repr=False)
+    #: key -> (indexes in ``_events``, times s, values) of events not made yet
+    _columns: dict[str, tuple[list[int], list[float], list[Any]]] = field(default_factory=dict, repr=False)
+
+    @property
+    def events(self) -> list:
+        """Every input event in file order (the columns' events made on first use)."""
+        if self._columns:
+            from physics_core.adapters.assembly import fill_events
+
+            for key, (slots, times_s, values) in self._columns.items():
+                fill_events(key, slots, times_s, values, self._events)
+            self._columns = {}
+        return self._events
+
+    @property
+    def event_count(self) -> int:
+        return len(self._events)
+
+    def input_columns(self) -> dict[str, tuple[list[int], list[float], list[Any]]]:
+        """The events per input (``SampleAssembler.assemble_columns``): key -> (each event's index
+        in ``events``, its time, its value), without making the events not made yet."""
+        from physics_core.adapters.assembly import event_columns
+
+        if not self._columns:
+            return event_columns(self._events)
+        made = [(order, event) for order, event in enumerate(self._events) if event is not None]
+        columns = dict(self._columns)
+        for key, (orders, times_s, values) in event_columns([event for _, event in made]).items():
+            orders = [made[i][0] for i in orders]
+            if key in columns:  # two entries for one input: merged in file order
+                merged = sorted(zip(columns[key][0] + orders, columns[key][1] + times_s, columns[key][2] + values),
+                                key=_first)
+                orders, times_s, values = (list(part) for part in zip(*merged))
+            columns[key] = (orders, times_s, values)
+        return columns
 
     @property
     def first_s(self) -> float | None:
@@ -317,6 +356,10 @@ class RecordedInputs:
     @property
     def last_s(self) -> float | None:
         return max((e.timestamp_s for e in self.events), default=None)
+
+
+def _first(item: tuple) -> Any:
+    return item[0]
 
 
 def _normalise(topic: str) -> str:
@@ -686,9 +729,10 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
     result = RecordedInputs(path=str(path))
     entries: dict[int, _Entry] = {}
     batched: list[_Entry] = []
+    columns = result._columns
     combiner = ModuleStateCombiner(plan.module_topics, name_missing=False)
     module_seen: set[int] = set()
-    events = result.events
+    events = result._events
     append = events.append
     extension_types = plan.extension_types
     headers = _HEADERS
@@ -776,7 +820,7 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
         return None  # a truncated last record: the reader's own handling of it
     for entry in batched:
         if entry.records and not decode_batch(entry.key, entry.nt_type, entry.camera_kind, entry.batch,
-                                              entry.records, events):
+                                              entry.records, events, columns):
             return None
     result.record_count = count
     events.extend(combiner.flush())
