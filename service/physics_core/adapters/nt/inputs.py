@@ -14,7 +14,6 @@ topic, as in replay: each drain's per-module values are taken in time order thro
 from __future__ import annotations
 
 from dataclasses import dataclass
-from operator import itemgetter
 from typing import NamedTuple, Sequence
 
 import ntcore
@@ -70,9 +69,6 @@ def input_specs(config, extension_topics: Sequence = ()) -> list[InputSpec]:
     return specs
 
 
-_FIRST = itemgetter(0)
-
-
 def _type_now(type_strings: list[str], topics: list, index: int) -> str:
     """A topic's type string read now and kept: it was announced before the type poller listened
     (or not yet seen)."""
@@ -83,9 +79,9 @@ def _type_now(type_strings: list[str], topics: list, index: int) -> str:
 class NtInputs:
     """Generic subscribers for every input; ``drain()`` returns what arrived since the last call.
 
-    Every value is read from one listener poller on the subscribers (its events carry the
-    listener and the value), not from a ``readQueue()`` per subscriber: one call a drain instead
-    of one per input, and the wait that wakes on that poller's handle costs nothing more.
+    The loop waits on the subscribers' own handles (ntcore signals a subscriber's handle when a
+    value joins its queue, repeats of a robot standing still included), so no listener makes an
+    event object per value that only wakes the loop: a drain reads each queue and nothing else.
     """
 
     def __init__(self, inst: ntcore.NetworkTableInstance, specs: Sequence[InputSpec]) -> None:
@@ -109,19 +105,12 @@ class NtInputs:
             (spec, inst.getTopic(spec.topic).genericSubscribe(INPUT_OPTIONS)) for spec in modules
         ]
         self.combiner = ModuleStateCombiner([spec.topic for spec in modules]) if modules else None
-        # The values, from the subscribers' own listeners (send-all, repeats kept), made with the
-        # subscribers so no value is missed: a topic listener would miss every repeat of a robot
-        # standing still. listener handle -> position: whole-value inputs first, then modules.
-        self._value_poller: ntcore.NetworkTableListenerPoller | None = ntcore.NetworkTableListenerPoller(inst)
-        self._position_of: dict[int, int] = {}
-        for position, (_, sub) in enumerate(self._subs + self._module_subs):
-            self._position_of[self._value_poller.addListener(sub, ntcore.EventFlags.kValueAll)] = position
         self._wake_handle: int | None = None
         self._wait_handles: list[int] = []
         # Each topic's type string, read once and again only when a topic is (re)announced: a
-        # lookup per value cost ~2.4 us a subscriber. ntcore queues an announcement's event
-        # here before that topic's next value, so a drain that reads this poller after the values
-        # labels every value with the type current after its read, as a lookup there did.
+        # lookup per queue read cost ~2.4 us a subscriber. ntcore queues an announcement's event
+        # here before that topic's next value, so a drain that reads this poller after the value
+        # queues labels every value with the type current after its read, as a lookup there did.
         self._topics = [sub.getTopic() for _, sub in self._subs]
         self._module_topics = [sub.getTopic() for _, sub in self._module_subs]
         self._type_strings = [topic.getTypeString() for topic in self._topics]
@@ -137,15 +126,16 @@ class NtInputs:
         self._module_type_strings = [topic.getTypeString() for topic in self._module_topics]
 
     def enable_wait(self) -> None:
-        """Make ``wait()`` usable: it waits on the value poller's handle (a C++ signal, so a value
+        """Make ``wait()`` usable: it waits on every subscriber's handle (a C++ signal, so a value
         wakes the loop with no Python call on an ntcore thread) and on an event for ``wake()``."""
-        if self._wake_handle is not None or self._value_poller is None:
+        if self._wake_handle is not None:
             return
         self._wake_handle = wpi_sync.createEvent(False, False)
-        self._wait_handles = [self._value_poller.getHandle(), self._wake_handle]
+        self._wait_handles = [sub._m_subHandle for _, sub in self._subs + self._module_subs]
+        self._wait_handles.append(self._wake_handle)
 
     def wait(self, timeout_s: float) -> bool:
-        """Block (GIL released) until an input value is waiting, ``wake()`` is called or
+        """Block (GIL released) until an input value arrives, ``wake()`` is called or
         ``timeout_s`` passes; True unless it timed out. The wait reads no value: they stay queued
         for ``drain()``, so call it after every wait."""
         if not self._wait_handles:
@@ -164,63 +154,54 @@ class NtInputs:
         the inputs in subscription order (cameras first), per-module values in time order."""
         events: list[InputEvent] = []
         raw: list[RawValue] = []
-        poller = self._value_poller
-        if poller is None:
-            return events, raw
-        arrived = poller.readQueue()
-        if not arrived:
-            return events, raw
-        position_of = self._position_of
-        # (position, value) in arrival order; the stable sort groups them by input and keeps
-        # each input's values in the order they came
-        values = sorted(((position_of[event.listener], event.data.value) for event in arrived), key=_FIRST)
-        topic_poller = self._topic_poller
-        if topic_poller is not None and topic_poller.readQueue():  # after the values: see above
+        queues = [sub.readQueue() for _, sub in self._subs]
+        module_queues = [sub.readQueue() for _, sub in self._module_subs] if self._module_subs else None
+        poller = self._topic_poller
+        if poller is not None and poller.readQueue():  # after the queues: see the comment above
             self._refresh_types()
         type_strings = self._type_strings
-        subs = self._subs
-        whole_count = len(subs)
-        module_values = None
-        for position, value in values:
-            if position >= whole_count:
-                module_values = module_values or []
-                module_values.append((position - whole_count, value))
+        for index, queue in enumerate(queues):
+            if not queue:
                 continue
-            payload = value.value()
-            if payload is None:
-                continue  # an unassigned value (an announcement), not a value
-            spec = subs[position][0]
-            type_string = type_strings[position] or _type_now(type_strings, self._topics, position)
-            server_us = value.server_time()
-            if keep_raw:
-                raw.append(RawValue(spec.topic, type_string, server_us, payload))
-            event = decode_wire(
-                spec.key,
-                server_us / 1e6,
-                type_string,
-                payload,
-                camera_kind=spec.camera_kind,
-                extension_type=spec.extension_type,
-            )
-            if event is not None:
-                events.append(event)
-        if module_values is not None:
-            self._drain_modules(module_values, events, raw if keep_raw else None)
+            spec = self._subs[index][0]
+            type_string = type_strings[index] or _type_now(type_strings, self._topics, index)
+            for value in queue:
+                payload = value.value()
+                if payload is None:
+                    continue  # the announcement of a topic (an unassigned value), not a value
+                server_us = value.server_time()
+                if keep_raw:
+                    raw.append(RawValue(spec.topic, type_string, server_us, payload))
+                event = decode_wire(
+                    spec.key,
+                    server_us / 1e6,
+                    type_string,
+                    payload,
+                    camera_kind=spec.camera_kind,
+                    extension_type=spec.extension_type,
+                )
+                if event is not None:
+                    events.append(event)
+        if module_queues is not None:
+            self._drain_modules(module_queues, events, raw if keep_raw else None)
         return events, raw
 
-    def _drain_modules(self, values: list, events: list[InputEvent], raw: list[RawValue] | None) -> None:
+    def _drain_modules(self, queues: list, events: list[InputEvent], raw: list[RawValue] | None) -> None:
         """The per-module values of this drain in time order (module order at one time), each
         through the combiner: a drain holds each topic's values in a row, and combining them
         topic by topic would pair one module's newest value with another's oldest."""
         arrived = []
         type_strings = self._module_type_strings
-        for position, value in values:
-            payload = value.value()
-            if payload is None:
+        for position, queue in enumerate(queues):
+            if not queue:
                 continue
             spec = self._module_subs[position][0]
             type_string = type_strings[position] or _type_now(type_strings, self._module_topics, position)
-            arrived.append((value.server_time(), spec.module_index, spec.topic, type_string, payload))
+            for value in queue:
+                payload = value.value()
+                if payload is None:
+                    continue
+                arrived.append((value.server_time(), spec.module_index, spec.topic, type_string, payload))
         arrived.sort(key=lambda item: (item[0], item[1]))
         combiner = self.combiner
         for server_us, index, topic, type_string, payload in arrived:
@@ -229,14 +210,11 @@ class NtInputs:
             events.extend(combiner.push(index, server_us / 1e6, type_string, payload))
 
     def close(self) -> None:
-        """Close the pollers and the wake event (a live poller at exit aborts the process) and drop
-        the subscribers."""
+        """Close the type poller and the wake event (a live poller at exit aborts the process) and
+        drop the subscribers."""
         if self._topic_poller is not None:
             self._topic_poller.close()
             self._topic_poller = None
-        if self._value_poller is not None:
-            self._value_poller.close()
-            self._value_poller = None
         if self._wake_handle is not None:
             wpi_sync.destroyEvent(self._wake_handle)
             self._wake_handle = None
