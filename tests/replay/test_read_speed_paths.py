@@ -14,7 +14,14 @@ from pathlib import Path
 import pytest
 
 from physics_core.adapters import structs
-from physics_core.adapters.assembly import InputEvent, Invalid, SampleAssembler, decode_wire
+from physics_core.adapters.assembly import (
+    MODULE_STATE_TYPE,
+    InputEvent,
+    Invalid,
+    ModuleStateCombiner,
+    SampleAssembler,
+    decode_wire,
+)
 from physics_core.adapters.recordings.wpilog import WpilogRecorder
 from physics_core.config import load_config, parse_config
 from physics_core.core.types import ModuleState, Pose2
@@ -63,6 +70,28 @@ def test_decode_wire_fast_paths_equal_the_structs_decoders_bit_for_bit():
             checked += 1
             invalid += isinstance(fast.value, Invalid)
     assert checked == 1600 and 200 < invalid < 1000  # both kinds were exercised
+
+
+def test_the_module_combiner_fast_decode_equals_the_structs_decoder_bit_for_bit():
+    """One per-module state: two finite doubles unpack straight to a ModuleState; a NaN, an
+    infinity, a pair whose sum overflows (1e308 twice, finite) or a wrong size take the general
+    decoder, so the value or the reason is the one it gives."""
+    rng = random.Random(20261218)
+    checked = invalid = overflowed = 0
+    for data in [*payloads(rng, 16), struct.pack("<2d", 1e308, 1e308), bytearray(16)]:
+        fast = ModuleStateCombiner._decode(MODULE_STATE_TYPE, data)
+        if len(data) != 16:
+            slow = Invalid(f"{MODULE_STATE_TYPE}: expected 16 bytes, got {len(data)}")
+        else:
+            try:
+                slow = structs.decode_module_states(bytes(data))[0]
+            except structs.StructDecodeError as error:
+                slow = Invalid(str(error).replace("SwerveModuleState[]", "SwerveModuleState"))
+        assert repr(fast) == repr(slow) and type(fast) is type(slow), data
+        checked += 1
+        invalid += isinstance(fast, Invalid)
+        overflowed += fast == ModuleState(1e308, 1e308)
+    assert checked == 402 and 100 < invalid < 300 and overflowed == 1
 
 
 def test_the_assembler_keeps_decoded_values_equal_to_rebuilt_ones():

@@ -1129,6 +1129,7 @@ def _limelight_event(key: str, timestamp_s: float, payload: Any) -> InputEvent |
 # --- per-module state topics -------------------------------------------------------------------
 
 MODULE_STATE_TYPE = "struct:SwerveModuleState"
+_UNPACK_STATE = struct.Struct("<2d").unpack
 #: A module still silent this long after another module's first value is named (a loop's four
 #: values arrive within one drain; this is the start-up grace, 5 loops at 50 Hz).
 MODULE_MISSING_GRACE_S = 0.1
@@ -1186,7 +1187,10 @@ class ModuleStateCombiner:
             return done
         self._latest[index] = state
         self._times_s[index] = timestamp_s
-        if self._bad is None and all(t == timestamp_s for t in self._times_s):
+        if self._bad is None:
+            for t in self._times_s:
+                if t != timestamp_s:  # (None, or another time: a module still to come)
+                    return done
             return done + self._close()  # every module at this time: no need to wait
         return done
 
@@ -1227,6 +1231,11 @@ class ModuleStateCombiner:
 
     @staticmethod
     def _decode(type_string: str, payload: Any) -> ModuleState | Invalid:
+        if type(payload) is bytes and len(payload) == 16 and type_string == MODULE_STATE_TYPE:
+            pair = _UNPACK_STATE(payload)
+            total = pair[0] + pair[1]
+            if total - total == 0.0:  # both finite (nan for a nan, an infinity or an overflow)
+                return _tuple_new(ModuleState, pair)  # = decode_module_states(payload)[0]
         if type_string != MODULE_STATE_TYPE:
             return Invalid(f"wrong NT type: expected {MODULE_STATE_TYPE}, got {type_string}")
         if not isinstance(payload, (bytes, bytearray, memoryview)):
