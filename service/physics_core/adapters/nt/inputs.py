@@ -131,6 +131,7 @@ class NtInputs:
         if self._wake_handle is not None:
             return
         self._wake_handle = wpi_sync.createEvent(False, False)
+        # robotpy binds a subscriber's NT handle as _m_subHandle (GenericSubscriber has no getter)
         self._wait_handles = [sub._m_subHandle for _, sub in self._subs + self._module_subs]
         self._wait_handles.append(self._wake_handle)
 
