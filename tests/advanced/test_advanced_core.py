@@ -76,7 +76,7 @@ def test_wheels_the_imu_cannot_explain_past_the_budget_fall_back_to_balanced_and
         health = advanced.health(t)
         statuses.append(health.describe())
         assert all(math.isfinite(v) for v in (*state.field_velocity, state.quality.confidence))
-        if health.profile == "BALANCED" and fell_back_at is None:
+        if advanced._estimator.fallen_back and fell_back_at is None:
             fell_back_at = t
             # While fallen back the published state is the BALANCED estimator's own (the one that
             # runs beside the filter; a separate BALANCED core agrees to rounding, since ADVANCED
@@ -87,7 +87,9 @@ def test_wheels_the_imu_cannot_explain_past_the_budget_fall_back_to_balanced_and
         if fell_back_at is not None and recovered_at is None and health.profile == "ADVANCED":
             recovered_at = t
             assert health.describe() == "healthy (ADVANCED, fell back to BALANCED for 0.5 s)"
-    assert statuses[0] == "healthy (ADVANCED)"
+    # A fresh filter publishes its twin until it has earned it (tests/advanced/test_warmup.py).
+    assert statuses[0].startswith("healthy (BALANCED: ADVANCED warming up (0 of 25 wheel readings")
+    assert statuses[40] == "healthy (ADVANCED)"
     # Rejected from the jump at t = 1.02 s until the 2 s budget ran out, then BALANCED for 0.5 s.
     assert fell_back_at is not None and abs(fell_back_at - 3.04) < 0.05
     assert recovered_at is not None and abs(recovered_at - fell_back_at - 0.52) < 0.05

@@ -82,8 +82,9 @@ def test_a_small_slip_distrust_barely_changes_the_wheels_weight():
 
 def test_no_lag_is_predicted_from_an_acceleration_inside_the_noise_floor():
     floor = FilterTuning().lag_accel_floor_mps2
-    with_lag = AdvancedStateEstimator()
-    without = AdvancedStateEstimator(FilterTuning(wheel_lag_s=0.0))
+    # Warm-up off: this compares the filter's own outputs (the twin would hide them).
+    with_lag = AdvancedStateEstimator(FilterTuning(warmup_readings=0))
+    without = AdvancedStateEstimator(FilterTuning(wheel_lag_s=0.0, warmup_readings=0))
     for est in (with_lag, without):
         _steady(est, 20, 0.9 * floor, 0.0)
     assert with_lag.state.field_velocity.vx_mps == without.state.field_velocity.vx_mps

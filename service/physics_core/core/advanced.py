@@ -79,6 +79,13 @@ SLIP_NOISE_POWER = 3
 MIN_WHEEL_NOISE_FRACTION = 0.01
 #: Time constant (s) of the mean NIS of accepted wheel readings that scales the wheel noise.
 WHEEL_NIS_TAU_S = 0.25
+#: A (re)started filter has learned nothing yet: the twin is published until the filter has
+#: accepted FilterTuning.warmup_readings wheel readings since the start, its published
+#: velocity's 1-sigma is below this (m/s) ...
+WARMUP_VELOCITY_STD_MPS = 0.05
+#: ... and it accepts this loop's wheels with the mean NIS of its window within NIS_WINDOW_BOUND.
+#: Then the published velocity blends from the twin's to the filter's over this many loops.
+HANDOVER_LOOPS = 5
 
 
 class FilterTuning:
@@ -97,6 +104,7 @@ class FilterTuning:
         "initial_scale",
         "anchor_velocity_mps",
         "budget_s",
+        "warmup_readings",
     )
 
     def __init__(
@@ -113,6 +121,7 @@ class FilterTuning:
         initial_scale: float = 0.05,
         anchor_velocity_mps: float = 0.3,
         budget_s: float = 2.0,
+        warmup_readings: int = 25,
     ) -> None:
         for name, value in (
             ("wheel_noise_mps", wheel_noise_mps),
@@ -134,6 +143,8 @@ class FilterTuning:
         ):
             if not (value >= 0.0) or math.isinf(value):
                 raise ValueError(f"FilterTuning.{name}: must be a finite number >= 0, got {value!r}")
+        if not isinstance(warmup_readings, int) or warmup_readings < 0:
+            raise ValueError(f"FilterTuning.warmup_readings: must be a whole number >= 0, got {warmup_readings!r}")
         #: Encoder noise plus unmodelled wheel behaviour at a steady speed: the most the wheels
         #: are assumed to have; it falls (to a tenth) while their innovations show them quieter.
         self.wheel_noise_mps = wheel_noise_mps
@@ -157,6 +168,8 @@ class FilterTuning:
         self.anchor_velocity_mps = anchor_velocity_mps
         #: Longest stretch the wheels may be rejected before the filter is called diverged.
         self.budget_s = budget_s
+        #: Accepted wheel readings a (re)started filter needs before it is published (0: at once).
+        self.warmup_readings = warmup_readings
 
 
 class AdvancedStateEstimator:
@@ -218,6 +231,7 @@ class AdvancedStateEstimator:
         self._slip_dir_y = 0.0
         self._imu_ax = 0.0
         self._imu_ay = 0.0
+        self._start_warmup()
         self._ax.reset()
         self._ay.reset()
         self._alpha.reset()
@@ -266,6 +280,27 @@ class AdvancedStateEstimator:
         self._fix_t = timestamp_s
         self._balanced.record_absolute_fix(timestamp_s)
 
+    @property
+    def warming_up(self) -> bool:
+        """True while a (re)started filter has not yet earned publication (the twin is published)."""
+        return self._warming
+
+    def _start_warmup(self) -> None:
+        self._warming = True
+        self._warm_accepted = 0
+        self._handover_left = 0
+
+    def _warmup_earned(self) -> bool:
+        """Enough accepted wheel readings, a small enough velocity sigma, and consistent innovations."""
+        count = self._nis_count
+        return (
+            self._warm_accepted >= self.tuning.warmup_readings
+            and self._rejected_s == 0.0
+            and count > 0
+            and self._nis_sum / count <= NIS_WINDOW_BOUND
+            and self._velocity_std() <= WARMUP_VELOCITY_STD_MPS
+        )
+
     def health_profile(self) -> tuple[str, str]:
         """(the profile whose output is published, the detail for ``healthy (...)``)."""
         t = self._last_t
@@ -273,6 +308,13 @@ class AdvancedStateEstimator:
             since = t - self._fallback_started_t
             return "BALANCED", (
                 f": ADVANCED fell back {java_format(since, 1)} s ago ({self._fallback_reason})"
+            )
+        if not self._live:
+            return "BALANCED", ": ADVANCED needs an accelerometer reading"
+        if self._warming:
+            return "BALANCED", (
+                f": ADVANCED warming up ({self._warm_accepted} of {self.tuning.warmup_readings} "
+                f"wheel readings, velocity sigma {java_format(self._velocity_std(), 3)} m/s)"
             )
         if not self._using_filter:
             return "BALANCED", ": ADVANCED needs an accelerometer reading"
@@ -502,16 +544,17 @@ class AdvancedStateEstimator:
         """One step; ``slip`` is the core's wheel distrust in [0, 1] (NaN counts as full)."""
         # The BALANCED twin gets what BALANCED would: the distrust held while its wheels stay
         # away from its IMU-carried velocity (core/slip.py); the filter judges that itself.
-        twin_slip = self._twin_distrust = hold_distrust(
-            slip, self._twin_distrust, self._balanced.sensor_disagreement_mps
-        )
-        balanced = self._balanced.update(
-            timestamp_s, pose, robot_speeds, robot_acceleration_mps2, yaw_rate_rad_per_s, twin_slip
-        )
         if slip >= 0.0:
             distrust = 1.0 if slip > 1.0 else slip
         else:
             distrust = 0.0 if slip < 0.0 else 1.0  # NaN: trust the wheels least
+        # The twin gets the same (a NaN reached its output, published while warming up).
+        twin_slip = self._twin_distrust = hold_distrust(
+            distrust, self._twin_distrust, self._balanced.sensor_disagreement_mps
+        )
+        balanced = self._balanced.update(
+            timestamp_s, pose, robot_speeds, robot_acceleration_mps2, yaw_rate_rad_per_s, twin_slip
+        )
         heading = pose[2]
         cos_h = math.cos(heading)
         sin_h = math.sin(heading)
@@ -537,6 +580,7 @@ class AdvancedStateEstimator:
         x = self._x
         if not continuous:
             self._anchor(zx, zy)
+            self._start_warmup()
             self._rejected_s = 0.0
             self._last_rejected_t = -math.inf
             nis = 0.0
@@ -595,6 +639,19 @@ class AdvancedStateEstimator:
             self._imu_ax = s_now * ax_f
             self._imu_ay = s_now * ay_f
             rejection = 1.0 - 1.0 / factor if factor > 1.0 else 0.0
+            if self._warming and not self._fallback:
+                if accepted:
+                    self._warm_accepted += 1
+                elif nis < math.inf:
+                    # A filter that has learned nothing has not earned the right to reject the
+                    # wheels: a launch from rest anchors it to wheels already ahead of the chassis,
+                    # and the IMU then carried it past the (right) wheels for a second.
+                    self._anchor(zx, zy)
+                    nis = 0.0
+                    accepted = True
+                    rejection = 0.0
+                    self._unexplained_mps = 0.0
+                    self._last_rejected_t = -math.inf
             self._push_nis(nis, accepted)
             if accepted:
                 gain = dt / WHEEL_NIS_TAU_S
@@ -628,8 +685,21 @@ class AdvancedStateEstimator:
             self._publish_balanced(balanced, yaw_rate_rad_per_s)
             return self._state
 
+        if self._warming:
+            if not self._warmup_earned():
+                self._publish_balanced(balanced, yaw_rate_rad_per_s)
+                return self._state
+            self._warming = False
+            self._handover_left = HANDOVER_LOOPS
         out_vx = s * vx_true
         out_vy = s * vy_true
+        if self._handover_left > 0:
+            # Blend from the twin's velocity to the filter's, so the hand-over is not a jump.
+            self._handover_left -= 1
+            keep = self._handover_left / HANDOVER_LOOPS
+            twin_v = balanced.field_velocity
+            out_vx += keep * (twin_v[0] - out_vx)
+            out_vy += keep * (twin_v[1] - out_vy)
         if continuous and self._using_filter:
             ax = self._ax.update((out_vx - self._out_vx) / dt)
             ay = self._ay.update((out_vy - self._out_vy) / dt)
@@ -758,7 +828,8 @@ class AdvancedStateEstimator:
         applied = self._balanced.apply_velocity_observation(field_velocity_mps, std_dev_mps)
         if not applied:
             return False
-        if not (self._live and self._using_filter):
+        warming = self._warming and not self._fallback
+        if not (self._live and (self._using_filter or warming)):
             self._state = self._balanced.state
             return True
         x = self._x
@@ -780,10 +851,19 @@ class AdvancedStateEstimator:
             self._state = self._balanced.state
             self._using_filter = False
             return True
+        if warming:
+            # The filter learns from it; the twin is still what is published.
+            self._state = self._balanced.state
+            return True
         state = self._state
         s = x[4]
         out_vx = s * x[0]
         out_vy = s * x[1]
+        if self._handover_left > 0:
+            keep = self._handover_left / HANDOVER_LOOPS
+            twin_v = self._balanced.state.field_velocity
+            out_vx += keep * (twin_v[0] - out_vx)
+            out_vy += keep * (twin_v[1] - out_vy)
         self._out_vx = out_vx
         self._out_vy = out_vy
         q = state.quality
