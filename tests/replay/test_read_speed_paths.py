@@ -197,3 +197,22 @@ def test_two_entries_of_one_input_merge_in_file_order(tmp_path):
             log.append_struct(name, t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
             log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
     assert_fast_paths_agree(path, CAMERA)
+
+
+@pytest.mark.parametrize("last", ["pose", "empty string", "negative time"])
+def test_every_timestamp_width_reads_as_the_reader_reads_it(tmp_path, last):
+    """Record timestamps of 1 to 8 bytes (the scanner reads 3, 5, 6 and 7-byte ones as a wider
+    integer and masks it); a last record whose 3-byte time is followed by no payload byte, and an
+    8-byte time the reader reads as a negative int64, go to the reader."""
+    path = tmp_path / "widths.wpilog"
+    times_us = [200, 60_000, 1 << 20, (1 << 30) + 7, (1 << 36) + 5, (1 << 44) + 3, (1 << 52) + 1, 1 << 60]
+    with WpilogRecorder(path) as log:
+        for i, t in enumerate(times_us):
+            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.1 * i, 0.0, 0.0))
+            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 1, "struct:ChassisSpeeds", (1.0, 0.0, 0.0))
+            log.append_double("NT:/Catalyst/IMU/YawRate", t + 2, 0.25 * i)
+        if last == "empty string":
+            log.append_string("NT:/Catalyst/Note", 1 << 20, "")
+        elif last == "negative time":
+            log.append_double("NT:/Catalyst/IMU/YawRate", 1 << 63, 1.0)
+    assert_fast_paths_agree(path, CAMERA, scanned=last == "pose", whole=last != "negative time")

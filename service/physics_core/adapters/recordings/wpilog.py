@@ -589,22 +589,27 @@ class _NeedsReader(Exception):
 
 
 def _header_table() -> tuple:
-    """Per record header byte: (unpacker of its entry id and payload size, header length,
-    timestamp length); no unpacker for a 3-byte id or size or the spare bit 7 (the reader's)."""
+    """Per record header byte: (unpacker of its entry id, payload size and timestamp, header
+    length, mask of the timestamp's bytes); no unpacker for a 3-byte id or size or the spare
+    bit 7 (the reader's). A 3, 5, 6 or 7-byte timestamp is read as the next standard width and
+    masked (the bytes after it are the payload's, or the next record's); an 8-byte one is read
+    signed, as the reader's int64."""
     codes = {1: "B", 2: "H", 4: "I"}
+    time_codes = {1: "B", 2: "H", 3: "I", 4: "I", 5: "Q", 6: "Q", 7: "Q", 8: "q"}
     table = []
     for header in range(256):
         id_len, size_len, ts_len = (header & 3) + 1, ((header >> 2) & 3) + 1, ((header >> 4) & 7) + 1
         unpack = None
         if header < 128 and id_len in codes and size_len in codes:
-            unpack = struct.Struct("<" + codes[id_len] + codes[size_len]).unpack_from
-        table.append((unpack, 1 + id_len + size_len + ts_len, ts_len))
+            unpack = struct.Struct("<" + codes[id_len] + codes[size_len] + time_codes[ts_len]).unpack_from
+        mask = -1 if ts_len in (1, 2, 4, 8) else (1 << (8 * ts_len)) - 1
+        table.append((unpack, 1 + id_len + size_len + ts_len, mask))
     return tuple(table)
 
 
+#: the entries-dict value of entry id 0, control records
+_CONTROL = object()
 _HEADERS = _header_table()
-#: an 8-byte timestamp at or above this is negative as the reader's int64
-_SIGNED_TIME_LIMIT = 1 << 63
 
 
 def _fixed(fmt: str, size: int) -> Any:
@@ -727,7 +732,8 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
         return None
     pos = 12 + _UINT32.unpack_from(data, 8)[0]
     result = RecordedInputs(path=str(path))
-    entries: dict[int, _Entry] = {}
+    control = _CONTROL
+    entries: dict[int, Any] = {0: control}
     batched: list[_Entry] = []
     columns = result._columns
     combiner = ModuleStateCombiner(plan.module_topics, name_missing=False)
@@ -737,24 +743,28 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
     extension_types = plan.extension_types
     headers = _HEADERS
     get = entries.get
-    from_bytes = int.from_bytes
     previous_id, previous_t, previous_raw = -1, -1, b""
     count = 0
     try:
         while pos < n:
-            unpack, header_len, ts_len = headers[data[pos]]
+            unpack, header_len, mask = headers[data[pos]]
             if unpack is None:
                 return None
-            entry_id, size = unpack(data, pos + 1)
+            entry_id, size, t_us = unpack(data, pos + 1)
             body = pos + header_len
             pos = body + size
             count += 1
-            if entry_id == 0:
+            entry = get(entry_id)
+            if entry is None:
+                continue  # an entry replay does not read (most records of a real robot's log)
+            if entry is control:
                 if pos > n:
                     return None
                 start = _start(data[body:pos])
                 if start is not None:
                     started_id, name, type_string = start
+                    if started_id == 0:
+                        return None
                     entries.pop(started_id, None)
                     started = plan.entry_for(name, type_string, result.sources)
                     if started is not None:
@@ -764,14 +774,13 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
                             if started.batch is not None:
                                 batched.append(started)
                 elif data[body] == _CONTROL_FINISH:
-                    entries.pop(_UINT32.unpack_from(data, body + 1)[0], None)
+                    finished = _UINT32.unpack_from(data, body + 1)[0]
+                    if finished:
+                        entries.pop(finished, None)
                 continue
-            entry = get(entry_id)
-            if entry is None:
-                continue
-            t_us = from_bytes(data[body - ts_len:body], "little")
-            if ts_len == 8 and t_us >= _SIGNED_TIME_LIMIT:
-                return None  # the reader reads it as a negative int64
+            t_us &= mask
+            if t_us < 0:
+                return None  # an 8-byte time the reader reads as a negative int64
             raw = data[body:pos]
             # (the reader's truncated-tail repeat never reaches here: a truncated file goes to it)
             if entry_id == previous_id and t_us == previous_t and raw == previous_raw:
