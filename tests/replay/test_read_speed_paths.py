@@ -216,3 +216,29 @@ def test_every_timestamp_width_reads_as_the_reader_reads_it(tmp_path, last):
         elif last == "negative time":
             log.append_double("NT:/Catalyst/IMU/YawRate", 1 << 63, 1.0)
     assert_fast_paths_agree(path, CAMERA, scanned=last == "pose", whole=last != "negative time")
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_jittery_drivetrain_times_group_into_the_same_loops(tmp_path, seed):
+    """Pose and chassis speeds at random gaps (1-15 ms, often inside one 8 ms loop window, so a
+    value could join a loop that already has both inputs), each rising but written out of time
+    order between the two, with camera poses between them: the whole-recording assembly's loops
+    are the general path's."""
+    rng = random.Random(seed)
+    path = tmp_path / "jitter.wpilog"
+    records = []
+    for key in ("pose", "speeds", "camera"):
+        t = 1_000_000 + rng.randrange(20_000)
+        late_us = rng.randrange(-3_000, 3_000)  # how late this input arrives, beside a jitter
+        for i in range(400 if key != "camera" else 60):
+            t += rng.randrange(1_000, 15_000) if key != "camera" else rng.randrange(50_000, 150_000)
+            records.append((t + late_us + rng.randrange(-450, 450), key, t, (0.01 * i, 0.2, 0.0)))
+    with WpilogRecorder(path) as log:
+        for _, key, t, value in sorted(records):  # written in an order close to, not equal to, time order
+            if key == "pose":
+                log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", value)
+            elif key == "speeds":
+                log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t, "struct:ChassisSpeeds", value)
+            else:
+                log.append_struct("NT:/Catalyst/Vision/front/Pose", t, "struct:Pose2d", value)
+    assert_fast_paths_agree(path, CAMERA)

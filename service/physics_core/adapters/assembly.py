@@ -579,32 +579,33 @@ class SampleAssembler:
             if checked is None:
                 return None
             orders[key], times[key], values[key] = key_orders, key_times, checked
-        drivetrain = sorted(
-            (t, order, key) for key in DRIVETRAIN_KEYS if key in times for order, t in zip(orders[key], times[key])
-        )
-        if not self._no_clock_reset(drivetrain):
+        # every drivetrain value: its time, arrival order and input (0 pose, 1 chassis speeds)
+        present = [key for key in DRIVETRAIN_KEYS if key in times]
+        if not present:
+            return self._assemble_columns([], [], orders, times, values)
+        drive_t = np.concatenate([np.array(times[key], dtype=float) for key in present])
+        drive_order = np.concatenate([np.array(orders[key], dtype=np.int64) for key in present])
+        drive_key = np.concatenate([np.full(len(times[key]), DRIVETRAIN_KEYS.index(key)) for key in present])
+        if not self._no_clock_reset(drive_t, drive_order):
             return None
-        return self._assemble_columns(drivetrain, orders, times, values)
+        loop_times, first_orders = self._loops(drive_t, drive_order, drive_key)
+        return self._assemble_columns(loop_times, first_orders, orders, times, values)
 
     def _accepted_as_they_are(self, key: str, values: list[Any]) -> list[Any] | None:
         """``values`` as ``push`` queues them when every one is accepted (the same objects, for the
         core inputs: only values already of their input's exact type are taken here), else None."""
         shape = _SHAPES.get(key) or (_SHAPES["pose"] if key in self._vision_keys else None)
         if shape is not None:
-            kind = shape[0]
-            for value in values:
-                if type(value) is not kind:
-                    return None
+            if set(map(type, values)) != {shape[0]}:
+                return None
             return values if _all_finite_floats(_chain(values)) else None
         if key == "module_states":
             count = self.module_count
-            for value in values:
-                if type(value) is not tuple or (count is not None and len(value) != count):
-                    return None
+            if set(map(type, values)) != {tuple} or (count is not None and set(map(len, values)) != {count}):
+                return None
             states = list(_chain(values))
-            for state in states:
-                if type(state) is not ModuleState:
-                    return None
+            if not set(map(type, states)) <= {ModuleState}:
+                return None
             return values if _all_finite_floats(_chain(states)) else None
         if key in _SCALAR_KEYS:
             return values if _all_finite_floats(values) else None
@@ -614,40 +615,42 @@ class SampleAssembler:
                 return None
         return checked
 
-    def _no_clock_reset(self, drivetrain: list[tuple[float, int, str]]) -> bool:
+    def _no_clock_reset(self, drive_t: np.ndarray, drive_order: np.ndarray) -> bool:
         """True when no drivetrain value, in arrival order, is more than ``clock_reset_s`` behind
-        the newest before it (with each input's times rising, the only reset ``push`` can see);
-        ``drivetrain`` holds every drivetrain value as (time, arrival order, key)."""
-        newest = -math.inf
-        reset_s = self.clock_reset_s
-        for _, t in sorted((order, t) for t, order, _ in drivetrain):
-            if t < newest - reset_s:
-                return False
-            if t > newest:
-                newest = t
-        return True
+        the newest before it (with each input's times rising, the only reset ``push`` can see)."""
+        in_arrival = drive_t[np.argsort(drive_order, kind="stable")]
+        newest_before = np.maximum.accumulate(np.concatenate(([-math.inf], in_arrival[:-1])))
+        return not bool(np.any(in_arrival < newest_before - self.clock_reset_s))
 
-    def _assemble_columns(self, drivetrain, columns, times, values) -> Assembly:
+    def _loops(self, drive_t: np.ndarray, drive_order: np.ndarray, drive_key: np.ndarray) -> tuple[list, list]:
+        """``_find_loops`` over every drivetrain value at once: (each loop's time, the arrival
+        order of its first value). In (time, arrival) order, a value joins the loop just begun by
+        the value before it when it is the other input and within ``loop_window_s`` of it; any
+        other value begins a loop. So in a run of values that each could join the one before,
+        every other one begins a loop: the first of the run, the third, ..."""
+        by_time = np.lexsort((drive_order, drive_t))  # = sorted (time, order) pairs
+        t, order, key = drive_t[by_time], drive_order[by_time], drive_key[by_time]
+        count = len(t)
+        could_join = np.zeros(count, dtype=bool)
+        could_join[1:] = (key[1:] != key[:-1]) & (t[1:] - t[:-1] <= self.loop_window_s)
+        index = np.arange(count)
+        run_start = np.maximum.accumulate(np.where(could_join, 0, index))
+        begins = (index - run_start) % 2 == 0
+        joined = np.zeros(count, dtype=bool)
+        joined[:-1] = ~begins[1:]  # the next value joined this one's loop
+        first = np.where(joined, np.minimum(order, np.roll(order, -1)), order)
+        return t[begins].tolist(), first[begins].tolist()
+
+    def _assemble_columns(self, loop_times, first_orders, columns, times, values) -> Assembly:
         """``assemble()``'s loop finding and frames (see there) over each input's (time, value)
         columns: the value an input holds at a loop is its last one at or before the loop's end.
         Which value each input holds at every loop, and whether it is stale there, is worked out
         per input over all loops at once (numpy's searchsorted is bisect_right; the times are the
         same doubles, so the same comparisons); only the frames are built loop by loop."""
         window_s, hold_s = self.loop_window_s, self.hold_s
-        loops: list[list] = []  # [time, its first drivetrain key, both keys in, first arrival order]
-        for t, order, key in drivetrain:
-            if loops:
-                current = loops[-1]
-                if not current[2] and key != current[1] and t - current[0] <= window_s:
-                    current[2] = True
-                    if order < current[3]:
-                        current[3] = order
-                    continue
-            loops.append([t, key, False, order])
-        loop_times = [loop[0] for loop in loops]
         loop_t = np.array(loop_times, dtype=float)
         ends = loop_t + window_s  # = t + window_s for each loop, the same doubles
-        n_loops = len(loops)
+        n_loops = len(loop_times)
         # per held input: for each loop, 1 + the index of the value it holds (0: none yet), and
         # whether that value is older than hold_s there
         held_at: dict[str, list[int]] = {}
@@ -726,9 +729,9 @@ class SampleAssembler:
         new = object.__new__
         sample_t, sample_pose, sample_speeds, sample_modules, sample_acceleration, sample_yaw_rate = _SAMPLE_SETTERS
         frame_sample, frame_observations, frame_inputs_set, frame_degraded, frame_reset = _FRAME_SETTERS
-        rows = zip(loops, column("pose", False), column("chassis_speeds", False), column("module_states", True),
-                   column("acceleration", True), column("yaw_rate", True), input_rows)
-        for k, ((t, _, _, first_order), pose, speeds, modules, acceleration, yaw_rate, row) in enumerate(rows):
+        rows = zip(loop_times, first_orders, column("pose", False), column("chassis_speeds", False),
+                   column("module_states", True), column("acceleration", True), column("yaw_rate", True), input_rows)
+        for k, (t, first_order, pose, speeds, modules, acceleration, yaw_rate, row) in enumerate(rows):
             observations: list[PoseObservation] = []
             while seen < n_vision and vision[seen][0] < first_order:
                 order, key = vision[seen]
