@@ -26,6 +26,7 @@ from physics_core.adapters.recordings.wpilog import WpilogRecorder
 from physics_core.config import load_config, parse_config
 from physics_core.core.types import ModuleState, Pose2
 from recordings.sim_log import write_sim_log
+from physics_core.tools.replay import load_recording
 from replay.fast_paths import assert_fast_paths_agree
 from shared_data import TEAM302_WPILOG
 
@@ -242,3 +243,19 @@ def test_jittery_drivetrain_times_group_into_the_same_loops(tmp_path, seed):
             else:
                 log.append_struct("NT:/Catalyst/Vision/front/Pose", t, "struct:Pose2d", value)
     assert_fast_paths_agree(path, CAMERA)
+
+
+def test_an_input_that_stops_is_named_at_the_end_by_both_paths(tmp_path):
+    """The replay frames made straight from the columns keep no degraded dict per frame: the
+    last frame's (an accelerometer stopped a second before the end) comes from the assembly."""
+    path = tmp_path / "stops.wpilog"
+    with WpilogRecorder(path) as log:
+        for i in range(100):
+            t = 1_000_000 + 20_000 * i
+            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
+            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+            if i < 50:
+                log.append_struct("NT:/Catalyst/IMU/Acceleration", t + 200, "struct:Translation2d", (0.1, 0.0))
+    assert_fast_paths_agree(path, CAMERA)
+    degraded = load_recording(path, CAMERA).degraded
+    assert degraded["accelerometer (stopped)"] == "last value 1.0 s old"

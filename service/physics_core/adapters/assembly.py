@@ -176,6 +176,9 @@ class AssembledFrame:
 class Assembly:
     frames: tuple[AssembledFrame, ...]
     problems: tuple[InputProblem, ...]
+    #: the degraded inputs at the last frame, when its frames do not hold them
+    #: (``assemble_columns`` with a ``frame_type``); None otherwise
+    last_degraded: Mapping[str, str] | None = None
 
 
 @dataclass
@@ -556,10 +559,16 @@ class SampleAssembler:
         caller then takes the general path, which names those. It never changes the assembler."""
         return self.assemble_columns(event_columns(events))
 
-    def assemble_columns(self, columns: Mapping[str, tuple[list[int], list[float], list[Any]]]) -> Assembly | None:
+    def assemble_columns(
+        self, columns: Mapping[str, tuple[list[int], list[float], list[Any]]], frame_type: type | None = None,
+    ) -> Assembly | None:
         """``assemble_recording`` over the events given per input: key -> (each event's index in
         arrival order, its time, its value), as ``event_columns`` makes them (a recording's reader
-        hands them over without making the events at all)."""
+        hands them over without making the events at all).
+
+        ``frame_type``: a slots dataclass of (sample, observations, inputs), such as replay's
+        ``ReplayFrame``, to make the frames as instead of ``AssembledFrame`` (what a replay keeps,
+        without a degraded-inputs dict per frame: ``last_degraded`` holds the last frame's)."""
         if self._pending or self._last_loop is not None or self._held or self._problems:
             return None
         if sum(len(column[0]) for column in columns.values()) > self.max_pending:
@@ -582,14 +591,14 @@ class SampleAssembler:
         # every drivetrain value: its time, arrival order and input (0 pose, 1 chassis speeds)
         present = [key for key in DRIVETRAIN_KEYS if key in times]
         if not present:
-            return self._assemble_columns([], [], orders, times, values)
+            return self._assemble_columns([], [], orders, times, values, frame_type)
         drive_t = np.concatenate([np.array(times[key], dtype=float) for key in present])
         drive_order = np.concatenate([np.array(orders[key], dtype=np.int64) for key in present])
         drive_key = np.concatenate([np.full(len(times[key]), DRIVETRAIN_KEYS.index(key)) for key in present])
         if not self._no_clock_reset(drive_t, drive_order):
             return None
         loop_times, first_orders = self._loops(drive_t, drive_order, drive_key)
-        return self._assemble_columns(loop_times, first_orders, orders, times, values)
+        return self._assemble_columns(loop_times, first_orders, orders, times, values, frame_type)
 
     def _accepted_as_they_are(self, key: str, values: list[Any]) -> list[Any] | None:
         """``values`` as ``push`` queues them when every one is accepted (the same objects, for the
@@ -641,7 +650,7 @@ class SampleAssembler:
         first = np.where(joined, np.minimum(order, np.roll(order, -1)), order)
         return t[begins].tolist(), first[begins].tolist()
 
-    def _assemble_columns(self, loop_times, first_orders, columns, times, values) -> Assembly:
+    def _assemble_columns(self, loop_times, first_orders, columns, times, values, frame_type=None) -> Assembly:
         """``assemble()``'s loop finding and frames (see there) over each input's (time, value)
         columns: the value an input holds at a loop is its last one at or before the loop's end.
         Which value each input holds at every loop, and whether it is stale there, is worked out
@@ -731,14 +740,20 @@ class SampleAssembler:
         frame_sample, frame_observations, frame_inputs_set, frame_degraded, frame_reset = _FRAME_SETTERS
         rows = zip(loop_times, first_orders, column("pose", False), column("chassis_speeds", False),
                    column("module_states", True), column("acceleration", True), column("yaw_rate", True), input_rows)
+        if frame_type is not None:
+            set_sample, set_observations, set_inputs = slot_setters(frame_type, "sample", "observations", "inputs")
+        last = -1
         for k, (t, first_order, pose, speeds, modules, acceleration, yaw_rate, row) in enumerate(rows):
-            observations: list[PoseObservation] = []
-            while seen < n_vision and vision[seen][0] < first_order:
-                order, key = vision[seen]
-                t_v, vision_pose = vision_at[key][order]
-                camera = key[len("vision:"):]
-                observations.append(PoseObservation(t_v, vision_pose, self.cameras[camera], f"vision {camera}"))
-                seen += 1
+            observations: tuple[PoseObservation, ...] = ()
+            if seen < n_vision and vision[seen][0] < first_order:
+                arrived: list[PoseObservation] = []
+                while seen < n_vision and vision[seen][0] < first_order:
+                    order, key = vision[seen]
+                    t_v, vision_pose = vision_at[key][order]
+                    camera = key[len("vision:"):]
+                    arrived.append(PoseObservation(t_v, vision_pose, self.cameras[camera], f"vision {camera}"))
+                    seen += 1
+                observations = tuple(arrived)
             if pose is None or speeds is None:
                 reason, key = ("no pose yet", "pose") if pose is None else ("no chassis speeds yet", "chassis_speeds")
                 problems.append(InputProblem(key, t, f"sample at {t:.3f} s dropped: {reason}"))
@@ -750,13 +765,24 @@ class SampleAssembler:
             sample_modules(sample, modules)
             sample_acceleration(sample, acceleration)
             sample_yaw_rate(sample, yaw_rate)
+            inputs = no_inputs.copy() if row is None else dict(zip(frame_inputs, row))
+            if frame_type is not None:
+                frame = new(frame_type)  # = frame_type(sample, observations, inputs)
+                set_sample(frame, sample)
+                set_observations(frame, observations)
+                set_inputs(frame, inputs)
+                frames.append(frame)
+                last = k
+                continue
             frame = new(AssembledFrame)  # = AssembledFrame(sample, observations, inputs, degraded, False)
             frame_sample(frame, sample)
-            frame_observations(frame, tuple(observations))
-            frame_inputs_set(frame, no_inputs.copy() if row is None else dict(zip(frame_inputs, row)))
+            frame_observations(frame, observations)
+            frame_inputs_set(frame, inputs)
             frame_degraded(frame, degraded_at(k))
             frame_reset(frame, False)
             frames.append(frame)
+        if frame_type is not None:
+            return Assembly(tuple(frames), tuple(problems), degraded_at(last) if frames else {})
         return Assembly(tuple(frames), tuple(problems))
 
     def waiting_for(self) -> frozenset[str]:

@@ -21,7 +21,7 @@ from physics_core.config import ConfigError, PhysicsConfig, default_config, load
 from physics_core.errors import ConfigurationError
 from physics_core.tools.wiring import build_assembler, build_core, expected_inputs
 from physics_core.gc_pause import without_gc_passes
-from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayResult, without
+from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayFrame, ReplayResult, without
 
 #: Frames above which a progress bar is drawn (when stderr is a terminal).
 PROGRESS_MIN_FRAMES = 2000
@@ -112,13 +112,17 @@ def _load_recording(path: str | Path, config: PhysicsConfig, whole: bool = True)
     extension_inputs = {key: nt_type for key, nt_type in topics.values()}
     pending = 2000 if recorded.batch_ends else max(2000, recorded.event_count + 1)
     assembler = build_assembler(config, extension_inputs, max_pending=pending)
-    # the whole-recording assembly over the reader's columns: no event objects made at all
-    assembly = assembler.assemble_columns(recorded.input_columns()) if whole and not recorded.batch_ends else None
+    # the whole-recording assembly over the reader's columns, straight to replay frames: no event
+    # objects made at all, and no assembler frame or degraded-inputs dict per loop
+    assembly = None
+    if whole and not recorded.batch_ends:
+        assembly = assembler.assemble_columns(recorded.input_columns(), frame_type=ReplayFrame)
     if assembly is not None:
         frames, problems = list(assembly.frames), [p.describe() for p in assembly.problems]
+        degraded = dict(assembly.last_degraded or {})
     else:  # (assemble_recording would refuse these events as assemble_columns did)
         frames, problems = assemble_events(assembler, recorded.events, recorded.batch_ends, whole=False)
-    degraded = dict(frames[-1].degraded) if frames else {}
+        degraded = dict(frames[-1].degraded) if frames else {}
     sources = {input_name(k): v for k, v in recorded.sources.items()}
     return LoadedRecording(
         str(path),
