@@ -54,6 +54,7 @@ from __future__ import annotations
 import math
 import struct
 from dataclasses import dataclass, field
+from functools import partial
 from itertools import chain, islice
 from operator import lt
 from typing import Any, Callable, Iterable, Mapping, Sequence
@@ -1062,6 +1063,7 @@ _BATCH_STRUCTS = {
     ("module_states", "struct:SwerveModuleState[]"): (ModuleState, 0),
 }
 _new_object = object.__new__
+_MICROS = 1e6
 _set_event_key, _set_event_time, _set_event_value = (
     InputEvent.__dict__[name].__set__ for name in ("key", "timestamp_s", "value")
 )
@@ -1108,21 +1110,22 @@ def decode_batch(
             flat = struct.unpack(f"<{len(blob) // 8}d", blob)
             total = sum(flat)
             if total - total == 0.0:  # every double finite (an overflowing sum: one by one)
+                # (map over partial(tuple.__new__, kind) = [kind(*numbers) ...] without a Python loop)
+                doubles = iter(flat)
                 if kind is ModuleState:
-                    doubles = iter(flat)
-                    states = iter([_tuple_new(ModuleState, pair) for pair in zip(doubles, doubles)])
+                    states = map(partial(_tuple_new, ModuleState), zip(doubles, doubles))
                     values = list(zip(*[states] * (per_value // 2)))
                 else:
-                    doubles = iter(flat)
-                    values = [_tuple_new(kind, numbers) for numbers in zip(*[doubles] * per_value)]
+                    values = list(map(partial(_tuple_new, kind), zip(*[doubles] * per_value)))
     if values is None:
         for slot, t_us, raw in records:
             events[slot] = decode_wire(key, t_us / 1e6, type_string, raw, camera_kind=camera_kind)
         return True
+    times_s = list(map(_MICROS.__rtruediv__, times_us))  # = [t_us / 1e6 ...]
     if columns is not None and key not in columns:
-        columns[key] = (list(slots), [t_us / 1e6 for t_us in times_us], list(values))
+        columns[key] = (list(slots), times_s, list(values))
         return True
-    fill_events(key, slots, [t_us / 1e6 for t_us in times_us], values, events)
+    fill_events(key, slots, times_s, values, events)
     return True
 
 
