@@ -338,8 +338,10 @@ class RecordedInputs:
 
         if not self._columns:
             return event_columns(self._events)
-        made = [(order, event) for order, event in enumerate(self._events) if event is not None]
         columns = dict(self._columns)
+        if sum(len(column[0]) for column in columns.values()) == len(self._events):
+            return columns  # every event is in a column
+        made = [(order, event) for order, event in enumerate(self._events) if event is not None]
         for key, (orders, times_s, values) in event_columns([event for _, event in made]).items():
             orders = [made[i][0] for i in orders]
             if key in columns:  # two entries for one input: merged in file order
