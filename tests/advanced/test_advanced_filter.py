@@ -19,7 +19,8 @@ ROBOT = RobotModel(54.4, 0.74, 0.74, 0.0508, 0.20, 0.9)
 
 
 def _random_filter(rng: np.random.Generator) -> AdvancedStateEstimator:
-    est = AdvancedStateEstimator()
+    # No warm-up: a warming filter learns neither bias nor scale (tested in test_warmup.py).
+    est = AdvancedStateEstimator(FilterTuning(warmup_readings=0))
     a = rng.normal(size=(5, 5)) * 0.05
     p = a @ a.T + np.diag([0.01, 0.01, 0.02, 0.02, 0.002])
     est._p[:] = p.flatten().tolist()

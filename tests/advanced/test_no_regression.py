@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import statistics
 
+import numpy as np
 from physics_core.core.advanced import AdvancedStateEstimator, FilterTuning
 from physics_core.core.types import ChassisSpeeds, Pose2, Vector2
 from physics_core.models.robot import RobotModel
@@ -88,19 +89,55 @@ def test_no_lag_is_predicted_from_an_acceleration_inside_the_noise_floor():
     for est in (with_lag, without):
         _steady(est, 20, 0.9 * floor, 0.0)
     assert with_lag.state.field_velocity.vx_mps == without.state.field_velocity.vx_mps
-    # ... and beyond it the lag is predicted (from the part beyond the floor).
-    for est in (with_lag, without):
-        est.update(0.42, Pose2(0.0, 0.0, 0.0), ChassisSpeeds(2.0, 0.0, 0.0), Vector2(floor + 3.0, 0.0), 0.0, 0.0)
-    assert with_lag.state.field_velocity.vx_mps > without.state.field_velocity.vx_mps
+    # ... and beyond it the lag is predicted from the part beyond the floor of the acceleration
+    # smoothed over a few loops: a one-loop noise spike past the floor predicted a lag from noise
+    # and moved the output 0.012 m/s off quiet wheels (validator, clock going back, seed 48).
+    lags = []
+    wheel_update = with_lag._wheel_update
+
+    def spy(*args, **kwargs):
+        lags.append(kwargs.get("lag_x", args[5] if len(args) > 5 else 0.0))
+        return wheel_update(*args, **kwargs)
+
+    with_lag._wheel_update = spy
+    with_lag.update(0.42, Pose2(0.0, 0.0, 0.0), ChassisSpeeds(2.0, 0.0, 0.0), Vector2(floor + 3.0, 0.0), 0.0, 0.0)
+    spike = lags[-1]
+    for i in range(20):  # held, it is predicted in full (less what the filter takes for bias)
+        with_lag.update(0.44 + 0.02 * i, Pose2(0.0, 0.0, 0.0), ChassisSpeeds(2.0, 0.0, 0.0),
+                        Vector2(floor + 3.0, 0.0), 0.0, 0.0)
+    held = lags[-1]
+    assert held > 0.75 * FilterTuning().wheel_lag_s * 3.0
+    # One loop of it: the part LAG_ACCEL_SMOOTHING of the way there, under half the held lag.
+    assert 0.0 < spike < 0.5 * held
 
 
 def test_quiet_wheels_earn_weight_and_a_restart_takes_it_back():
     est = AdvancedStateEstimator()
     _steady(est, 1, 0.0, 0.0)
-    fresh = est._wheel_nis_mean
+    fresh = est._wheel_var
+    assert fresh == FilterTuning().wheel_noise_mps ** 2
     _steady(est, 100, 0.0, 0.0)
-    # Readings well inside their sigma: the mean NIS falls, the wheel noise with it.
-    assert est._wheel_nis_mean < 0.25 * fresh
+    # Innovations the filter's own uncertainty explains: the wheel noise falls to its floor.
+    assert est._wheel_var < 0.25 * fresh
     est.reset()
     _steady(est, 1, 0.0, 0.0)
-    assert est._wheel_nis_mean == fresh
+    assert est._wheel_var == fresh
+
+
+def test_the_wheel_noise_is_matched_to_the_innovations_not_scaled_by_their_nis():
+    # Quiet wheels under a noisy IMU: the innovations are the IMU's share, so their mean NIS sat
+    # near 0.15 whatever the wheel noise, it stopped at 27 % of the full 0.03 m/s, and the filter
+    # wandered 0.02 m/s off exact wheels (the clock-going-back figure's +0.003 m/s).
+    for wheel_sigma_mps, low, high in ((0.0, 0.0, 0.002), (0.02, 0.005, 0.03)):
+        rng = np.random.default_rng(3)
+        est = AdvancedStateEstimator()
+        worst = 0.0
+        for i in range(150):
+            wheels = 2.0 + wheel_sigma_mps * rng.normal()
+            accel = Vector2(0.4 * rng.normal(), 0.4 * rng.normal())
+            state = est.update(0.02 * (i + 1), Pose2(0.0, 0.0, 0.0), ChassisSpeeds(wheels, 0.0, 0.0), accel, 0.0, 0.0)
+            if i >= 50:
+                worst = max(worst, math.hypot(state.field_velocity.vx_mps - 2.0, state.field_velocity.vy_mps))
+        assert low < math.sqrt(est._wheel_var) <= high, (wheel_sigma_mps, math.sqrt(est._wheel_var))
+        if wheel_sigma_mps == 0.0:
+            assert worst < 0.002, worst

@@ -75,9 +75,11 @@ MIN_VARIANCE = 1e-12
 #: distrust that accelerometer noise and the wheels' re-sync after a brake raise (0.02-0.3) is not
 #: slip, and linearly it made right wheels weigh up to 30x less; full evidence still costs 3 m/s.
 SLIP_NOISE_POWER = 3
-#: Floor of the innovation-adaptive wheel noise (a fraction of wheel_noise_mps squared).
-MIN_WHEEL_NOISE_FRACTION = 0.01
-#: Time constant (s) of the mean NIS of accepted wheel readings that scales the wheel noise.
+#: Weight of this loop's acceleration in the one the wheel lag is predicted from (1: unsmoothed).
+LAG_ACCEL_SMOOTHING = 0.35
+#: Floor of the innovation-matched wheel noise (a fraction of wheel_noise_mps squared).
+MIN_WHEEL_NOISE_FRACTION = 0.001
+#: Time constant (s) of the innovation-matched wheel noise estimate.
 WHEEL_NIS_TAU_S = 0.25
 #: A (re)started filter has learned nothing yet: the twin is published until the filter has
 #: accepted FilterTuning.warmup_readings wheel readings since the start, its published
@@ -168,7 +170,7 @@ class FilterTuning:
         self.anchor_velocity_mps = anchor_velocity_mps
         #: Longest stretch the wheels may be rejected before the filter is called diverged.
         self.budget_s = budget_s
-        #: Accepted wheel readings a (re)started filter needs before it is published (0: at once).
+        #: Accepted wheel readings a (re)started filter needs before it is published (0: no warm-up).
         self.warmup_readings = warmup_readings
 
 
@@ -216,7 +218,10 @@ class AdvancedStateEstimator:
         self._nis_sum = 0.0
         self._nis_count = 0
         self._nis_index = 0
-        self._wheel_nis_mean = 2.0
+        self._wheel_var = self.tuning.wheel_noise_mps ** 2
+        self._hph = 0.0
+        self._lag_ax = 0.0
+        self._lag_ay = 0.0
         self._fallback = False
         self._fallback_reason = ""
         self._fallback_started_t = math.nan
@@ -286,7 +291,7 @@ class AdvancedStateEstimator:
         return self._warming
 
     def _start_warmup(self) -> None:
-        self._warming = True
+        self._warming = self.tuning.warmup_readings > 0
         self._warm_accepted = 0
         self._handover_left = 0
 
@@ -344,7 +349,7 @@ class AdvancedStateEstimator:
         p[0] = p[6] = var
         self._live = True
         # Restarted wheels earn their weight again from the full wheel noise.
-        self._wheel_nis_mean = 2.0
+        self._wheel_var = self.tuning.wheel_noise_mps ** 2
 
     def _restart_filter(self, zx: float, zy: float) -> None:
         """After a divergence: forget the bias (the likely culprit) and start from the wheels."""
@@ -444,6 +449,8 @@ class AdvancedStateEstimator:
         det = s00 * s11 - s01 * s01
         if not (det > 0.0):
             return math.inf, math.inf
+        # The filter's own share of the innovation variance, per axis (for the wheel noise).
+        self._hph = 0.5 * (s00 + s11) - r
         nis = (s11 * nux * nux - 2.0 * s01 * nux * nuy + s00 * nuy * nuy) / det
         factor = 1.0
         s00 += r_slip
@@ -458,6 +465,9 @@ class AdvancedStateEstimator:
             s11 *= factor
         det = s00 * s11 - s01 * s01
         learn = learn and factor == 1.0
+        # A warming filter learns neither bias nor scale: its velocity, anchored from the wheels
+        # 0.3 m/s loose, cannot tell them from the first loops' slip or lag yet.
+        learn = learn and not self._warming
         self._rank2_update(u, w, s00, s01, s11, det, nux, nuy, 5 if learn else 2)
         return nis, factor
 
@@ -595,23 +605,22 @@ class AdvancedStateEstimator:
             t = self.tuning
             # The wheels trail the chassis by wheel_lag_s of the acceleration beyond the
             # accelerometer's noise floor (the magnitude shrunk by it, the direction kept).
-            a_norm = math.hypot(ax_f, ay_f)
+            lag_ax = self._lag_ax = self._lag_ax + LAG_ACCEL_SMOOTHING * (ax_f - self._lag_ax)
+            lag_ay = self._lag_ay = self._lag_ay + LAG_ACCEL_SMOOTHING * (ay_f - self._lag_ay)
+            a_norm = math.hypot(lag_ax, lag_ay)
             beyond = a_norm - t.lag_accel_floor_mps2
             if beyond > 0.0:
                 lag = t.wheel_lag_s * beyond
-                lag_x = lag * ax_f / a_norm
-                lag_y = lag * ay_f / a_norm
+                lag_x = lag * lag_ax / a_norm
+                lag_y = lag * lag_ay / a_norm
             else:
                 lag = lag_x = lag_y = 0.0
             slip_sigma = distrust ** SLIP_NOISE_POWER * t.slip_wheel_noise_mps
-            # The wheel noise follows the recent mean NIS of accepted readings (2 expected):
-            # wheels that keep landing well inside their sigma are weighted up, down to a floor.
-            noise_fraction = 0.5 * self._wheel_nis_mean
-            if noise_fraction > 1.0:
-                noise_fraction = 1.0
-            elif noise_fraction < MIN_WHEEL_NOISE_FRACTION:
-                noise_fraction = MIN_WHEEL_NOISE_FRACTION
-            r = t.wheel_noise_mps ** 2 * noise_fraction + lag * lag
+            # The wheel noise is matched to the accepted innovations: their variance per axis less
+            # what the filter's own uncertainty explains (H P H'), between a floor and the full
+            # wheel_noise_mps. (Scaling by the mean NIS could not get there: with quiet wheels the
+            # NIS is mostly the IMU's share, whatever the wheel noise.)
+            r = self._wheel_var + lag * lag
             nux = zx - x[4] * (x[0] - lag_x)
             nuy = zy - x[4] * (x[1] - lag_y)
             innovation = math.hypot(nux, nuy)
@@ -653,9 +662,21 @@ class AdvancedStateEstimator:
                     self._unexplained_mps = 0.0
                     self._last_rejected_t = -math.inf
             self._push_nis(nis, accepted)
-            if accepted:
+            if nis == nis:
+                # Every reading counts, a rejected one as if on the gate: leaving them out let an
+                # underestimate reject the wheels' own noise and feed on itself.
                 gain = dt / WHEEL_NIS_TAU_S
-                self._wheel_nis_mean += (gain if gain < 1.0 else 1.0) * (nis - self._wheel_nis_mean)
+                spread = 0.5 * innovation * innovation
+                if not accepted:
+                    spread *= NIS_GATE_2DOF / nis
+                excess = spread - self._hph
+                wheel_var = self._wheel_var + (gain if gain < 1.0 else 1.0) * (excess - self._wheel_var)
+                full = t.wheel_noise_mps * t.wheel_noise_mps
+                if wheel_var > full:
+                    wheel_var = full
+                elif not (wheel_var >= MIN_WHEEL_NOISE_FRACTION * full):
+                    wheel_var = MIN_WHEEL_NOISE_FRACTION * full
+                self._wheel_var = wheel_var
             self._rejected_s = 0.0 if accepted else self._rejected_s + dt
             if not self._finite():
                 self._enter_fallback(timestamp_s, "filter went non-finite", zx, zy)
