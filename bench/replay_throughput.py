@@ -3,11 +3,12 @@
     python bench/replay_throughput.py
 
 Prints samples per second for a BALANCED replay (the core alone over assembled frames; reading
-the .wpilog alone; reading and assembling; and end to end: read, assemble, replay) of a long
-simulated recording with every input, and of the real team 302 log, each with its ratio to the
-target; then the wall time of the nine reference scenarios and of the whole validation.
+the .wpilog into its inputs alone; reading and assembling; and end to end: read, assemble,
+replay) of a long simulated recording with every input, and of the real team 302 log, each with
+its ratio to the target; then the wall time of the nine reference scenarios and of the whole validation.
 Targets: >= 30,000 samples/s (600x real time at 50 Hz) and the nine scenarios in under 5 s.
-Figures are wall time, best of several runs: on a shared machine they move with its load.
+Figures are the best of five runs, by wall time and by CPU time: on a shared machine they move
+with its load (the CPU-time ones less).
 """
 
 from __future__ import annotations
@@ -66,13 +67,13 @@ def replay_figures(label: str, path: Path, config) -> None:
     factory = core_factory(config)
     topics = extension_topics(extensions_for(config))
     core_s = best_of_both(5, lambda: replay.run(factory))
-    read_s = best_of_both(3, lambda: read_inputs(path, config, extra_topics=topics))
-    load_s = best_of_both(3, lambda: load_recording(path, config))
-    whole_s = best_of_both(2, lambda: load_recording(path, config).replay.run(factory))
+    read_s = best_of_both(5, lambda: read_inputs(path, config, extra_topics=topics))
+    load_s = best_of_both(5, lambda: load_recording(path, config))
+    whole_s = best_of_both(5, lambda: load_recording(path, config).replay.run(factory))
     print(f"{label}: {n} samples ({replay.duration_s():.0f} s of robot time); "
           f"target {TARGET_SAMPLES_PER_S:,} samples/s")
     rate_line("core replay (BALANCED):", n, core_s)
-    rate_line("read (.wpilog to events):", n, read_s)
+    rate_line("read (.wpilog to inputs):", n, read_s)
     rate_line("read + assemble:", n, load_s)
     rate_line("read + assemble + replay:", n, whole_s)
 
