@@ -17,9 +17,10 @@ wrong wheel radius is shown (health names the scale, SensorDisagreement carries 
 distance from the IMU-anchored true velocity) rather than silently corrected.
 
 BALANCED runs beside it every loop (a few microseconds): its state is published whenever the
-filter has nothing to offer (no accelerometer reading) or has diverged (the wheels rejected for
-longer than the slip budget, the accepted innovations inconsistent with the covariance over a
-window, or a non-finite number); health says so. Plain floats only: the 5x5 covariance is a flat
+filter has nothing to offer (no accelerometer reading), has not yet earned it after a (re)start
+(the warm-up: enough accepted wheel readings, a small velocity sigma; then a 5-loop blend), or
+has diverged (the wheels rejected for longer than the slip budget, the accepted innovations
+inconsistent with the covariance over a window, or a non-finite number); health says so. Plain floats only: the 5x5 covariance is a flat
 list written out by hand.
 """
 
