@@ -53,9 +53,10 @@ from __future__ import annotations
 
 import math
 import struct
+from collections import deque
 from dataclasses import dataclass, field
 from functools import partial
-from itertools import chain, islice
+from itertools import chain, islice, repeat
 from operator import lt
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
@@ -208,6 +209,8 @@ def _finite(*values: float) -> bool:
 
 
 _chain = chain.from_iterable
+#: runs an iterator to its end, keeping nothing (the setters' maps)
+_consume = deque(maxlen=0).extend
 
 
 def _all_finite_floats(values: Iterable[Any]) -> bool:
@@ -722,68 +725,64 @@ class SampleAssembler:
                     entries[f"{name} (stopped)"] = f"last value {t - times[key][index - 1]:.1f} s old"
             return entries
 
-        frame_inputs = self._frame_input_keys
-        if any(key in held_at for key in frame_inputs):
-            input_rows: Iterable[tuple | None] = zip(*[column(key, False) for key in frame_inputs])
-        else:
-            input_rows = [None] * n_loops
-        no_inputs = dict.fromkeys(frame_inputs)
-        vision = sorted(
-            (order, key) for key in self._vision_keys for order in columns[key]
-        )
+        # camera poses: each joins the first loop whose first drivetrain value arrived after it
+        # (the loops consume them in arrival order: loop k takes those before the furthest
+        # first arrival among loops 0..k; a loop of a dropped sample takes them too, unused)
+        vision = sorted((order, key) for key in self._vision_keys for order in columns[key])
         vision_at = {key: dict(zip(columns[key], zip(times[key], values[key]))) for key in self._vision_keys
                      if key in times}
-        frames: list[AssembledFrame] = []
+        seen_poses = []
+        for order, key in vision:
+            t_v, vision_pose = vision_at[key][order]
+            camera = key[len("vision:"):]
+            seen_poses.append(PoseObservation(t_v, vision_pose, self.cameras[camera], f"vision {camera}"))
+        taken_until = np.maximum.accumulate(
+            np.searchsorted(np.array([order for order, _ in vision], dtype=np.int64),
+                            np.array(first_orders, dtype=np.int64), side="left")
+        ).tolist() if n_loops else []
+        pose_at, speeds_at = column("pose", False), column("chassis_speeds", False)
+        # the loops that make a sample (a pose and chassis speeds held), and the observations of each
+        kept: list[int] = []
+        observations: list[tuple[PoseObservation, ...]] = []
         problems: list[InputProblem] = []
-        seen, n_vision = 0, len(vision)
-        new = object.__new__
-        sample_t, sample_pose, sample_speeds, sample_modules, sample_acceleration, sample_yaw_rate = _SAMPLE_SETTERS
-        frame_sample, frame_observations, frame_inputs_set, frame_degraded, frame_reset = _FRAME_SETTERS
-        rows = zip(loop_times, first_orders, column("pose", False), column("chassis_speeds", False),
-                   column("module_states", True), column("acceleration", True), column("yaw_rate", True), input_rows)
-        if frame_type is not None:
-            set_sample, set_observations, set_inputs = slot_setters(frame_type, "sample", "observations", "inputs")
-        last = -1
-        for k, (t, first_order, pose, speeds, modules, acceleration, yaw_rate, row) in enumerate(rows):
-            observations: tuple[PoseObservation, ...] = ()
-            if seen < n_vision and vision[seen][0] < first_order:
-                arrived: list[PoseObservation] = []
-                while seen < n_vision and vision[seen][0] < first_order:
-                    order, key = vision[seen]
-                    t_v, vision_pose = vision_at[key][order]
-                    camera = key[len("vision:"):]
-                    arrived.append(PoseObservation(t_v, vision_pose, self.cameras[camera], f"vision {camera}"))
-                    seen += 1
-                observations = tuple(arrived)
+        taken = 0
+        for k, (t, pose, speeds, until) in enumerate(zip(loop_times, pose_at, speeds_at, taken_until)):
             if pose is None or speeds is None:
                 reason, key = ("no pose yet", "pose") if pose is None else ("no chassis speeds yet", "chassis_speeds")
                 problems.append(InputProblem(key, t, f"sample at {t:.3f} s dropped: {reason}"))
-                continue
-            sample = new(PhysicsSample)  # = PhysicsSample(t, pose, speeds, ...), both of those held
-            sample_t(sample, t)
-            sample_pose(sample, pose)
-            sample_speeds(sample, speeds)
-            sample_modules(sample, modules)
-            sample_acceleration(sample, acceleration)
-            sample_yaw_rate(sample, yaw_rate)
-            inputs = no_inputs.copy() if row is None else dict(zip(frame_inputs, row))
-            if frame_type is not None:
-                frame = new(frame_type)  # = frame_type(sample, observations, inputs)
-                set_sample(frame, sample)
-                set_observations(frame, observations)
-                set_inputs(frame, inputs)
-                frames.append(frame)
-                last = k
-                continue
-            frame = new(AssembledFrame)  # = AssembledFrame(sample, observations, inputs, degraded, False)
-            frame_sample(frame, sample)
-            frame_observations(frame, observations)
-            frame_inputs_set(frame, inputs)
-            frame_degraded(frame, degraded_at(k))
-            frame_reset(frame, False)
-            frames.append(frame)
+            else:
+                kept.append(k)
+                observations.append(tuple(seen_poses[taken:until]) if until > taken else ())
+            taken = max(taken, until)
+        every = len(kept) == n_loops
+
+        def at_kept(items: list) -> list:
+            return items if every else [items[k] for k in kept]
+
+        frame_inputs = self._frame_input_keys
+        if any(key in held_at for key in frame_inputs):
+            inputs = [dict(zip(frame_inputs, row))
+                      for row in at_kept(list(zip(*[column(key, False) for key in frame_inputs])))]
+        else:
+            inputs = list(map(dict.copy, repeat(dict.fromkeys(frame_inputs), len(kept))))
+        # every field of every sample and frame set by its slot setter over the whole column
+        # (= PhysicsSample(t, pose, ...) and the frame, without the frozen __init__ or a Python loop)
+        samples = list(map(object.__new__, repeat(PhysicsSample, len(kept))))
+        sample_columns = (at_kept(loop_times), at_kept(pose_at), at_kept(speeds_at),
+                          at_kept(column("module_states", True)), at_kept(column("acceleration", True)),
+                          at_kept(column("yaw_rate", True)))
+        for setter, field_values in zip(_SAMPLE_SETTERS, sample_columns):
+            _consume(map(setter, samples, field_values))
         if frame_type is not None:
-            return Assembly(tuple(frames), tuple(problems), degraded_at(last) if frames else {})
+            frames = list(map(object.__new__, repeat(frame_type, len(kept))))
+            setters = slot_setters(frame_type, "sample", "observations", "inputs")
+            for setter, field_values in zip(setters, (samples, observations, inputs)):
+                _consume(map(setter, frames, field_values))
+            return Assembly(tuple(frames), tuple(problems), degraded_at(kept[-1]) if kept else {})
+        frames = list(map(object.__new__, repeat(AssembledFrame, len(kept))))
+        frame_columns = (samples, observations, inputs, [degraded_at(k) for k in kept], repeat(False))
+        for setter, field_values in zip(_FRAME_SETTERS, frame_columns):
+            _consume(map(setter, frames, field_values))
         return Assembly(tuple(frames), tuple(problems))
 
     def waiting_for(self) -> frozenset[str]:
