@@ -224,13 +224,15 @@ def test_jittery_drivetrain_times_group_into_the_same_loops(tmp_path, seed):
     """Pose and chassis speeds at random gaps (1-15 ms, often inside one 8 ms loop window, so a
     value could join a loop that already has both inputs), each rising but written out of time
     order between the two, with camera poses between them: the whole-recording assembly's loops
-    are the general path's."""
+    and the camera poses each takes are the general path's."""
     rng = random.Random(seed)
     path = tmp_path / "jitter.wpilog"
     records = []
     for key in ("pose", "speeds", "camera"):
         t = 1_000_000 + rng.randrange(20_000)
-        late_us = rng.randrange(-3_000, 3_000)  # how late this input arrives, beside a jitter
+        # how late this input arrives, beside a jitter: up to 20 ms, so a loop's first value can
+        # arrive before the loop before it (a camera pose between them joins the earlier arrival)
+        late_us = rng.randrange(-20_000, 20_000)
         for i in range(400 if key != "camera" else 60):
             t += rng.randrange(1_000, 15_000) if key != "camera" else rng.randrange(50_000, 150_000)
             records.append((t + late_us + rng.randrange(-450, 450), key, t, (0.01 * i, 0.2, 0.0)))

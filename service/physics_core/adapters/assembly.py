@@ -726,8 +726,8 @@ class SampleAssembler:
             return entries
 
         # camera poses: each joins the first loop whose first drivetrain value arrived after it
-        # (the loops consume them in arrival order: loop k takes those before the furthest
-        # first arrival among loops 0..k; a loop of a dropped sample takes them too, unused)
+        # (the loops take them in arrival order: loop k takes those that arrived before its first
+        # drivetrain value and were not taken yet; a loop of a dropped sample takes them too, unused)
         vision = sorted((order, key) for key in self._vision_keys for order in columns[key])
         vision_at = {key: dict(zip(columns[key], zip(times[key], values[key]))) for key in self._vision_keys
                      if key in times}
@@ -736,10 +736,8 @@ class SampleAssembler:
             t_v, vision_pose = vision_at[key][order]
             camera = key[len("vision:"):]
             seen_poses.append(PoseObservation(t_v, vision_pose, self.cameras[camera], f"vision {camera}"))
-        taken_until = np.maximum.accumulate(
-            np.searchsorted(np.array([order for order, _ in vision], dtype=np.int64),
-                            np.array(first_orders, dtype=np.int64), side="left")
-        ).tolist() if n_loops else []
+        taken_until = np.searchsorted(np.array([order for order, _ in vision], dtype=np.int64),
+                                      np.array(first_orders, dtype=np.int64), side="left").tolist()
         pose_at, speeds_at = column("pose", False), column("chassis_speeds", False)
         # the loops that make a sample (a pose and chassis speeds held), and the observations of each
         kept: list[int] = []
