@@ -16,6 +16,10 @@
    validator's signed mean (seeds 0-9 of the reference robot).
 4. Brake recovery: the mean velocity error against the truth over the 0.2-0.6 s after a
    4.5 -> 2 m/s brake on gripping wheels (tests/advanced/test_wheel_lag.py's drive, seeds 0-9).
+5. Every other metric. For each robot, every metric of every scenario both profiles run, by its
+   mean over the seeds: the ones where the profiles differ are printed, and a metric whose name
+   says which way is better (an error, a latency, an improvement) is marked where ADVANCED is
+   worse: "no regression elsewhere" over everything the validator measures, not a chosen list.
 """
 
 from __future__ import annotations
@@ -49,6 +53,47 @@ FIGURES = (
     ("The robot clock going back mid-run is survived", "worst velocity error (m/s)",
      "clock going back: worst velocity error a second later (m/s)"),
 )
+#: a difference in a metric's mean below this is rounding, not a change
+SAME_WITHIN = 1e-9
+
+
+#: scenario 8's figures are the wheels-vs-IMU disagreement, not an error of the estimate: with
+#: the right radius it should be small; with a 6 % wrong one it must stand out (the scenario's
+#: pass judges that), so what is graded is how far it stands out above the clean figure
+RADIUS = "A wrong wheel radius shows up as sensor disagreement"
+SEPARATION = "6% error minus correct radius (m/s)"
+DIRECTION_OF = {(RADIUS, "correct radius (m/s)"): -1, (RADIUS, "6% error (m/s)"): 0,
+                (RADIUS, SEPARATION): 1}
+
+
+def better_direction(scenario: str, metric: str) -> int:
+    """-1 where lower is better (errors, latencies), +1 where higher is (improvements), 0 where
+    the name does not say (counts, speeds, confidences: the scenario's pass judges those)."""
+    if (scenario, metric) in DIRECTION_OF:
+        return DIRECTION_OF[(scenario, metric)]
+    name = metric.lower()
+    if "improvement" in name:
+        return 1
+    if "error" in name or "latency" in name:
+        return -1
+    return 0
+
+
+def every_metric(means: dict[str, dict[tuple[str, str], float]]) -> None:
+    """Print each metric both profiles measured whose mean differs, and the regressions."""
+    balanced, advanced = means["BALANCED"], means["ADVANCED"]
+    shared = [key for key in balanced if key in advanced]
+    differing = [key for key in shared if abs(advanced[key] - balanced[key]) > SAME_WITHIN]
+    worse = [key for key in differing
+             if better_direction(*key) * (advanced[key] - balanced[key]) < 0]
+    print(f"- every metric: {len(shared)} measured by both, {len(shared) - len(differing)} equal, "
+          f"{len(differing)} differ, ADVANCED worse on {len(worse)} of those with a direction")
+    for scenario, metric in differing:
+        b, a = balanced[(scenario, metric)], advanced[(scenario, metric)]
+        direction = better_direction(scenario, metric)
+        verdict = ("" if direction == 0 else
+                   "  ADVANCED WORSE" if (scenario, metric) in worse else "  ADVANCED better")
+        print(f"    {scenario} / {metric}: BALANCED {b:.4f} | ADVANCED {a:.4f}{verdict}")
 
 
 def build_stream(count: int, seed: int = 7):
@@ -129,10 +174,12 @@ def validation(seeds: int) -> None:
     for label, (robot, modules, delay) in robots().items():
         started = time.perf_counter()
         rows = {}
+        means: dict[str, dict[tuple[str, str], float]] = {}
         for profile in ("BALANCED", "ADVANCED"):
             all_pass = 0
             failures: dict[str, int] = {}
             values: dict[str, list[float]] = {}
+            every: dict[tuple[str, str], list[float]] = {}
             for seed in range(seeds):
                 report = PhysicsValidator(robot, modules, seed=seed, release_delay_s=delay,
                                           profile=profile).run_all()
@@ -140,10 +187,17 @@ def validation(seeds: int) -> None:
                 for result in report.failures:
                     failures[result.name] = failures.get(result.name, 0) + 1
                 for result in report.results:
+                    metrics = dict(result.metrics)
+                    if result.name == RADIUS:
+                        metrics[SEPARATION] = metrics["6% error (m/s)"] - metrics["correct radius (m/s)"]
+                    for key, value in metrics.items():
+                        if isinstance(value, (int, float)) and math.isfinite(value):
+                            every.setdefault((result.name, key), []).append(float(value))
                     for name, key, title in FIGURES:
                         if name in result.name and key in result.metrics and math.isfinite(result.metrics[key]):
                             values.setdefault(title, []).append(result.metrics[key])
             rows[profile] = (all_pass, failures, values)
+            means[profile] = {key: statistics.fmean(v) for key, v in every.items()}
         print(f"\n### {label} ({time.perf_counter() - started:.0f} s)")
         for profile, (all_pass, failures, _) in rows.items():
             failed = "; ".join(f"{name}: {count} seeds" for name, count in failures.items()) or "none"
@@ -154,6 +208,7 @@ def validation(seeds: int) -> None:
                 v = values.get(title, [])
                 cells.append(f"{profile} {min(v):.4f} / {statistics.fmean(v):.4f} / {max(v):.4f}" if v else f"{profile} -")
             print(f"- {title} (min / mean / max): " + " | ".join(cells))
+        every_metric(means)
 
 
 def clean_radius_rms(seeds: int) -> None:
