@@ -4,8 +4,9 @@
 
 Prints samples per second for a BALANCED replay (the core alone over assembled frames; reading
 the .wpilog into its inputs alone; reading and assembling; and end to end: read, assemble,
-replay) of a long simulated recording with every input, and of the real team 302 log, each with
-its ratio to the target; then the wall time of the nine reference scenarios and of the whole validation.
+replay and the frees, under the CLI's ``one_shot_heap`` as ``physics-core replay`` runs them) of
+a long simulated recording with every input, and of the real team 302 log, each with its ratio
+to the target; then the wall time of the nine reference scenarios and of the whole validation.
 Targets: >= 30,000 samples/s (600x real time at 50 Hz) and the nine scenarios in under 5 s.
 Figures are the best of five runs, by wall time and by CPU time: on a shared machine they move
 with its load (the CPU-time ones less).
@@ -21,7 +22,7 @@ from pathlib import Path
 from physics_core.config import default_config, load_config
 from physics_core.simulation.validator import PhysicsValidator
 from physics_core.adapters.recordings.wpilog import read_inputs
-from physics_core.tools.replay import core_factory, extension_topics, extensions_for, load_recording
+from physics_core.tools.replay import core_factory, extension_topics, extensions_for, load_recording, one_shot_heap
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
@@ -54,6 +55,13 @@ def best_of_both(runs: int, fn) -> tuple[float, float]:
     return wall, cpu
 
 
+def one_shot(fn) -> None:
+    """``fn()`` and the frees of what it made under the CLI's ``one_shot_heap``, as ``physics-core
+    replay`` runs its load and replay (no collector pass over the frames and states after)."""
+    with one_shot_heap():
+        fn()
+
+
 def rate_line(label: str, samples: int, times: tuple[float, float]) -> None:
     rate, cpu_rate = samples / times[0], samples / times[1]
     print(f"  {label:<27}{rate:9,.0f} samples/s = {rate / TARGET_SAMPLES_PER_S:4.2f}x target "
@@ -69,7 +77,7 @@ def replay_figures(label: str, path: Path, config) -> None:
     core_s = best_of_both(5, lambda: replay.run(factory))
     read_s = best_of_both(5, lambda: read_inputs(path, config, extra_topics=topics))
     load_s = best_of_both(5, lambda: load_recording(path, config))
-    whole_s = best_of_both(5, lambda: load_recording(path, config).replay.run(factory))
+    whole_s = best_of_both(5, lambda: one_shot(lambda: load_recording(path, config).replay.run(factory)))
     print(f"{label}: {n} samples ({replay.duration_s():.0f} s of robot time); "
           f"target {TARGET_SAMPLES_PER_S:,} samples/s")
     rate_line("core replay (BALANCED):", n, core_s)
