@@ -55,7 +55,6 @@ import math
 import struct
 from collections import deque
 from dataclasses import dataclass, field
-from functools import partial
 from itertools import chain, islice, repeat
 from operator import lt
 from typing import Any, Callable, Iterable, Mapping, Sequence
@@ -1107,13 +1106,14 @@ def decode_batch(
             flat = struct.unpack(f"<{len(blob) // 8}d", blob)
             total = sum(flat)
             if total - total == 0.0:  # every double finite (an overflowing sum: one by one)
-                # (map over partial(tuple.__new__, kind) = [kind(*numbers) ...] without a Python loop)
+                # (map of tuple.__new__ over repeat(kind) = [kind(*numbers) ...] without a Python
+                # loop; a third faster than map over partial(tuple.__new__, kind), no call in between)
                 doubles = iter(flat)
                 if kind is ModuleState:
-                    states = map(partial(_tuple_new, ModuleState), zip(doubles, doubles))
+                    states = map(_tuple_new, repeat(ModuleState), zip(doubles, doubles))
                     values = list(zip(*[states] * (per_value // 2)))
                 else:
-                    values = list(map(partial(_tuple_new, kind), zip(*[doubles] * per_value)))
+                    values = list(map(_tuple_new, repeat(kind), zip(*[doubles] * per_value)))
     if values is None:
         for slot, t_us, raw in records:
             events[slot] = decode_wire(key, t_us / 1e6, type_string, raw, camera_kind=camera_kind)
