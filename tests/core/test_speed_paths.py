@@ -52,6 +52,27 @@ def test_fast_constructor_refuses_a_field_order_it_does_not_know():
         types.slot_setters(LocalizationQuality, "reason", "confidence")
 
 
+def test_slot_twin_refuses_a_class_whose_layout_it_cannot_share():
+    """A subclass adds its slots after its base's: a twin of its fields alone would not match."""
+
+    @dataclasses.dataclass(frozen=True, slots=True)
+    class Extended(LocalizationQuality):
+        extra: float = 0.0
+
+    with pytest.raises(TypeError, match="slot twin"):
+        types._slot_twin(Extended)
+
+
+@pytest.mark.parametrize("fast, cls, args", [(types.new_state, PhysicalRobotState, STATE_ARGS)])
+def test_fast_built_object_copies_and_pickles_as_the_class_call_does(fast, cls, args):
+    import copy
+    import pickle
+
+    built = fast(*args)
+    for again in (copy.copy(built), copy.deepcopy(built), pickle.loads(pickle.dumps(built))):
+        assert type(again) is cls and again == cls(*args)
+
+
 def test_reason_is_reformatted_when_its_kind_changes_at_the_same_number():
     """The memo keys on (kind, value): 0.4 as slip then as a disagreement gives two texts."""
     est = PhysicalStateEstimator()

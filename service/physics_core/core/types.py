@@ -277,9 +277,14 @@ class LaunchState:
 # --- Positional constructors for the hot path ---------------------------------------------
 #
 # A frozen dataclass's generated __init__ sets each field through object.__setattr__ by name,
-# about 2 us for six fields on the development machine; these set the same slots through their
-# descriptors directly (about 0.8 us) and build exactly the object the class call would (no
-# __post_init__ to skip: these classes have none). tests/core/test_speed_paths.py compares them.
+# about 1 us for six fields on the development machine, and its slot descriptors' setters
+# (slot_setters, below) cost nearly as much: each is a method-wrapper call. The constructors
+# here fill a plain twin class with the same slots in the same layout by ordinary attribute
+# stores (a slot store each), then make the object an instance of the frozen class by
+# ``__class__`` assignment, which Python allows between classes of identical layout: about
+# 0.4 us for six fields. The result is exactly the object the class call would build (no
+# __post_init__ to skip: these classes have none), frozen from then on.
+# tests/core/test_speed_paths.py compares them with the class call.
 
 _new_object = object.__new__
 
@@ -293,15 +298,17 @@ def slot_setters(cls: type, *names: str) -> tuple:
     return tuple(cls.__dict__[name].__set__ for name in names)
 
 
-(_q_conf, _q_trans, _q_rot, _q_vel, _q_fix, _q_reason) = slot_setters(
-    LocalizationQuality,
-    "confidence",
-    "translation_std_m",
-    "rotation_std_rad",
-    "velocity_std_mps",
-    "seconds_since_absolute_fix",
-    "reason",
-)
+def _slot_twin(cls: type) -> type:
+    """A plain class with ``cls``'s slots in the same order, for the constructors below; checked
+    against the class's own field order (a field added to the class without updating its fast
+    constructor fails at import, and so does a class whose layout the twin could not share)."""
+    names = tuple(cls.__dataclass_fields__)  # type: ignore[attr-defined]
+    if cls.__slots__ != names or cls.__bases__ != (object,):  # type: ignore[attr-defined]
+        raise TypeError(f"{cls.__name__}: a slot twin needs the fields {names} as its only slots")
+    return type(f"_{cls.__name__}Slots", (), {"__slots__": names, "__doc__": f"{cls.__name__}'s slots, unfrozen."})
+
+
+_QualitySlots = _slot_twin(LocalizationQuality)
 
 
 def new_quality(
@@ -313,25 +320,18 @@ def new_quality(
     reason: str,
 ) -> LocalizationQuality:
     """``LocalizationQuality(...)``, positional, without the frozen __init__'s cost."""
-    q = _new_object(LocalizationQuality)
-    _q_conf(q, confidence)
-    _q_trans(q, translation_std_m)
-    _q_rot(q, rotation_std_rad)
-    _q_vel(q, velocity_std_mps)
-    _q_fix(q, seconds_since_absolute_fix)
-    _q_reason(q, reason)
-    return q
+    q = _new_object(_QualitySlots)
+    q.confidence = confidence
+    q.translation_std_m = translation_std_m
+    q.rotation_std_rad = rotation_std_rad
+    q.velocity_std_mps = velocity_std_mps
+    q.seconds_since_absolute_fix = seconds_since_absolute_fix
+    q.reason = reason
+    q.__class__ = LocalizationQuality
+    return q  # type: ignore[return-value]
 
 
-(_s_t, _s_pose, _s_vel, _s_acc, _s_alpha, _s_quality) = slot_setters(
-    PhysicalRobotState,
-    "timestamp_s",
-    "pose",
-    "field_velocity",
-    "field_acceleration_mps2",
-    "angular_acceleration_rad_per_s2",
-    "quality",
-)
+_StateSlots = _slot_twin(PhysicalRobotState)
 
 
 def new_state(
@@ -343,30 +343,18 @@ def new_state(
     quality: LocalizationQuality,
 ) -> PhysicalRobotState:
     """``PhysicalRobotState(...)``, positional, without the frozen __init__'s cost."""
-    s = _new_object(PhysicalRobotState)
-    _s_t(s, timestamp_s)
-    _s_pose(s, pose)
-    _s_vel(s, field_velocity)
-    _s_acc(s, field_acceleration_mps2)
-    _s_alpha(s, angular_acceleration_rad_per_s2)
-    _s_quality(s, quality)
-    return s
+    s = _new_object(_StateSlots)
+    s.timestamp_s = timestamp_s
+    s.pose = pose
+    s.field_velocity = field_velocity
+    s.field_acceleration_mps2 = field_acceleration_mps2
+    s.angular_acceleration_rad_per_s2 = angular_acceleration_rad_per_s2
+    s.quality = quality
+    s.__class__ = PhysicalRobotState
+    return s  # type: ignore[return-value]
 
 
-(_a_slip, _a_peak, _a_worst, _a_traction, _a_tipping, _a_dist, _a_frac, _a_dir, _a_collision) = (
-    slot_setters(
-        PhysicsAnalysis,
-        "slip_factor",
-        "peak_slip",
-        "worst_module",
-        "traction_usage",
-        "tipping_usage",
-        "disturbance_mps2",
-        "disturbance_fraction",
-        "disturbance_direction_rad",
-        "last_collision",
-    )
-)
+_AnalysisSlots = _slot_twin(PhysicsAnalysis)
 
 
 def new_analysis(
@@ -381,22 +369,21 @@ def new_analysis(
     last_collision: CollisionEvent | None,
 ) -> PhysicsAnalysis:
     """``PhysicsAnalysis(...)``, positional, without the frozen __init__'s cost."""
-    a = _new_object(PhysicsAnalysis)
-    _a_slip(a, slip_factor)
-    _a_peak(a, peak_slip)
-    _a_worst(a, worst_module)
-    _a_traction(a, traction_usage)
-    _a_tipping(a, tipping_usage)
-    _a_dist(a, disturbance_mps2)
-    _a_frac(a, disturbance_fraction)
-    _a_dir(a, disturbance_direction_rad)
-    _a_collision(a, last_collision)
-    return a
+    a = _new_object(_AnalysisSlots)
+    a.slip_factor = slip_factor
+    a.peak_slip = peak_slip
+    a.worst_module = worst_module
+    a.traction_usage = traction_usage
+    a.tipping_usage = tipping_usage
+    a.disturbance_mps2 = disturbance_mps2
+    a.disturbance_fraction = disturbance_fraction
+    a.disturbance_direction_rad = disturbance_direction_rad
+    a.last_collision = last_collision
+    a.__class__ = PhysicsAnalysis
+    return a  # type: ignore[return-value]
 
 
-(_l_pose, _l_vel, _l_t, _l_delay, _l_quality) = slot_setters(
-    LaunchState, "pose", "field_velocity", "timestamp_s", "release_delay_s", "quality"
-)
+_LaunchSlots = _slot_twin(LaunchState)
 
 
 def new_launch_state(
@@ -407,13 +394,14 @@ def new_launch_state(
     quality: LocalizationQuality,
 ) -> LaunchState:
     """``LaunchState(...)``, positional, without the frozen __init__'s cost."""
-    s = _new_object(LaunchState)
-    _l_pose(s, pose)
-    _l_vel(s, field_velocity)
-    _l_t(s, timestamp_s)
-    _l_delay(s, release_delay_s)
-    _l_quality(s, quality)
-    return s
+    s = _new_object(_LaunchSlots)
+    s.pose = pose
+    s.field_velocity = field_velocity
+    s.timestamp_s = timestamp_s
+    s.release_delay_s = release_delay_s
+    s.quality = quality
+    s.__class__ = LaunchState
+    return s  # type: ignore[return-value]
 
 
 # --- Observations: evidence handed to ``PhysicsCore.observe`` -------------------------------
