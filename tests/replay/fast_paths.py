@@ -3,7 +3,9 @@ and assembled whole and event by event, must agree on everything, frame by frame
 
 from __future__ import annotations
 
-from physics_core.adapters.assembly import event_columns
+import math
+
+from physics_core.adapters.assembly import DecodedFinite, event_columns
 from physics_core.adapters.recordings import wpilog
 from physics_core.adapters.recordings.wpilog import read_inputs
 from physics_core.tools.replay import extension_topics, extensions_for, load_recording
@@ -11,6 +13,13 @@ from physics_core.tools.wiring import build_assembler
 
 RECORDED_FIELDS = ("events", "batch_ends", "sources", "missing", "outputs", "undecodable", "record_count",
                    "modules_seen")
+
+
+def _finite_floats(value) -> bool:
+    """Every number in ``value`` (a float, or tuples of them nested) a finite float."""
+    if isinstance(value, tuple):
+        return all(map(_finite_floats, value))
+    return type(value) is float and math.isfinite(value)
 
 
 def assert_fast_paths_agree(path, config, *, scanned: bool = True, whole: bool = True) -> None:
@@ -27,6 +36,10 @@ def assert_fast_paths_agree(path, config, *, scanned: bool = True, whole: bool =
     columns = read_inputs(path, config, extra_topics=topics).input_columns()
     assert repr(sorted(columns.items())) == repr(sorted(event_columns(general.events).items())), (
         f"{path}: input columns differ")
+    for key, column in columns.items():
+        for part in column[1:]:  # a column handed over as checked holds only finite floats
+            if type(part) is DecodedFinite:
+                assert all(map(_finite_floats, part)), f"{path}: {key} handed over as checked, not finite"
     quick_columns = build_assembler(config, {key: nt_type for key, nt_type in topics.values()},
                                     max_pending=max(2000, len(general.events) + 1)).assemble_columns(columns)
 

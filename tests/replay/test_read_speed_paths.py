@@ -150,6 +150,21 @@ def test_bad_values_go_value_by_value_and_to_the_general_assembly(tmp_path):
     assert_fast_paths_agree(path, CAMERA, whole=False)
 
 
+def test_a_non_finite_scalar_in_a_batch_decoded_column_is_still_checked(tmp_path):
+    """decode_batch unpacks a scalar's doubles without checking them: its column must not be
+    handed over as already checked, or the column assembly would keep a NaN yaw rate."""
+    for bad in (math.nan, math.inf):
+        path = tmp_path / f"yaw-{bad}.wpilog"
+        with WpilogRecorder(path) as log:
+            for i in range(60):
+                t = 1_000_000 + 20_000 * i
+                log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
+                log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+                log.append_struct("NT:/Catalyst/IMU/Acceleration", t + 200, "struct:Translation2d", (0.1, 0.0))
+                log.append_double("NT:/Catalyst/IMU/YawRate", t + 400, bad if i == 25 else 0.01 * i)
+        assert_fast_paths_agree(path, CAMERA, whole=False)
+
+
 def test_a_clock_reset_and_a_repeated_value_go_to_the_general_assembly(tmp_path):
     path = tmp_path / "reset.wpilog"
     with WpilogRecorder(path) as log:

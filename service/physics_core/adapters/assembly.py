@@ -212,6 +212,15 @@ _chain = chain.from_iterable
 _consume = deque(maxlen=0).extend
 
 
+class DecodedFinite(list):
+    """A column ``decode_batch`` made itself: times from integer microseconds, or values of the
+    input's kind built from struct doubles it found finite (their sum finite). Every float in it is
+    a float and finite, so ``assemble_columns`` does not check them again (a third of its time on
+    a long recording); their order, kinds and module counts it still checks."""
+
+    __slots__ = ()
+
+
 def _all_finite_floats(values: Iterable[Any]) -> bool:
     """Every item a float (not an int, a bool or a numpy scalar) and finite; False too when their
     sum overflows (the caller then checks them one by one)."""
@@ -224,7 +233,8 @@ def _all_finite_floats(values: Iterable[Any]) -> bool:
 
 def _rising_finite_times(times: list[Any]) -> bool:
     """Every time a finite float, each later than the one before."""
-    return _all_finite_floats(times) and all(map(lt, times, islice(times, 1, None)))
+    finite = type(times) is DecodedFinite or _all_finite_floats(times)
+    return finite and all(map(lt, times, islice(times, 1, None)))
 
 
 def _as_tuple(value: Any, length: int) -> tuple | None:
@@ -610,11 +620,13 @@ class SampleAssembler:
         if shape is not None:
             if set(map(type, values)) != {shape[0]}:
                 return None
-            return values if _all_finite_floats(_chain(values)) else None
+            return values if type(values) is DecodedFinite or _all_finite_floats(_chain(values)) else None
         if key == "module_states":
             count = self.module_count
             if set(map(type, values)) != {tuple} or (count is not None and set(map(len, values)) != {count}):
                 return None
+            if type(values) is DecodedFinite:
+                return values  # (tuples of ModuleStates of finite floats, as decode_batch made them)
             states = list(_chain(values))
             if not set(map(type, states)) <= {ModuleState}:
                 return None
@@ -1118,9 +1130,10 @@ def decode_batch(
         for slot, t_us, raw in records:
             events[slot] = decode_wire(key, t_us / 1e6, type_string, raw, camera_kind=camera_kind)
         return True
-    times_s = list(map(_MICROS.__rtruediv__, times_us))  # = [t_us / 1e6 ...]
+    times_s = DecodedFinite(map(_MICROS.__rtruediv__, times_us))  # = [t_us / 1e6 ...]
     if columns is not None and key not in columns:
-        columns[key] = (list(slots), times_s, list(values))
+        # (a scalar's doubles were not checked: a NaN yaw rate is the assembler's to drop)
+        columns[key] = (list(slots), times_s, list(values) if kind == "scalar" else DecodedFinite(values))
         return True
     fill_events(key, slots, times_s, values, events)
     return True
