@@ -57,6 +57,14 @@ MAX_ABS_ANGLE_RAD = 1e6
 MAX_ABS_SPEED_MPS = 1e3
 MAX_ABS_TURN_RATE_RAD_PER_S = 1e3
 MAX_ABS_ACCELERATION_MPS2 = 1e4
+# Their negatives, named once: "-NAME" in a check negates (and allocates a float) on every call,
+# and a sample runs about 18 of these checks.
+_MIN_TIMESTAMP_S = -MAX_ABS_TIMESTAMP_S
+_MIN_POSITION_M = -MAX_ABS_POSITION_M
+_MIN_ANGLE_RAD = -MAX_ABS_ANGLE_RAD
+_MIN_SPEED_MPS = -MAX_ABS_SPEED_MPS
+_MIN_TURN_RATE_RAD_PER_S = -MAX_ABS_TURN_RATE_RAD_PER_S
+_MIN_ACCELERATION_MPS2 = -MAX_ABS_ACCELERATION_MPS2
 
 _DEG_PER_RAD = 180.0 / math.pi
 _INF = math.inf
@@ -108,9 +116,9 @@ def _check_pose(pose: object) -> Pose2 | None:
     try:
         x, y, heading = pose  # type: ignore[misc]
         if (
-            -MAX_ABS_POSITION_M <= x <= MAX_ABS_POSITION_M
-            and -MAX_ABS_POSITION_M <= y <= MAX_ABS_POSITION_M
-            and -MAX_ABS_ANGLE_RAD <= heading <= MAX_ABS_ANGLE_RAD
+            _MIN_POSITION_M <= x <= MAX_ABS_POSITION_M
+            and _MIN_POSITION_M <= y <= MAX_ABS_POSITION_M
+            and _MIN_ANGLE_RAD <= heading <= MAX_ABS_ANGLE_RAD
         ):
             if type(pose) is Pose2:
                 return pose
@@ -125,9 +133,9 @@ def _check_speeds(speeds: object) -> ChassisSpeeds | None:
     try:
         vx, vy, omega = speeds  # type: ignore[misc]
         if (
-            -MAX_ABS_SPEED_MPS <= vx <= MAX_ABS_SPEED_MPS
-            and -MAX_ABS_SPEED_MPS <= vy <= MAX_ABS_SPEED_MPS
-            and -MAX_ABS_TURN_RATE_RAD_PER_S <= omega <= MAX_ABS_TURN_RATE_RAD_PER_S
+            _MIN_SPEED_MPS <= vx <= MAX_ABS_SPEED_MPS
+            and _MIN_SPEED_MPS <= vy <= MAX_ABS_SPEED_MPS
+            and _MIN_TURN_RATE_RAD_PER_S <= omega <= MAX_ABS_TURN_RATE_RAD_PER_S
         ):
             if type(speeds) is ChassisSpeeds:
                 return speeds
@@ -141,8 +149,8 @@ def _check_acceleration(accel: object) -> Vector2 | None:
     try:
         ax, ay = accel  # type: ignore[misc]
         if (
-            -MAX_ABS_ACCELERATION_MPS2 <= ax <= MAX_ABS_ACCELERATION_MPS2
-            and -MAX_ABS_ACCELERATION_MPS2 <= ay <= MAX_ABS_ACCELERATION_MPS2
+            _MIN_ACCELERATION_MPS2 <= ax <= MAX_ABS_ACCELERATION_MPS2
+            and _MIN_ACCELERATION_MPS2 <= ay <= MAX_ABS_ACCELERATION_MPS2
         ):
             if type(accel) is Vector2:
                 return accel
@@ -159,8 +167,8 @@ def _check_modules(modules: object, expected_count: int) -> Sequence[ModuleState
         count = 0
         for speed, angle in modules:  # type: ignore[union-attr, misc]
             if not (
-                -MAX_ABS_SPEED_MPS <= speed <= MAX_ABS_SPEED_MPS
-                and -MAX_ABS_ANGLE_RAD <= angle <= MAX_ABS_ANGLE_RAD
+                _MIN_SPEED_MPS <= speed <= MAX_ABS_SPEED_MPS
+                and _MIN_ANGLE_RAD <= angle <= MAX_ABS_ANGLE_RAD
             ):
                 return "invalid"
             count += 1
@@ -314,7 +322,7 @@ class PhysicsCore:
         except AttributeError:
             return self._drop(_health.TIMESTAMP)
         try:
-            if not (-MAX_ABS_TIMESTAMP_S <= t <= MAX_ABS_TIMESTAMP_S):  # False for NaN
+            if not (_MIN_TIMESTAMP_S <= t <= MAX_ABS_TIMESTAMP_S):  # False for NaN
                 return self._drop(_health.TIMESTAMP)
         except (TypeError, ValueError):
             return self._drop(_health.TIMESTAMP)
@@ -344,12 +352,8 @@ class PhysicsCore:
         rvx, rvy, romega = speeds
         kin_x = rvx * cos_h - rvy * sin_h
         kin_y = rvx * sin_h + rvy * cos_h
-        wheel_accel_mps2 = 0.0
-        if last_t is not None:
-            dt = t - last_t
-            if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
-                # Raw, for the frozen-input checks only (the diagnostics smooth their own).
-                wheel_accel_mps2 = math.hypot(kin_x - self._last_kin_x, kin_y - self._last_kin_y) / dt
+        last_kin_x = self._last_kin_x
+        last_kin_y = self._last_kin_y
         self._last_kin_x = kin_x
         self._last_kin_y = kin_y
 
@@ -376,14 +380,20 @@ class PhysicsCore:
                 if problems:
                     watch.arrived(_health.ACCELEROMETER, t)
                 exactly_zero = accel[0] == 0.0 and accel[1] == 0.0
-                if (exactly_zero or problems) and watch.check_accelerometer_frozen(
-                    exactly_zero, wheel_accel_mps2
-                ):
-                    accel = None  # a frozen accelerometer would hold the estimate still
+                if exactly_zero or problems:
+                    # The wheels' raw acceleration, for the frozen-input check only (the
+                    # diagnostics smooth their own); worked out only when the check runs.
+                    wheel_accel_mps2 = 0.0
+                    if last_t is not None:
+                        dt = t - last_t
+                        if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
+                            wheel_accel_mps2 = math.hypot(kin_x - last_kin_x, kin_y - last_kin_y) / dt
+                    if watch.check_accelerometer_frozen(exactly_zero, wheel_accel_mps2):
+                        accel = None  # a frozen accelerometer would hold the estimate still
         yaw = 0.0
         if raw_yaw is not None:
             try:
-                valid = -MAX_ABS_TURN_RATE_RAD_PER_S <= raw_yaw <= MAX_ABS_TURN_RATE_RAD_PER_S
+                valid = _MIN_TURN_RATE_RAD_PER_S <= raw_yaw <= MAX_ABS_TURN_RATE_RAD_PER_S
             except (TypeError, ValueError):
                 valid = False
             if not valid:
