@@ -678,6 +678,7 @@ class SampleAssembler:
         # per held input: for each loop, 1 + the index of the value it holds (0: none yet), and
         # whether that value is older than hold_s there
         held_at: dict[str, list[int]] = {}
+        held_index: dict[str, np.ndarray] = {}  # (held_at as arrays)
         stale_at: dict[str, np.ndarray] = {}
         for key in self._configured:
             if key not in times or key in self._vision_keys:
@@ -686,18 +687,18 @@ class SampleAssembler:
             at = np.searchsorted(key_times, ends, side="right")
             held_t = key_times[np.maximum(at - 1, 0)]
             stale_at[key] = (at > 0) & (loop_t - held_t > hold_s)
+            held_index[key] = at
             held_at[key] = at.tolist()
 
         def column(key: str, fresh_only: bool) -> list:
-            """The value ``key`` holds at each loop (None: none, or stale with ``fresh_only``)."""
-            at = held_at.get(key)
+            """The value ``key`` holds at each loop (None: none, or stale with ``fresh_only``):
+            index 1 + i of [None, *values] is value i, 0 is None (a map in C, not a Python loop)."""
+            at = held_index.get(key)
             if at is None:
                 return [None] * n_loops
-            key_values = values[key]
             if fresh_only:
-                return [key_values[i - 1] if i and not old else None
-                        for i, old in zip(at, stale_at[key].tolist())]
-            return [key_values[i - 1] if i else None for i in at]
+                at = np.where(stale_at[key], 0, at)
+            return list(map([None, *values[key]].__getitem__, at.tolist()))
 
         # degraded inputs: a frame with nothing stale names exactly the inputs with no value yet,
         # the same for every frame with the same such set (a copy of one dict per set)
@@ -748,21 +749,27 @@ class SampleAssembler:
             camera = key[len("vision:"):]
             seen_poses.append(PoseObservation(t_v, vision_pose, self.cameras[camera], f"vision {camera}"))
         taken_until = np.searchsorted(np.array([order for order, _ in vision], dtype=np.int64),
-                                      np.array(first_orders, dtype=np.int64), side="left").tolist()
+                                      np.array(first_orders, dtype=np.int64), side="left")
+        # loop k takes the poses from the most any loop before it took to its own taken_until
+        taken_before = np.maximum.accumulate(np.concatenate(([0], taken_until)))[:-1]
         pose_at, speeds_at = column("pose", False), column("chassis_speeds", False)
         # the loops that make a sample (a pose and chassis speeds held), and the observations of each
-        kept: list[int] = []
-        observations: list[tuple[PoseObservation, ...]] = []
+        no_value = np.ones(n_loops, dtype=bool)
+        no_pose = held_index["pose"] == 0 if "pose" in held_index else no_value
+        no_speeds = held_index["chassis_speeds"] == 0 if "chassis_speeds" in held_index else no_value
+        dropped = no_pose | no_speeds
         problems: list[InputProblem] = []
-        taken = 0
-        for k, (t, pose, speeds, until) in enumerate(zip(loop_times, pose_at, speeds_at, taken_until)):
-            if pose is None or speeds is None:
-                reason, key = ("no pose yet", "pose") if pose is None else ("no chassis speeds yet", "chassis_speeds")
-                problems.append(InputProblem(key, t, f"sample at {t:.3f} s dropped: {reason}"))
-            else:
-                kept.append(k)
-                observations.append(tuple(seen_poses[taken:until]) if until > taken else ())
-            taken = max(taken, until)
+        no_pose_list = no_pose.tolist()
+        for k in np.flatnonzero(dropped).tolist():
+            t = loop_times[k]
+            reason, key = ("no pose yet", "pose") if no_pose_list[k] else ("no chassis speeds yet", "chassis_speeds")
+            problems.append(InputProblem(key, t, f"sample at {t:.3f} s dropped: {reason}"))
+        kept: list[int] = np.flatnonzero(~dropped).tolist()
+        observations: list[tuple[PoseObservation, ...]] = [()] * len(kept)
+        position = (np.cumsum(~dropped) - 1).tolist()  # a kept loop's place among the kept
+        begin, end = taken_before.tolist(), taken_until.tolist()
+        for k in np.flatnonzero(~dropped & (taken_until > taken_before)).tolist():
+            observations[position[k]] = tuple(seen_poses[begin[k]:end[k]])
         every = len(kept) == n_loops
 
         def at_kept(items: list) -> list:
