@@ -9,6 +9,7 @@ import pytest
 
 from physics_core.core import types
 from physics_core.core.estimator import PhysicalStateEstimator
+from physics_core.core.health import PhysicsHealth, new_health
 from physics_core.core.types import (
     ChassisSpeeds,
     CollisionEvent,
@@ -24,6 +25,7 @@ QUALITY_ARGS = (0.5, 0.3, 0.1, 0.2, math.inf, "wheel slip 40%")
 STATE_ARGS = (1.5, Pose2(1.0, 2.0, 0.3), ChassisSpeeds(1.0, -0.5, 0.2), Vector2(0.1, 0.2), -0.4,
               LocalizationQuality(*QUALITY_ARGS))
 ANALYSIS_ARGS = (0.1, 0.7, 2, 0.3, 0.95, 1.2, 0.15, -1.0, CollisionEvent(1.0, 9.0, 0.5, 490.0))
+HEALTH_ARGS = (True, 0.02, "BALANCED", ("accelerometer",), None, 3, ", SYSTEMCORE is reserved")
 LAUNCH_ARGS = (Pose2(1.0, 2.0, 0.3), ChassisSpeeds(1.0, -0.5, 0.2), 1.62, 0.12,
                LocalizationQuality(*QUALITY_ARGS))
 
@@ -35,6 +37,7 @@ LAUNCH_ARGS = (Pose2(1.0, 2.0, 0.3), ChassisSpeeds(1.0, -0.5, 0.2), 1.62, 0.12,
         (types.new_state, PhysicalRobotState, STATE_ARGS),
         (types.new_analysis, PhysicsAnalysis, ANALYSIS_ARGS),
         (types.new_launch_state, LaunchState, LAUNCH_ARGS),
+        (new_health, PhysicsHealth, HEALTH_ARGS),
     ],
 )
 def test_fast_constructor_builds_the_same_frozen_object(fast, cls, args):
@@ -60,7 +63,7 @@ def test_slot_twin_refuses_a_class_whose_layout_it_cannot_share():
         extra: float = 0.0
 
     with pytest.raises(TypeError, match="slot twin"):
-        types._slot_twin(Extended)
+        types.slot_twin(Extended)
 
 
 @pytest.mark.parametrize("fast, cls, args", [(types.new_state, PhysicalRobotState, STATE_ARGS)])

@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 
 from physics_core.core.numerics import java_format
-from physics_core.core.types import slot_setters
+from physics_core.core.types import slot_twin
 
 MODULE_STATES = "module states"
 ACCELEROMETER = "accelerometer"
@@ -88,10 +88,7 @@ class PhysicsHealth:
 
 
 _new_object = object.__new__
-(_h_running, _h_age, _h_profile, _h_degraded, _h_notice, _h_dropped, _h_detail) = slot_setters(
-    PhysicsHealth, "running", "sample_age_s", "profile", "degraded_inputs", "notice", "dropped_samples",
-    "profile_detail",
-)
+_HealthSlots = slot_twin(PhysicsHealth)
 
 
 def new_health(
@@ -103,16 +100,18 @@ def new_health(
     dropped_samples: int,
     profile_detail: str,
 ) -> PhysicsHealth:
-    """``PhysicsHealth(...)`` in field order, without the frozen __init__'s ~2.5 us here."""
-    h = _new_object(PhysicsHealth)
-    _h_running(h, running)
-    _h_age(h, sample_age_s)
-    _h_profile(h, profile)
-    _h_degraded(h, degraded_inputs)
-    _h_notice(h, notice)
-    _h_dropped(h, dropped_samples)
-    _h_detail(h, profile_detail)
-    return h
+    """``PhysicsHealth(...)`` in field order, without the frozen __init__'s cost (a twin-class
+    constructor, as ``types.new_state``'s)."""
+    h = _new_object(_HealthSlots)
+    h.running = running
+    h.sample_age_s = sample_age_s
+    h.profile = profile
+    h.degraded_inputs = degraded_inputs
+    h.notice = notice
+    h.dropped_samples = dropped_samples
+    h.profile_detail = profile_detail
+    h.__class__ = PhysicsHealth
+    return h  # type: ignore[return-value]
 
 
 class InputWatch:

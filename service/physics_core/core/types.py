@@ -298,7 +298,7 @@ def slot_setters(cls: type, *names: str) -> tuple:
     return tuple(cls.__dict__[name].__set__ for name in names)
 
 
-def _slot_twin(cls: type) -> type:
+def slot_twin(cls: type) -> type:
     """A plain class with ``cls``'s slots in the same order, for the constructors below; checked
     against the class's own field order (a field added to the class without updating its fast
     constructor fails at import, and so does a class whose layout the twin could not share)."""
@@ -308,7 +308,7 @@ def _slot_twin(cls: type) -> type:
     return type(f"_{cls.__name__}Slots", (), {"__slots__": names, "__doc__": f"{cls.__name__}'s slots, unfrozen."})
 
 
-_QualitySlots = _slot_twin(LocalizationQuality)
+_QualitySlots = slot_twin(LocalizationQuality)
 
 
 def new_quality(
@@ -331,7 +331,7 @@ def new_quality(
     return q  # type: ignore[return-value]
 
 
-_StateSlots = _slot_twin(PhysicalRobotState)
+_StateSlots = slot_twin(PhysicalRobotState)
 
 
 def new_state(
@@ -354,7 +354,7 @@ def new_state(
     return s  # type: ignore[return-value]
 
 
-_AnalysisSlots = _slot_twin(PhysicsAnalysis)
+_AnalysisSlots = slot_twin(PhysicsAnalysis)
 
 
 def new_analysis(
@@ -383,7 +383,7 @@ def new_analysis(
     return a  # type: ignore[return-value]
 
 
-_LaunchSlots = _slot_twin(LaunchState)
+_LaunchSlots = slot_twin(LaunchState)
 
 
 def new_launch_state(
