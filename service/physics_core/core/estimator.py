@@ -41,6 +41,40 @@ _tuple_new = tuple.__new__  # ChassisSpeeds/Vector2 without the namedtuple __new
 class PhysicalStateEstimator:
     """Fuses wheel odometry with the integrated IMU; the reference's weights, budget and floor."""
 
+    # Slots: its ~30 attributes are read and written every loop, and an instance dict this size
+    # falls off Python's fast inline-values path for some of them (generic attribute stores).
+    __slots__ = (
+        "_alpha",
+        "_ax",
+        "_ay",
+        "_disagreement",
+        "_fix_t",
+        "_last_t",
+        "_last_yaw",
+        "_observed_variance",
+        "_reason",
+        "_reason_kind",
+        "_reason_value",
+        "_smoothing",
+        "_smoothing_started",
+        "_state",
+        "_velocity_noise_variance_rate",
+        "_vx",
+        "_vy",
+        "absolute_fix_half_life_s",
+        "has_accelerometer",
+        "initialized",
+        "kinematic_trust",
+        "max_sample_gap_s",
+        "minimum_kinematic_trust",
+        "residual_scale_mps",
+        "rotation_std_range_rad",
+        "slip_budget_s",
+        "slip_seconds",
+        "translation_std_range_m",
+        "velocity_std_range_mps",
+    )
+
     def __init__(
         self,
         kinematic_trust: float = 0.98,
