@@ -276,3 +276,24 @@ def test_an_input_that_stops_is_named_at_the_end_by_both_paths(tmp_path):
     assert_fast_paths_agree(path, CAMERA)
     degraded = load_recording(path, CAMERA).degraded
     assert degraded["accelerometer (stopped)"] == "last value 1.0 s old"
+
+
+def test_two_cameras_keep_their_own_std_and_source(tmp_path):
+    """The column assembly makes each camera's first observation itself and copies that camera's
+    std and source to the rest: with two cameras of different std, interleaved, every observation
+    is the general path's (fails when the copy is taken from the other camera's first)."""
+    config = parse_config({"vision": [{"name": "front", "std_dev_m": 0.05}, {"name": "back", "std_dev_m": 0.3}]})
+    path = tmp_path / "two-cameras.wpilog"
+    with WpilogRecorder(path) as log:
+        for i in range(120):
+            t = 1_000_000 + 20_000 * i
+            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
+            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+            if i % 3 == 0:
+                log.append_struct("NT:/Catalyst/Vision/front/Pose", t - 5_000, "struct:Pose2d", (0.04 * i, 0.01, 0.0))
+            if i % 4 == 1:
+                log.append_struct("NT:/Catalyst/Vision/back/Pose", t - 7_000, "struct:Pose2d", (0.04 * i, -0.01, 0.0))
+    assert_fast_paths_agree(path, config)
+    frames = load_recording(path, config).replay.frames
+    seen = {(o.source, o.std_dev_m) for f in frames for o in f.observations}
+    assert seen == {("vision front", 0.05), ("vision back", 0.3)}

@@ -743,11 +743,25 @@ class SampleAssembler:
         vision = sorted((order, key) for key in self._vision_keys for order in columns[key])
         vision_at = {key: dict(zip(columns[key], zip(times[key], values[key]))) for key in self._vision_keys
                      if key in times}
+        # each camera's first observation made (and checked) by PoseObservation itself; the rest
+        # copy its checked std and source through the slot setters (the poses are checked Pose2s)
         seen_poses = []
+        first_of: dict[str, PoseObservation] = {}
+        new, (set_time, set_pose, set_std, set_source) = object.__new__, _OBSERVATION_SETTERS
         for order, key in vision:
             t_v, vision_pose = vision_at[key][order]
-            camera = key[len("vision:"):]
-            seen_poses.append(PoseObservation(t_v, vision_pose, self.cameras[camera], f"vision {camera}"))
+            first = first_of.get(key)
+            if first is None:
+                camera = key[len("vision:"):]
+                observation = first_of[key] = PoseObservation(t_v, vision_pose, self.cameras[camera],
+                                                              f"vision {camera}")
+            else:
+                observation = new(PoseObservation)  # = PoseObservation(t_v, vision_pose, std, source)
+                set_time(observation, t_v)
+                set_pose(observation, vision_pose)
+                set_std(observation, first.std_dev_m)
+                set_source(observation, first.source)
+            seen_poses.append(observation)
         taken_until = np.searchsorted(np.array([order for order, _ in vision], dtype=np.int64),
                                       np.array(first_orders, dtype=np.int64), side="left")
         # loop k takes the poses from the most any loop before it took to its own taken_until
@@ -881,6 +895,7 @@ class SampleAssembler:
 #: (checked against the classes' field order at import).
 _SAMPLE_SETTERS = slot_setters(PhysicsSample, "timestamp_s", "pose", "robot_speeds", "module_states",
                                "robot_acceleration_mps2", "yaw_rate_rad_per_s")
+_OBSERVATION_SETTERS = slot_setters(PoseObservation, "timestamp_s", "pose", "std_dev_m", "source")
 _FRAME_SETTERS = slot_setters(AssembledFrame, "sample", "observations", "inputs", "degraded", "clock_reset")
 
 #: key -> (value type, number of fields, what a bad value is told it should be)
