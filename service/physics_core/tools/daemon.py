@@ -275,7 +275,7 @@ class Service:
         self.inst = inst
         self.inputs = NtInputs(inst, input_specs(self.config, self._ext_topics))
         self.outputs = NtOutputs(inst, self.root)
-        # the loop waits on the C++ poller of the input values (no Python call per value)
+        # the loop waits on the input subscribers' own NT handles (no Python call per value)
         self.inputs.enable_wait()
         self._connection_listener = ntcore.NetworkTableListener.createConnectionListener(
             inst, True, self._on_connection
