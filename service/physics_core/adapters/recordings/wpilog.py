@@ -473,20 +473,71 @@ def read_inputs(
         return result
 
 
+class _RecordSink:
+    """Where both readers put a wanted record's value once they have it: an output's value, a
+    module's state through the combiner (as the daemon's NtInputs combines them), or an input's
+    event, decoded once per distinct payload. One piece, so the scanner cannot drift from the
+    reader it must equal."""
+
+    __slots__ = ("result", "combiner", "module_seen", "append", "extension_types", "_event", "_invalid", "_decode")
+
+    def __init__(self, result: RecordedInputs, plan: _Plan, events: list) -> None:
+        # (imported here as the readers did: assembly is not loaded until a recording is read)
+        from physics_core.adapters.assembly import InputEvent, Invalid, ModuleStateCombiner, decode_wire
+
+        self._event, self._invalid, self._decode = InputEvent, Invalid, decode_wire
+        self.result = result
+        # an absent module is named in ``missing`` (``_name_missing``), not by the combiner
+        self.combiner = ModuleStateCombiner(plan.module_topics, name_missing=False)
+        self.module_seen: set[int] = set()
+        self.append = events.append
+        self.extension_types = plan.extension_types
+
+    def take(self, entry: _Entry, t_us: int, value: Any, decoded: Any) -> None:
+        """One record of ``entry`` (not a marker) with its value; ``decoded`` is its payload's
+        decoded value when the same payload came just before, else ``_UNDECODED``."""
+        key = entry.key
+        kind = entry.kind
+        if kind == "output":
+            self.result.outputs.setdefault(key, []).append((t_us, value))
+            return
+        t_s = t_us / 1e6
+        append = self.append
+        if kind == "module":
+            self.module_seen.add(entry.module)
+            undecodable, invalid = self.result.undecodable, self._invalid
+            for event in self.combiner.push(entry.module, t_s, entry.type_string, value):
+                if isinstance(event.value, invalid):
+                    undecodable[key] = undecodable.get(key, 0) + 1
+                append(event)
+            return
+        if decoded is not _UNDECODED:  # the payload decoded just before (it has no time in it)
+            append(self._event(key, t_s, decoded))
+            return
+        event = self._decode(
+            key, t_s, entry.nt_type, value, camera_kind=entry.camera_kind,
+            extension_type=self.extension_types.get(key),
+        )
+        if event is not None:
+            append(event)
+            if entry.camera_kind != "limelight":  # a Limelight event's time depends on its payload
+                entry.decoded = event.value
+
+    def finish(self, events: list) -> None:
+        """The last time's module values (no value came after them) and the modules seen."""
+        events.extend(self.combiner.flush())
+        self.result.modules_seen = self.module_seen
+
+
 def _read_with_reader(path, plan: _Plan) -> RecordedInputs:
     """The general reader: every record through WPILib's ``DataLogReader``."""
-    from physics_core.adapters.assembly import InputEvent, Invalid, ModuleStateCombiner, decode_wire
-
     source = str(path)
     reader = _open_reader(path)
     result = RecordedInputs(path=source)
     entries: dict[int, _Entry] = {}
-    # The daemon's NtInputs combines with the same rule; an absent module is named in ``missing``.
-    combiner = ModuleStateCombiner(plan.module_topics, name_missing=False)
-    module_seen: set[int] = set()
     events = result.events
-    append = events.append
-    extension_types = plan.extension_types
+    sink = _RecordSink(result, plan, events)
+    take = sink.take
     previous: tuple | None = None
     count = 0
     try:
@@ -527,35 +578,13 @@ def _read_with_reader(path, plan: _Plan) -> RecordedInputs:
                     value = tuple(value)
                 entry.last_raw, entry.last_value = raw, value
                 decoded = entry.decoded = _UNDECODED
-            key = entry.key
-            if kind == "output":
-                result.outputs.setdefault(key, []).append((t_us, value))
-                continue
-            t_s = t_us / 1e6
-            if kind == "module":
-                module_seen.add(entry.module)
-                for event in combiner.push(entry.module, t_s, entry.type_string, value):
-                    if isinstance(event.value, Invalid):
-                        result.undecodable[key] = result.undecodable.get(key, 0) + 1
-                    append(event)
-                continue
-            if decoded is not _UNDECODED:  # the payload decoded just before (it has no time in it)
-                append(InputEvent(key, t_s, decoded))
-                continue
-            event = decode_wire(
-                key, t_s, entry.nt_type, value, camera_kind=entry.camera_kind, extension_type=extension_types.get(key),
-            )
-            if event is not None:
-                append(event)
-                if entry.camera_kind != "limelight":  # a Limelight event's time depends on its payload
-                    entry.decoded = event.value
+            take(entry, t_us, value, decoded)
         result.record_count = count
     except RecordingError:
         raise
     except Exception as exc:
         raise RecordingError(source, f"the file is damaged part-way through ({exc})") from None
-    events.extend(combiner.flush())  # the last time's module values (no value after them)
-    result.modules_seen = module_seen
+    sink.finish(events)
     return result
 
 
@@ -715,14 +744,7 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
     together after the walk. The same result as ``_read_with_reader``; None for a file it does not
     read exactly as that reader does (not a file, not a version 1.0 header, a truncated or damaged
     record, a 3-byte id or size, a payload a typed getter refuses), which then goes to the reader."""
-    from physics_core.adapters.assembly import (
-        InputEvent,
-        Invalid,
-        ModuleStateCombiner,
-        batch_shape,
-        decode_batch,
-        decode_wire,
-    )
+    from physics_core.adapters.assembly import batch_shape, decode_batch
 
     try:
         with open(path, "rb") as file:
@@ -738,11 +760,10 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
     entries: dict[int, Any] = {0: control}
     batched: list[_Entry] = []
     columns = result._columns
-    combiner = ModuleStateCombiner(plan.module_topics, name_missing=False)
-    module_seen: set[int] = set()
     events = result._events
     append = events.append
-    extension_types = plan.extension_types
+    sink = _RecordSink(result, plan, events)
+    take = sink.take
     headers = _HEADERS
     get = entries.get
     previous_id, previous_t, previous_raw = -1, -1, b""
@@ -803,28 +824,7 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
                 value = raw if getter is None else getter(raw)
                 entry.last_raw, entry.last_value = raw, value
                 decoded = entry.decoded = _UNDECODED
-            key = entry.key
-            if kind == "output":
-                result.outputs.setdefault(key, []).append((t_us, value))
-                continue
-            t_s = t_us / 1e6
-            if kind == "module":
-                module_seen.add(entry.module)
-                for event in combiner.push(entry.module, t_s, entry.type_string, value):
-                    if isinstance(event.value, Invalid):
-                        result.undecodable[key] = result.undecodable.get(key, 0) + 1
-                    append(event)
-                continue
-            if decoded is not _UNDECODED:
-                append(InputEvent(key, t_s, decoded))
-                continue
-            event = decode_wire(
-                key, t_s, entry.nt_type, value, camera_kind=entry.camera_kind, extension_type=extension_types.get(key),
-            )
-            if event is not None:
-                append(event)
-                if entry.camera_kind != "limelight":
-                    entry.decoded = event.value
+            take(entry, t_us, value, decoded)
     except (_NeedsReader, struct.error, IndexError):
         return None
     if pos != n:
@@ -834,6 +834,5 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
                                               entry.records, events, columns):
             return None
     result.record_count = count
-    events.extend(combiner.flush())
-    result.modules_seen = module_seen
+    sink.finish(events)
     return result
