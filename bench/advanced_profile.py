@@ -38,6 +38,8 @@ from physics_core.simulation.robot import REALISTIC_SENSORS, SimulatedRobot
 from physics_core.simulation.validator import PhysicsValidator
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+from advanced.drives import brake_errors, clean_drive_errors  # noqa: E402  (the tests' drives)
 from validation_sweep import robots  # noqa: E402  (the validator's robot models, one list)
 
 MODULES = ((0.37, 0.37), (0.37, -0.37), (-0.37, 0.37), (-0.37, -0.37))
@@ -218,23 +220,13 @@ def clean_radius_rms(seeds: int) -> None:
     speed-ups (negative) and the brake (positive) cancel, so a filter with less lag can score
     worse on it while being nearer the truth at every step. This prints both.
     """
-    from physics_core.simulation.robot import SensorModel
-
     label, (robot, modules, delay) = list(robots().items())[1]
-    clean = SensorModel(wheel_radius_error=1.0, accelerometer_noise_mps2=0.25, module_speed_noise_mps=0.015)
     print(f"\n## scenario 8, correct radius, {label}, seeds 0-{seeds - 1}: speed error against the truth (m/s)")
     for profile in ("BALANCED", "ADVANCED"):
         signed, rms = [], []
         for seed in range(seeds):
             validator = PhysicsValidator(robot, modules, seed=seed, release_delay_s=delay, profile=profile)
-            sim = validator._sim(clean)
-            core = validator._core()
-            errors = []
-            for speed in (1.0, 3.0, 4.5, 2.0):
-                sim.command(speed)
-                for _ in range(60):
-                    validator._loop(sim, core)
-                    errors.append(core.state().speed_mps - sim.true_speed_mps)
+            errors = clean_drive_errors(validator)
             signed.append(abs(statistics.fmean(errors)))
             rms.append(math.sqrt(statistics.fmean(e * e for e in errors)))
         print(f"- {profile:<9} |mean| {statistics.fmean(signed):.4f} (the validator's figure), "
@@ -243,27 +235,13 @@ def clean_radius_rms(seeds: int) -> None:
 
 def brake_recovery(seeds: int) -> None:
     """Mean |velocity - truth| over the 0.2-0.6 s after a 4.5 -> 2 m/s brake (clean sensors)."""
-    from physics_core.simulation.robot import SensorModel
-
     label, (robot, modules, _) = list(robots().items())[1]
-    clean = SensorModel(accelerometer_noise_mps2=0.25, module_speed_noise_mps=0.015)
     print(f"\n## brake recovery, {label}, seeds 0-{seeds - 1}: mean velocity error 0.2-0.6 s after "
           "a 4.5 -> 2 m/s brake (m/s)")
     for profile in ("BALANCED", "ADVANCED"):
         means = []
         for seed in range(seeds):
-            sim = SimulatedRobot(robot, modules, seed=seed, sensors=clean)
-            core = PhysicsCore(robot, module_positions_m=modules, profile=profile)
-            errors = []
-            for speed, loops in ((1.0, 60), (3.0, 60), (4.5, 60), (2.0, 30)):
-                sim.command(speed)
-                for i in range(loops):
-                    sim.step()
-                    core.update(sim.sample())
-                    if speed == 2.0 and i >= 10:
-                        v = core.state().field_velocity
-                        truth = sim.true_velocity_mps
-                        errors.append(math.hypot(v.vx_mps - truth.x, v.vy_mps - truth.y))
+            errors = brake_errors(robot, modules, profile, seed)
             means.append(statistics.fmean(errors))
         print(f"- {profile:<9} {min(means):.4f} / {statistics.fmean(means):.4f} / {max(means):.4f}")
 

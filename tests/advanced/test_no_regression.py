@@ -16,8 +16,9 @@ import numpy as np
 from physics_core.core.advanced import AdvancedStateEstimator, FilterTuning
 from physics_core.core.types import ChassisSpeeds, Pose2, Vector2
 from physics_core.models.robot import RobotModel
-from physics_core.simulation.robot import SensorModel
 from physics_core.simulation.validator import PhysicsValidator
+
+from advanced.drives import clean_drive_errors
 
 MODULES = ((0.35, 0.35), (0.35, -0.35), (-0.35, 0.35), (-0.35, -0.35))
 ROBOT = RobotModel(55.0, 0.7, 0.7, 0.0508, 0.22, 1.0)
@@ -38,17 +39,7 @@ def test_after_the_clock_goes_back_the_velocity_is_as_near_the_truth_as_balanced
 
 
 def _clean_drive(profile: str, seed: int) -> list[float]:
-    """Signed speed error against the truth over scenario 8's correct-radius speed steps."""
-    validator = _validator(profile, seed)
-    sim = validator._sim(SensorModel(accelerometer_noise_mps2=0.25, module_speed_noise_mps=0.015))
-    core = validator._core()
-    errors = []
-    for speed in (1.0, 3.0, 4.5, 2.0):
-        sim.command(speed)
-        for _ in range(60):
-            validator._loop(sim, core)
-            errors.append(core.state().speed_mps - sim.true_speed_mps)
-    return errors
+    return clean_drive_errors(_validator(profile, seed))
 
 
 def test_correct_radius_drive_is_no_worse_than_balanced_by_either_grade():

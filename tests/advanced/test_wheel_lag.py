@@ -8,32 +8,18 @@ made them distrusted, so the filter stayed wrong for a second and taught itself 
 
 from __future__ import annotations
 
-import math
-
 from physics_core.core.physics_core import PhysicsCore
 from physics_core.models.robot import RobotModel
-from physics_core.simulation.robot import REALISTIC_SENSORS, SensorModel, SimulatedRobot
+from physics_core.simulation.robot import REALISTIC_SENSORS, SimulatedRobot
+
+from advanced.drives import brake_errors
 
 MODULES = ((0.35, 0.35), (0.35, -0.35), (-0.35, 0.35), (-0.35, -0.35))
 ROBOT = RobotModel(55.0, 0.7, 0.7, 0.0508, 0.22, 1.0)
-CLEAN = SensorModel(accelerometer_noise_mps2=0.25, module_speed_noise_mps=0.015)
 
 
 def _brake_errors(profile: str, seed: int) -> list[float]:
-    """|published velocity - truth| over the 0.2-0.6 s after a 4.5 -> 2.0 m/s brake."""
-    sim = SimulatedRobot(ROBOT, MODULES, seed=seed, sensors=CLEAN)
-    core = PhysicsCore(ROBOT, module_positions_m=MODULES, profile=profile)
-    errors = []
-    for speed, loops in ((1.0, 60), (3.0, 60), (4.5, 60), (2.0, 30)):
-        sim.command(speed)
-        for i in range(loops):
-            sim.step()
-            core.update(sim.sample())
-            if speed == 2.0 and i >= 10:
-                v = core.state().field_velocity
-                truth = sim.true_velocity_mps
-                errors.append(math.hypot(v.vx_mps - truth.x, v.vy_mps - truth.y))
-    return errors
+    return brake_errors(ROBOT, MODULES, profile, seed)
 
 
 def test_the_filter_rejoins_the_truth_after_a_hard_brake():
