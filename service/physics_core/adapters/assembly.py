@@ -1008,13 +1008,24 @@ def _fast_module_states(data: bytes) -> tuple[ModuleState, ...]:
     return structs.decode_module_states(data)
 
 
-#: (key, type) -> struct decoder, for the core inputs whose bytes decode straight to their value:
-#: the ``structs`` decoders' values for the usual payload, their errors for any other.
+#: (key, type) -> (value type, doubles per value) of the struct inputs ``decode_batch`` decodes;
+#: 0 doubles per value: a whole number of module states, as many as the first payload holds.
+_BATCH_STRUCTS = {
+    ("pose", "struct:Pose2d"): (Pose2, 3),
+    ("chassis_speeds", "struct:ChassisSpeeds"): (ChassisSpeeds, 3),
+    ("acceleration", "struct:Translation2d"): (Vector2, 2),
+    ("module_states", "struct:SwerveModuleState[]"): (ModuleState, 0),
+}
+#: (key, type) -> struct decoder, for the same core inputs one payload at a time: the
+#: ``structs`` decoders' values for the usual payload, their errors for any other.
+_STRUCT_DECODERS = {
+    "struct:Pose2d": structs.decode_pose2d,
+    "struct:ChassisSpeeds": structs.decode_chassis_speeds,
+    "struct:Translation2d": structs.decode_translation2d,
+}
 _FAST_DECODERS = {
-    ("pose", "struct:Pose2d"): _fast_floats(Pose2, 3, structs.decode_pose2d),
-    ("chassis_speeds", "struct:ChassisSpeeds"): _fast_floats(ChassisSpeeds, 3, structs.decode_chassis_speeds),
-    ("module_states", "struct:SwerveModuleState[]"): _fast_module_states,
-    ("acceleration", "struct:Translation2d"): _fast_floats(Vector2, 2, structs.decode_translation2d),
+    key_type: _fast_module_states if per_value == 0 else _fast_floats(kind, per_value, _STRUCT_DECODERS[key_type[1]])
+    for key_type, (kind, per_value) in _BATCH_STRUCTS.items()
 }
 #: (key, type) of the core scalar inputs, whose float payload is their value.
 _PLAIN_SCALARS = frozenset((key, t) for key in _SCALAR_KEYS for t in ("double", "float"))
@@ -1084,19 +1095,9 @@ def decode_wire(
             f"{type_string}: cannot read {_show(payload)} ({type(error).__name__}: {error})"))
 
 
-#: (key, type) -> (value type, doubles per value) of the struct inputs ``decode_batch`` decodes;
-#: 0 doubles per value: a whole number of module states, as many as the first payload holds.
-_BATCH_STRUCTS = {
-    ("pose", "struct:Pose2d"): (Pose2, 3),
-    ("chassis_speeds", "struct:ChassisSpeeds"): (ChassisSpeeds, 3),
-    ("acceleration", "struct:Translation2d"): (Vector2, 2),
-    ("module_states", "struct:SwerveModuleState[]"): (ModuleState, 0),
-}
 _new_object = object.__new__
 _MICROS = 1e6
-_set_event_key, _set_event_time, _set_event_value = (
-    InputEvent.__dict__[name].__set__ for name in ("key", "timestamp_s", "value")
-)
+_set_event_key, _set_event_time, _set_event_value = slot_setters(InputEvent, "key", "timestamp_s", "value")
 
 
 def batch_shape(key: str, type_string: str, camera_kind: str = "pose2d") -> tuple | None:
