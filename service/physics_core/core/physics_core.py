@@ -16,7 +16,7 @@ from physics_core.core import health as _health
 from physics_core.core.disturbance import CollisionDetector, DisturbanceEstimator
 from physics_core.core.advanced import AdvancedStateEstimator
 from physics_core.core.estimator import PhysicalStateEstimator
-from physics_core.core.health import InputWatch, PhysicsHealth, new_health
+from physics_core.core.health import InputWatch, PhysicsHealth, new_health, sample_age_s
 from physics_core.core.numerics import Ema
 from physics_core.core.prediction import LaunchStatePredictor, StatePredictor
 from physics_core.core.slip import SlipEstimator, hold_distrust
@@ -648,14 +648,9 @@ class PhysicsCore:
         if self._notice_t is not None and last_t is not None:
             if last_t - self._notice_t < _health.NOTICE_HOLD_S:
                 notice = _health.CLOCK_WENT_BACK
-        # sample_age_s(): +inf without a sample or with a bad (non-finite, non-number) now.
-        if last_t is None:
-            age = _INF
-        elif type(now_s) is float and -_INF < now_s < _INF:
-            age = now_s - last_t
-        else:
-            now = _bounded(now_s, _INF)
-            age = now - last_t if now is not None and -_INF < now < _INF else _INF
+        # (a float goes straight to sample_age_s, which tells a non-finite one itself)
+        now = now_s if type(now_s) is float else _bounded(now_s, _INF)
+        age = sample_age_s(math.nan if now is None else now, last_t)
         if self._advanced:
             profile, detail = self._estimator.health_profile()
         else:
