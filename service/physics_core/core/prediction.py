@@ -100,9 +100,13 @@ class StatePredictor:
 
     def clamp_horizon(self, horizon_s: float) -> float:
         # NaN-propagating like the reference's Math.max/min; the core guards NaN before this.
-        if horizon_s != horizon_s:
-            return horizon_s
-        return max(0.0, min(self.max_horizon_s, horizon_s))
+        # (max(0, min(max, h)) written out: it runs for every prediction, twice a daemon frame)
+        h = horizon_s
+        if h != h:
+            return h
+        limit = self.max_horizon_s
+        h = h if h < limit else limit
+        return h if h > 0.0 else 0.0
 
     def predict(self, start: PhysicalRobotState, horizon_s: float) -> PhysicalRobotState:
         """``start`` advanced by ``horizon_s`` (clamped to [0, max]); h = 0 returns ``start``."""
@@ -126,11 +130,7 @@ class StatePredictor:
         """(time, pose, velocity, quality, acceleration decay) ``horizon_s`` ahead, or None for a
         zero horizon: the motion shared by ``predict`` and the launch state, which needs no
         predicted acceleration (so it builds no PhysicalRobotState)."""
-        h = horizon_s
-        if h == h:  # clamp_horizon(), inlined: the same comparisons, NaN passing through
-            limit = self.max_horizon_s
-            h = h if h < limit else limit
-            h = h if h > 0.0 else 0.0
+        h = self.clamp_horizon(horizon_s)
         if h == 0.0:
             return None
         if h == self._factors_h:
