@@ -10,47 +10,21 @@ to show what it was worth; ``--out OUT.wpilog`` writes the replayed outputs for 
 from __future__ import annotations
 
 import argparse
-import gc
 import math
 import sys
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Callable
 
 from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.config import ConfigError, PhysicsConfig, default_config, load_config
 from physics_core.errors import ConfigurationError
 from physics_core.tools.wiring import build_assembler, build_core, expected_inputs
-from physics_core.gc_pause import without_gc_passes
+from physics_core.gc_pause import one_shot_heap, without_gc_passes
 from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayFrame, ReplayResult, without
 
 #: Frames above which a progress bar is drawn (when stderr is a terminal).
 PROGRESS_MIN_FRAMES = 2000
-
-
-@contextmanager
-def one_shot_heap() -> Iterator[None]:
-    """The cycle collector paused for a one-shot replay (load, runs, their frees), and what it made
-    handed to the oldest generation at the end without a pass over it, for the CLI process.
-
-    Re-enabling the collector after a load or a run is followed by a pass over every object made
-    while it was paused (the frames, states and analyses: ~250,000 on a 15,000-sample log, 35-50
-    ms, 2-3 us a sample) that finds no garbage. ``gc.freeze()`` then ``gc.unfreeze()`` moves them
-    all to the oldest generation unexamined instead; nothing stays frozen, and a garbage cycle
-    made inside is found by the next full collection rather than a young one. An application that
-    froze objects itself (a freeze count) keeps them frozen: the collector is only paused then."""
-    was_enabled = gc.isenabled()
-    nothing_frozen = gc.get_freeze_count() == 0
-    gc.disable()
-    try:
-        yield
-    finally:
-        if nothing_frozen:
-            gc.freeze()
-            gc.unfreeze()
-        if was_enabled:
-            gc.enable()
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
