@@ -220,6 +220,9 @@ class PhysicsConfig:
         lines.append(f"  network: {where}, port {self.network.port}, outputs under {self.network.output_root}")
         lines.append("  inputs:")
         for key in DEFAULT_INPUT_TOPICS:
+            if key == "module_states" and self.module_state_topics:
+                lines.extend(self._describe_module_state_topics())
+                continue
             topic = self.input_topic(key)
             lines.append(f"    {key}: {topic if topic else '(off)'}")
         for cam in self.vision:
@@ -236,6 +239,16 @@ class PhysicsConfig:
         if self.launch.flight_time_s is not None:
             lines.append(f"  launch: flight time {self.launch.flight_time_s:g} s")
         return "\n".join(lines)
+
+    def _describe_module_state_topics(self) -> list[str]:
+        """The per-module topics the daemon subscribes to in place of the array topic (which it
+        then never reads, so it is not shown), one line per module in kinematics order."""
+        from physics_core.adapters.assembly import module_names
+
+        names = module_names(len(self.module_state_topics))
+        return ["    module_states: one topic per module (kinematics order)"] + [
+            f"      {name}: {topic}" for name, topic in zip(names, self.module_state_topics)
+        ]
 
 
 # --- Loading -------------------------------------------------------------------------------
