@@ -114,7 +114,41 @@ def test_replay_cli_says_what_is_wrong_with_a_bad_file(tmp_path, capsys):
     with WpilogRecorder(empty) as log:
         log.append_double("NT:/Other", 1, 1.0)
     assert cli.main(["replay", str(empty)]) == 2
-    assert "no drivetrain samples to replay" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err  # one line, not one per configured input
+    assert err.startswith(f"{empty}: no drivetrain samples to replay: no entry for pose (/Catalyst/Swerve/Pose) "
+                          "or chassis speeds (/Catalyst/Swerve/ChassisSpeeds);")
+    assert "--list-entries" in err and "accelerometer" not in err
+
+
+def test_replay_cli_names_only_the_drivetrain_input_that_is_absent(tmp_path, capsys):
+    from physics_core.adapters.recordings.wpilog import WpilogRecorder
+
+    only_pose = tmp_path / "only_pose.wpilog"
+    with WpilogRecorder(only_pose) as log:
+        for i in range(5):
+            log.append_struct("NT:/Catalyst/Swerve/Pose", 1_000_000 + 20_000 * i, "struct:Pose2d", (0.0, 0.0, 0.0))
+    assert cli.main(["replay", str(only_pose)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert "no entry for chassis speeds (/Catalyst/Swerve/ChassisSpeeds);" in err
+    assert "pose (/Catalyst/Swerve/Pose)" not in err
+
+
+def test_replay_cli_says_why_every_sample_was_dropped_when_both_entries_are_there(tmp_path, capsys):
+    from physics_core.adapters.recordings.wpilog import WpilogRecorder
+
+    wrong_type = tmp_path / "wrong_type.wpilog"
+    with WpilogRecorder(wrong_type) as log:
+        for i in range(5):
+            t = 1_000_000 + 20_000 * i
+            log.append_double_array("NT:/Catalyst/Swerve/Pose", t, [0.0, 0.0, 0.0])
+            log.append_double_array("NT:/Catalyst/Swerve/ChassisSpeeds", t, [0.0, 0.0, 0.0])
+    assert cli.main(["replay", str(wrong_type)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert err.startswith(f"{wrong_type}: no drivetrain samples to replay: the pose and chassis speeds entries are there")
+    assert "first: pose: wrong NT type: expected struct:Pose2d, got double[]" in err
 
 
 def test_bad_values_in_a_recording_are_dropped_and_named_never_replayed_as_nan(tmp_path, capsys):

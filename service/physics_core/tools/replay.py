@@ -192,6 +192,22 @@ def _list_entries(path: str) -> int:
     return 0
 
 
+def no_samples_line(log: str, config: PhysicsConfig, loaded: LoadedRecording) -> str:
+    """The one line for a recording that gave no drivetrain sample: which of pose and chassis
+    speeds had no entry (with the topic looked for), or, when both were there, why every sample
+    was dropped; the other inputs are left out, as none of them can make a sample."""
+    from physics_core.adapters.assembly import DRIVETRAIN_KEYS, input_name
+
+    absent = [f"{input_name(key)} ({config.inputs[key]})" for key in DRIVETRAIN_KEYS
+              if input_name(key) in loaded.missing]
+    if absent:
+        return (f"{log}: no drivetrain samples to replay: no entry for {' or '.join(absent)}; expected "
+                "both pose and chassis speeds at the [inputs] topics (--list-entries shows the recording's entries)")
+    first = f"; first: {loaded.problems[0]}" if loaded.problems else ""
+    return (f"{log}: no drivetrain samples to replay: the pose and chassis speeds entries are there but every "
+            f"sample was dropped ({len(loaded.problems)} problem(s){first})")
+
+
 def _load_config(path: str | None) -> PhysicsConfig:
     return load_config(path) if path else default_config()
 
@@ -227,9 +243,7 @@ def _replay(args: argparse.Namespace, config: PhysicsConfig, other: PhysicsConfi
         return 2
     name = Path(args.log).name
     if loaded.replay is None:
-        print(f"{args.log}: no drivetrain samples to replay (needs pose and chassis speeds entries)", file=sys.stderr)
-        for key, reason in loaded.missing.items():
-            print(f"  {key}: {reason}", file=sys.stderr)
+        print(no_samples_line(args.log, config, loaded), file=sys.stderr)
         return 2
     replay = loaded.replay
     print(
