@@ -54,7 +54,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     spec.add_argument("--moi-kg-m2", type=float, help="moment of inertia at the output, kg m^2 (flywheel, arm)")
     spec.add_argument("--arm-com-m", type=float, help="arm pivot to centre of mass, m (gives the spec kG)")
     parser.add_argument("--mechanism", metavar="NAME", help="which mechanism in a .wpilog (entries /NAME/Voltage ...)")
-    parser.add_argument("--kind", choices=KINDS, help="mechanism kind (default: from a SysId file's test, else simple)")
+    parser.add_argument("--kind", choices=KINDS,
+                        help="mechanism kind (default: drivetrain for a drivetrain SysId file, else guessed from "
+                             "the mechanism's name (--mechanism, else the SysId test or the CSV file's name) "
+                             "containing drive, arm, elevator, flywheel or shooter, else simple)")
     parser.add_argument("--side", choices=("left", "right", "both"), default="both",
                         help="drivetrain SysId recordings: one side, or both pooled (default)")
     parser.add_argument("--angle-units", choices=sorted(_ANGLE_RAD_PER_UNIT),
