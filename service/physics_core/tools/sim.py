@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     server.startServer("", args.listen, 0, args.port)
     robot = RobotPublisher(server, config)
     log.info("sim_started", listen=args.listen, port=args.port, config=config.source,
-             inputs=[config.input_topic(k) for k in config.inputs if config.input_topic(k)],
+             inputs=robot.input_topics(),
              cameras=[c.topic for c in config.vision])
     scenario = DemoScenario(config, seed=args.seed, repeat=True)
 

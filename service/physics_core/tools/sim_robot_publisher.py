@@ -20,7 +20,10 @@ from wpimath.kinematics import ChassisSpeeds, SwerveModuleState
 from physics_core.core.types import PhysicsSample, Pose2
 from physics_core.simulation.robot import REALISTIC_SENSORS, SimulatedRobot
 
-__all__ = ["DemoScenario", "DemoScript", "RobotPublisher", "ScenarioStep", "battery_model", "play", "robot_clock_us"]
+__all__ = [
+    "DemoScenario", "DemoScript", "PerModuleStatePublisher", "RobotPublisher", "ScenarioStep", "battery_model",
+    "play", "robot_clock_us",
+]
 
 #: What robot code should use for its inputs: every value sent, repeats included.
 ROBOT_OPTIONS = ntcore.PubSubOptions(keepDuplicates=True, sendAll=True)
@@ -31,8 +34,31 @@ def robot_clock_us() -> int:
     return ntcore._now()
 
 
+class PerModuleStatePublisher:
+    """One ``struct:SwerveModuleState`` topic per module (``[inputs] module_state_topics``,
+    kinematics order), set like the array publisher it replaces: every module at the same time."""
+
+    def __init__(self, inst: ntcore.NetworkTableInstance, topics, opts: ntcore.PubSubOptions) -> None:
+        self.topics = tuple(topics)
+        self._publishers = [inst.getStructTopic(t, SwerveModuleState).publish(opts) for t in self.topics]
+
+    def set(self, states, t_us: int) -> None:
+        """Module ``i``'s state on topic ``i``, each stamped ``t_us``."""
+        if len(states) != len(self._publishers):
+            raise ValueError(f"PerModuleStatePublisher: got {len(states)} module states, "
+                             f"expected {len(self._publishers)} (one per topic)")
+        for publisher, state in zip(self._publishers, states):
+            publisher.set(state, t_us)
+
+    def close(self) -> None:
+        for publisher in self._publishers:
+            publisher.close()
+        self._publishers = []
+
+
 class RobotPublisher:
-    """Publishes a ``PhysicsSample`` (and vision, power) on the configured input topics."""
+    """Publishes a ``PhysicsSample`` (and vision, power) on the configured input topics (the
+    per-module state topics instead of the array when the config lists them, as the daemon reads)."""
 
     def __init__(self, inst: ntcore.NetworkTableInstance, config) -> None:
         self.inst = inst
@@ -41,10 +67,12 @@ class RobotPublisher:
         topic = config.input_topic
         self.pose = inst.getStructTopic(topic("pose"), Pose2d).publish(opts)
         self.speeds = inst.getStructTopic(topic("chassis_speeds"), ChassisSpeeds).publish(opts)
-        self.modules = (
-            inst.getStructArrayTopic(topic("module_states"), SwerveModuleState).publish(opts)
-            if topic("module_states") else None
-        )
+        if config.module_state_topics:  # what the daemon then subscribes to instead of the array
+            self.modules = PerModuleStatePublisher(inst, config.module_state_topics, opts)
+        elif topic("module_states"):
+            self.modules = inst.getStructArrayTopic(topic("module_states"), SwerveModuleState).publish(opts)
+        else:
+            self.modules = None
         self.accel = (
             inst.getStructTopic(topic("acceleration"), Translation2d).publish(opts)
             if topic("acceleration") else None
@@ -65,6 +93,16 @@ class RobotPublisher:
                 self.cameras[camera.name] = ("limelight", inst.getDoubleArrayTopic(camera.topic).publish(opts))
             else:
                 self.cameras[camera.name] = ("pose2d", inst.getStructTopic(camera.topic, Pose2d).publish(opts))
+
+    def input_topics(self) -> list[str]:
+        """The input topics this robot publishes (cameras and mechanisms aside), config order."""
+        topics = []
+        for key in self.config.inputs:
+            if key == "module_states" and isinstance(self.modules, PerModuleStatePublisher):
+                topics.extend(self.modules.topics)
+            elif self.config.input_topic(key):
+                topics.append(self.config.input_topic(key))
+        return topics
 
     def publish(self, sample: PhysicsSample, t_us: int, *, battery_v: float | None = None,
                 current_a: float | None = None) -> None:
