@@ -1686,7 +1686,7 @@ MAP: dict[str, dict[str, tuple[str, list[str], str]]] = {
                 'tests/core/test_prediction.py::test_constant_acceleration_matches_the_textbook_integrals',
                 'tests/core/test_prediction.py::test_decayed_acceleration_follows_the_closed_form_solution',
             ],
-            'deviation: the VelocityObservation/Applied topic is not published (CONTRACT 4.1 does not list it; docs/compatibility.md, Smaller differences)',
+            'deviation: the VelocityObservation/Applied topic is not published (not among the reference topics Physics Core keeps, docs/core.md; docs/compatibility.md, Smaller differences)',
         ),
         'seed 9': (
             'seed',

@@ -63,7 +63,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--angle-units", choices=sorted(_ANGLE_RAD_PER_UNIT),
                         help="an arm's position unit when the recording does not say (default deg, as Catalyst publishes)")
     parser.add_argument("--max-effects", type=int, default=4, help="most effects to name (default 4)")
-    parser.add_argument("--json", metavar="OUT", help="write the result as JSON (CONTRACT.md section 7); - for stdout")
+    parser.add_argument("--json", metavar="OUT", help="write the result as JSON (its fields: docs/mismatch.md, Output); - for stdout")
     parser.add_argument("--report", metavar="DIR", help="write report.html, PNG plots and corrected.wpilog into DIR")
     parser.add_argument("--progress", action="store_true", help="show a progress bar even when stderr is not a terminal")
 
