@@ -6,12 +6,18 @@ Every NT test in the suite stands up its robot side with these, so each one meet
 
 from __future__ import annotations
 
+import signal
 import socket
+import subprocess
+import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
 
 import ntcore
 
-__all__ = ["free_port", "start_server", "stop_server", "wait_for"]
+__all__ = ["SimRun", "free_port", "nt_client", "sim_process", "start_server", "stop_server", "wait_for"]
 
 
 def free_port() -> int:
@@ -41,3 +47,43 @@ def wait_for(condition, timeout_s: float, poll_s: float = 0.005) -> bool:
             return True
         time.sleep(poll_s)
     return bool(condition())
+
+
+@contextmanager
+def nt_client(identity: str, port: int) -> Iterator[ntcore.NetworkTableInstance]:
+    """A robot-code-side NT4 client of the server on 127.0.0.1:``port``, stopped and destroyed after."""
+    client = ntcore.NetworkTableInstance.create()
+    try:
+        client.startClient4(identity)
+        client.setServer("127.0.0.1", port)
+        yield client
+    finally:
+        client.stopClient()
+        ntcore.NetworkTableInstance.destroy(client)
+
+
+@dataclass
+class SimRun:
+    """A ``physics-core sim`` process; ``returncode``, ``stdout`` and ``stderr`` are set once it ended."""
+
+    process: subprocess.Popen
+    returncode: int | None = None
+    stdout: str = ""
+    stderr: str = ""
+
+
+@contextmanager
+def sim_process(port: int, *args: str) -> Iterator[SimRun]:
+    """``physics-core sim --port PORT ARGS...`` as a user runs it, ended with SIGTERM (as systemd and
+    ``docker stop`` do) when the block ends; its output is kept for the test to read after."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "physics_core.tools.cli", "sim", "--port", str(port), *args],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    run = SimRun(process)
+    try:
+        yield run
+    finally:
+        process.send_signal(signal.SIGTERM)
+        run.stdout, run.stderr = process.communicate(timeout=10)
+        run.returncode = process.returncode

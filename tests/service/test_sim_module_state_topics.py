@@ -4,19 +4,22 @@ file gets module states: the ``sim`` process on a loopback port, the real ``Serv
 
 from __future__ import annotations
 
-import signal
-import subprocess
-import sys
-import time
-
 import ntcore
 import pytest
-
+from loopback import nt_client, sim_process
 from physics_core.config import DEFAULT_INPUT_TOPICS, load_config, parse_config
 from physics_core.tools.daemon import Service, build_extensions
-from physics_core.tools.sim_robot_publisher import PerModuleStatePublisher, RobotPublisher
-
-from service_nt_helpers import OutputRecorder, free_port, start_server, stop_server, wait_for
+from physics_core.tools.sim_robot_publisher import (
+    PerModuleStatePublisher,
+    RobotPublisher,
+)
+from service_nt_helpers import (
+    OutputRecorder,
+    free_port,
+    start_server,
+    stop_server,
+    wait_for,
+)
 
 MODULE_TOPICS = [
     "/Robot/Drive/FrontLeftState",
@@ -57,17 +60,11 @@ def test_the_sim_publishes_per_module_topics_the_daemon_combines_into_every_fram
     config_path = _per_module_file(tmp_path)
     config = load_config(config_path)
     port = free_port()
-    sim = subprocess.Popen(
-        [sys.executable, "-m", "physics_core.tools.cli", "sim", "--port", str(port), "--config", str(config_path)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )
-    client = ntcore.NetworkTableInstance.create()
     collector = SampleCollector()
     service = Service(config, server="127.0.0.1", port=port, strict=True,
                       extensions=build_extensions(config) + [collector])
-    try:
-        client.startClient4("sim-module-topics-test")
-        client.setServer("127.0.0.1", port)
+    with sim_process(port, "--config", str(config_path)) as sim, \
+            nt_client("sim-module-topics-test", port) as client:
         outputs = OutputRecorder(client)
         announced = ntcore.MultiSubscriber(client, ["/"], ntcore.PubSubOptions(topicsOnly=True))  # every topic
         try:
@@ -82,23 +79,18 @@ def test_the_sim_publishes_per_module_topics_the_daemon_combines_into_every_fram
                     f"only {len(collector.samples)} frames from the sim")
                 assert wait_for(lambda: outputs.last("Health/DegradedInputs") is not None, 2.0)
                 degraded = outputs.last("Health/DegradedInputs")
-            assert sim.poll() is None, sim.stderr.read()[-2000:]
+            assert sim.process.poll() is None, sim.process.stderr.read()[-2000:]
         finally:
             outputs.close()
             announced.close()
-    finally:
-        client.stopClient()
-        ntcore.NetworkTableInstance.destroy(client)
-        sim.send_signal(signal.SIGTERM)
-        out, err = sim.communicate(timeout=10)
-    assert sim.returncode == 0, err[-2000:]
+    assert sim.returncode == 0, sim.stderr[-2000:]
     assert service.failure_count == 0
     # The first frames may come before every module's first value (the combiner waits for all four).
     later = collector.samples[10:]
     assert later and all(s.module_states is not None and len(s.module_states) == 4 for s in later)
     assert any(abs(m.speed_mps) > 0.5 for s in later for m in s.module_states), "the modules never moved"
     assert not any(entry.startswith("module states") for entry in degraded), degraded
-    started = next(line for line in out.splitlines() if '"sim_started"' in line)
+    started = next(line for line in sim.stdout.splitlines() if '"sim_started"' in line)
     assert all(topic in started for topic in MODULE_TOPICS) and ARRAY_TOPIC not in started
 
 
