@@ -55,7 +55,7 @@ import math
 import struct
 from collections import deque
 from dataclasses import dataclass, field
-from itertools import chain, islice, repeat
+from itertools import accumulate, chain, count, islice, repeat
 from operator import lt
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
@@ -1175,20 +1175,39 @@ def fill_events(key: str, slots: Sequence[int], times_s: Sequence[float], values
 
 
 def _limelight_event(key: str, timestamp_s: float, payload: Any) -> InputEvent | None:
-    values = list(payload)
+    reading = _limelight_reading(timestamp_s, list(payload))
+    return None if reading is None else InputEvent(key, *reading)
+
+
+def _limelight_reading(timestamp_s: float, values: Sequence[Any], finite: bool = False) -> tuple[float, Any] | None:
+    """The one Limelight rule: (capture time s, ``Pose2`` or ``Invalid``) of a botpose array
+    received at ``timestamp_s``; None for a frame that saw no tag. ``finite``: every value is
+    already known to be a finite float (``limelight_readings`` checked the whole column)."""
     if len(values) < 8:
-        return InputEvent(
-            key, timestamp_s, Invalid(f"Limelight botpose: expected at least 8 values, got {len(values)}")
-        )
-    if not _finite(*values[:8]):
-        return InputEvent(key, timestamp_s, Invalid("Limelight botpose: holds a non-finite value"))
+        return timestamp_s, Invalid(f"Limelight botpose: expected at least 8 values, got {len(values)}")
+    if not finite and not _finite(*values[:8]):
+        return timestamp_s, Invalid("Limelight botpose: holds a non-finite value")
     if values[7] <= 0:
         return None  # no tag in view: no pose this frame
     latency_s = values[6] / 1000.0
     if latency_s < 0:
-        return InputEvent(key, timestamp_s, Invalid(f"Limelight botpose: negative latency {values[6]} ms"))
-    pose = Pose2(float(values[0]), float(values[1]), math.radians(values[5]))
-    return InputEvent(key, timestamp_s - latency_s, pose)
+        return timestamp_s, Invalid(f"Limelight botpose: negative latency {values[6]} ms")
+    # (= Pose2(...), without the NamedTuple's __new__)
+    return timestamp_s - latency_s, _tuple_new(Pose2, (float(values[0]), float(values[1]), math.radians(values[5])))
+
+
+def limelight_readings(times_us: Sequence[int], payloads: Sequence[bytes]) -> list[tuple[float, Any] | None]:
+    """``_limelight_reading`` of each recorded botpose payload (the bytes of a ``double[]``, a whole
+    number of doubles each) at its integer-us time, as ``decode_wire`` reads them one by one: all
+    payloads unpacked in one struct call, and their finiteness checked once over the column (a
+    NaN anywhere, or a sum that overflows: each array checked on its own, as the one-by-one path)."""
+    sizes = [len(payload) >> 3 for payload in payloads]
+    flat = struct.unpack(f"<{sum(sizes)}d", b"".join(payloads))
+    total = sum(flat)
+    finite = total - total == 0.0  # nan for a nan or an infinity among them
+    ends = list(accumulate(sizes))
+    arrays = map(flat.__getitem__, map(slice, chain((0,), ends), ends))
+    return list(map(_limelight_reading, map(_MICROS.__rtruediv__, times_us), arrays, repeat(finite)))
 
 
 # --- per-module state topics -------------------------------------------------------------------
@@ -1241,35 +1260,56 @@ class ModuleStateCombiner:
 
     def push(self, index: int, timestamp_s: float, type_string: str, payload: Any) -> tuple[InputEvent, ...]:
         """One value of module ``index``; the ``module_states`` events it completes (0, 1 or 2)."""
-        done: tuple[InputEvent, ...] = ()
-        if self._open_s is not None and timestamp_s != self._open_s:
-            done = self._close()
-        self._open_s = timestamp_s
         state = self._decode(type_string, payload)
-        if isinstance(state, Invalid):
-            if self._bad is None:
-                self._bad = f"{state.reason} ({self.names[index]}, {self.topics[index]})"
-            return done
-        self._latest[index] = state
-        self._times_s[index] = timestamp_s
-        if self._bad is None:
-            for t in self._times_s:
-                if t != timestamp_s:  # (None, or another time: a module still to come)
-                    return done
-            return done + self._close()  # every module at this time: no need to wait
+        return tuple([event for _, event in self.push_states((index,), (timestamp_s,), (state,))])
+
+    def push_states(
+        self, indexes: Sequence[int], times_s: Sequence[float], states: Sequence[ModuleState | Invalid],
+    ) -> list[tuple[int, InputEvent]]:
+        """Decoded values (``decode_states``) of modules ``indexes`` at ``times_s``, in arrival order:
+        the events they complete, each with the number (0-based) of the value that completed it.
+        The grouping rule lives here alone; ``push`` is this for one value, a recording's reader
+        gives it a whole column."""
+        done: list[tuple[int, InputEvent]] = []
+        open_s, bad = self._open_s, self._bad
+        latest, times, names, topics, close = self._latest, self._times_s, self.names, self.topics, self._close
+        for number, index, t_s, state in zip(count(), indexes, times_s, states):
+            if open_s is not None and t_s != open_s:
+                closed = close(open_s, bad)
+                if closed:
+                    done += [(number, event) for event in closed]
+                bad = None
+            open_s = t_s
+            if isinstance(state, Invalid):
+                if bad is None:
+                    bad = f"{state.reason} ({names[index]}, {topics[index]})"
+                continue
+            latest[index] = state
+            times[index] = t_s
+            if bad is None:
+                for t in times:
+                    if t != t_s:  # (None, or another time: a module still to come)
+                        break
+                else:  # every module at this time: no need to wait
+                    done += [(number, event) for event in close(t_s, None)]
+                    open_s = None
+        self._open_s, self._bad = open_s, bad
         return done
 
     def flush(self) -> tuple[InputEvent, ...]:
         """The event still being gathered (at the end of a recording)."""
-        return self._close() if self._open_s is not None else ()
+        if self._open_s is None:
+            return ()
+        t_s, bad = self._open_s, self._bad
+        self._open_s = self._bad = None
+        return self._close(t_s, bad)
 
     def missing(self) -> list[int]:
         """The modules that have sent no usable value yet."""
         return [i for i, state in enumerate(self._latest) if state is None]
 
-    def _close(self) -> tuple[InputEvent, ...]:
-        t_s, bad = self._open_s, self._bad
-        self._open_s = self._bad = None
+    def _close(self, t_s: float, bad: str | None) -> tuple[InputEvent, ...]:
+        """The event of the values gathered at ``t_s`` (``bad``: the first bad one's reason)."""
         if bad is not None:
             return (InputEvent("module_states", t_s, Invalid(bad)),)
         latest = self._latest
@@ -1293,6 +1333,20 @@ class ModuleStateCombiner:
         topics = ", ".join(self.topics[i] for i in absent)
         return (InputEvent("module_states", t_s, Invalid(
             f"missing {which}: {topics} sent no usable value; module states are not used rather than invented")),)
+
+    @staticmethod
+    def decode_states(type_strings: Sequence[str], payloads: Sequence[Any]) -> list[ModuleState | Invalid]:
+        """Each value as ``push`` decodes it (``_decode``): when every one is 16 bytes of a
+        ``struct:SwerveModuleState`` and their doubles' sum is finite (so each is), all unpacked in
+        one struct call; any other column value by value, so a bad one keeps its reason."""
+        if (set(type_strings) == {MODULE_STATE_TYPE} and set(map(type, payloads)) == {bytes}
+                and set(map(len, payloads)) == {16}):
+            flat = struct.unpack(f"<{2 * len(payloads)}d", b"".join(payloads))
+            total = sum(flat)
+            if total - total == 0.0:  # nan for a nan or an infinity (an overflowed sum: value by value)
+                doubles = iter(flat)
+                return list(map(_tuple_new, repeat(ModuleState), zip(doubles, doubles)))  # = ModuleState(*pair)
+        return list(map(ModuleStateCombiner._decode, type_strings, payloads))
 
     @staticmethod
     def _decode(type_string: str, payload: Any) -> ModuleState | Invalid:

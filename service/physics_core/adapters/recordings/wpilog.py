@@ -16,7 +16,10 @@ and named, never raised mid-file.
 from __future__ import annotations
 
 import struct
+from bisect import bisect_left
 from dataclasses import dataclass, field
+from itertools import accumulate, compress
+from operator import add, attrgetter, not_
 from pathlib import Path
 from typing import Any, BinaryIO, Sequence
 
@@ -370,6 +373,8 @@ def _normalise(topic: str) -> str:
 
 #: an entry's last payload not decoded yet (None is a value a payload may decode to)
 _UNDECODED = object()
+_MODULE_OF, _TYPE_OF, _KEY_OF = attrgetter("module"), attrgetter("type_string"), attrgetter("key")
+_MICROS = 1e6
 
 
 class _Entry:
@@ -377,10 +382,12 @@ class _Entry:
     payload repeated back to back (a robot standing still) is read and decoded once.
 
     ``batch`` (the scanner's path only): how the entry's payloads decode all at once, or None;
-    ``records`` then gathers (event index, timestamp us, payload) to decode after the scan."""
+    ``records`` then gathers (event index, timestamp us, payload) to decode after the scan.
+    ``late`` (the scanner's path only): a per-module state or Limelight entry, whose records give
+    0, 1 or 2 events each: they are decoded after the scan and their events put in place then."""
 
     __slots__ = ("kind", "key", "type_string", "camera_kind", "module", "getter", "nt_type",
-                 "last_raw", "last_value", "decoded", "batch", "records")
+                 "last_raw", "last_value", "decoded", "batch", "records", "late")
 
     def __init__(self, kind: str, key: str, type_string: str, camera_kind: str = "", module: int = -1) -> None:
         self.kind = kind  # "marker", "output", "module" or "input"
@@ -395,6 +402,7 @@ class _Entry:
         self.decoded: Any = _UNDECODED  # last_raw's decoded value, once decoded
         self.batch: tuple | None = None
         self.records: list[tuple[int, int, bytes]] = []
+        self.late = False
 
 
 class _Plan:
@@ -768,6 +776,9 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
     get = entries.get
     previous_id, previous_t, previous_raw = -1, -1, b""
     count = 0
+    #: (events before it, entry, timestamp us, payload) of each per-module state or Limelight record
+    late: list[tuple[int, _Entry, int, bytes]] = []
+    markers: list[tuple[int, int]] = []  # (events before it, late records before it) of each batch marker
     try:
         while pos < n:
             unpack, header_len, mask = headers[data[pos]]
@@ -796,6 +807,8 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
                             started.batch = batch_shape(started.key, started.nt_type, started.camera_kind)
                             if started.batch is not None:
                                 batched.append(started)
+                        started.late = started.kind == "module" or (
+                            started.camera_kind == "limelight" and started.type_string == "double[]")
                 elif data[body] == _CONTROL_FINISH:
                     finished = _UINT32.unpack_from(data, body + 1)[0]
                     if finished:
@@ -813,9 +826,12 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
                 entry.records.append((len(events), t_us, raw))
                 append(None)  # filled after the walk
                 continue
+            if entry.late:
+                late.append((len(events), entry, t_us, raw))
+                continue
             kind = entry.kind
             if kind == "marker":
-                result.batch_ends.append(len(events))
+                markers.append((len(events), len(late)))
                 continue
             if raw == entry.last_raw:
                 value, decoded = entry.last_value, entry.decoded
@@ -833,6 +849,103 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
         if entry.records and not decode_batch(entry.key, entry.nt_type, entry.camera_kind, entry.batch,
                                               entry.records, events, columns):
             return None
+    try:
+        made = _late_events(late, sink)
+    except _NeedsReader:
+        return None
+    events = _put_in_place(result, late, made, markers)
     result.record_count = count
     sink.finish(events)
     return result
+
+
+def _late_events(late: list[tuple[int, _Entry, int, bytes]], sink: _RecordSink) -> list[tuple[int, str, float, Any]]:
+    """The events of the per-module state and Limelight records the walk set aside, as
+    (number of the record in ``late``, key, time s, value), in record order: the module states
+    through the sink's combiner as one column (``ModuleStateCombiner.decode_states`` and
+    ``push_states``, the rule ``take`` applies one value at a time), the Limelight arrays through
+    ``assembly.limelight_readings``. Raises ``_NeedsReader`` for a payload a typed getter refuses."""
+    from physics_core.adapters.assembly import limelight_readings
+
+    if not late:
+        return []
+    _, entries, times_us, raws = zip(*late)
+    modules_of = list(map(_MODULE_OF, entries))
+    is_module = list(map((-1).__lt__, modules_of))  # (a Limelight entry's module is -1)
+    made: list[tuple[int, str, float, Any]] = []
+    if any(is_module):
+        types = list(map(_TYPE_OF, compress(entries, is_module)))
+        payloads = list(compress(raws, is_module))
+        if not set(types).isdisjoint(_GETTERS):  # a module entry of a typed value: its getter's value
+            payloads = [raw if _GETTERS.get(type_string) is None else _GETTERS[type_string](raw)
+                        for type_string, raw in zip(types, payloads)]
+        combiner = sink.combiner
+        states = combiner.decode_states(types, payloads)
+        numbers = list(compress(range(len(late)), is_module))
+        undecodable, invalid = sink.result.undecodable, sink._invalid
+        for number, event in combiner.push_states(list(compress(modules_of, is_module)),
+                                                  list(map(_MICROS.__rtruediv__, compress(times_us, is_module))),
+                                                  states):
+            if isinstance(event.value, invalid):
+                undecodable["module_states"] = undecodable.get("module_states", 0) + 1
+            made.append((numbers[number], event.key, event.timestamp_s, event.value))
+        sink.module_seen.update(compress(modules_of, is_module))
+    if not all(is_module):
+        is_camera = list(map(not_, is_module))
+        payloads = list(compress(raws, is_camera))
+        if any(map((7).__and__, map(len, payloads))):
+            raise _NeedsReader  # not a whole number of doubles: getDoubleArray refuses it
+        readings = limelight_readings(list(compress(times_us, is_camera)), payloads)
+        sort = bool(made)
+        for number, key, reading in zip(compress(range(len(late)), is_camera),
+                                        map(_KEY_OF, compress(entries, is_camera)), readings):
+            if reading is not None:
+                made.append((number, key, *reading))
+        if sort:
+            made.sort(key=_first)
+    return made
+
+
+def _put_in_place(result: RecordedInputs, late: list, made: list[tuple[int, str, float, Any]],
+                  markers: list[tuple[int, int]]) -> list:
+    """Put the late records' events where the one-by-one path appends them: each before the
+    event that came after its record in the file. The events and input columns made so far move
+    up by the events put before them, and so do the batch markers; the late events of one input
+    with no column yet make its column (``RecordedInputs._columns``), else they go in ``events``.
+    Returns the new event list (also ``result._events``)."""
+    events, columns = result._events, result._columns
+    if not made:
+        result.batch_ends.extend(position for position, _ in markers)
+        return events
+    numbers, keys, times_s, values = zip(*made)
+    positions = [late[number][0] for number in numbers]  # events before each one's record
+    result.batch_ends.extend(position + bisect_left(numbers, records) for position, records in markers)
+    marks = [0] * (len(events) + 1)
+    for position in positions:
+        marks[position] += 1
+    before = list(accumulate(marks))  # before[i]: late events put before old event i
+    placed: list = [None] * (len(events) + len(made))
+    for old in compress(range(len(events)), events):  # the events made already (not in a column)
+        placed[old + before[old]] = events[old]
+    for key, (old_slots, column_times_s, column_values) in list(columns.items()):
+        columns[key] = (list(map(add, old_slots, map(before.__getitem__, old_slots))), column_times_s, column_values)
+    slots = list(map(add, positions, range(len(positions))))  # each after the late ones before it
+    if len(set(keys)) == 1 and keys[0] not in columns:  # the usual case: one camera's column
+        columns[keys[0]] = (slots, list(times_s), list(values))
+    else:
+        from physics_core.adapters.assembly import InputEvent
+
+        own: dict[str, tuple[list[int], list[float], list[Any]]] = {}
+        for slot, key, t_s, value in zip(slots, keys, times_s, values):
+            if key in columns:  # another entry of this input is a column already: an event here
+                placed[slot] = InputEvent(key, t_s, value)
+                continue
+            column = own.get(key)
+            if column is None:
+                column = own[key] = ([], [], [])
+            column[0].append(slot)
+            column[1].append(t_s)
+            column[2].append(value)
+        columns.update(own)
+    result._events = placed
+    return placed
