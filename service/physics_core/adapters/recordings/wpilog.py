@@ -19,7 +19,7 @@ import struct
 from bisect import bisect_left
 from dataclasses import dataclass, field
 from itertools import accumulate, compress
-from operator import add, attrgetter, not_
+from operator import add, attrgetter
 from pathlib import Path
 from typing import Any, BinaryIO, Sequence
 
@@ -383,8 +383,9 @@ class _Entry:
 
     ``batch`` (the scanner's path only): how the entry's payloads decode all at once, or None;
     ``records`` then gathers (event index, timestamp us, payload) to decode after the scan.
-    ``late`` (the scanner's path only): a per-module state or Limelight entry, whose records give
-    0, 1 or 2 events each: they are decoded after the scan and their events put in place then."""
+    ``late`` (the scanner's path only): for a per-module state or Limelight entry, whose records
+    give 0, 1 or 2 events each, the list its records go to (byte offset, events before it,
+    timestamp us, payload, entry), to decode after the scan and put their events in place then."""
 
     __slots__ = ("kind", "key", "type_string", "camera_kind", "module", "getter", "nt_type",
                  "last_raw", "last_value", "decoded", "batch", "records", "late")
@@ -402,7 +403,7 @@ class _Entry:
         self.decoded: Any = _UNDECODED  # last_raw's decoded value, once decoded
         self.batch: tuple | None = None
         self.records: list[tuple[int, int, bytes]] = []
-        self.late = False
+        self.late: list | None = None
 
 
 class _Plan:
@@ -777,8 +778,10 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
     previous_id, previous_t, previous_raw = -1, -1, b""
     count = 0
     #: (events before it, entry, timestamp us, payload) of each per-module state or Limelight record
-    late: list[tuple[int, _Entry, int, bytes]] = []
-    markers: list[tuple[int, int]] = []  # (events before it, late records before it) of each batch marker
+    #: the records set aside (``_Entry.late``): the per-module states', the Limelight arrays'
+    module_records: list[tuple[int, int, int, bytes, _Entry]] = []
+    camera_records: list[tuple[int, int, int, bytes, _Entry]] = []
+    markers: list[tuple[int, int]] = []  # (events before it, byte offset) of each batch marker
     try:
         while pos < n:
             unpack, header_len, mask = headers[data[pos]]
@@ -807,8 +810,8 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
                             started.batch = batch_shape(started.key, started.nt_type, started.camera_kind)
                             if started.batch is not None:
                                 batched.append(started)
-                        started.late = started.kind == "module" or (
-                            started.camera_kind == "limelight" and started.type_string == "double[]")
+                        if _sets_aside(started):
+                            started.late = module_records if started.kind == "module" else camera_records
                 elif data[body] == _CONTROL_FINISH:
                     finished = _UINT32.unpack_from(data, body + 1)[0]
                     if finished:
@@ -826,12 +829,13 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
                 entry.records.append((len(events), t_us, raw))
                 append(None)  # filled after the walk
                 continue
-            if entry.late:
-                late.append((len(events), entry, t_us, raw))
+            late = entry.late
+            if late is not None:
+                late.append((body, len(events), t_us, raw, entry))
                 continue
             kind = entry.kind
             if kind == "marker":
-                markers.append((len(events), len(late)))
+                markers.append((len(events), body))
                 continue
             if raw == entry.last_raw:
                 value, decoded = entry.last_value, entry.decoded
@@ -850,63 +854,60 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
                                               entry.records, events, columns):
             return None
     try:
-        made = _late_events(late, sink)
+        made = _late_events(module_records, camera_records, sink)
     except _NeedsReader:
         return None
-    events = _put_in_place(result, late, made, markers)
+    events = _put_in_place(result, made, markers)
     result.record_count = count
     sink.finish(events)
     return result
 
 
-def _late_events(late: list[tuple[int, _Entry, int, bytes]], sink: _RecordSink) -> list[tuple[int, str, float, Any]]:
-    """The events of the per-module state and Limelight records the walk set aside, as
-    (number of the record in ``late``, key, time s, value), in record order: the module states
-    through the sink's combiner as one column (``ModuleStateCombiner.decode_states`` and
-    ``push_states``, the rule ``take`` applies one value at a time), the Limelight arrays through
+def _sets_aside(entry: _Entry) -> bool:
+    """Whether the scanner reads this entry's records after the walk (``_late_events``): a
+    per-module state entry (the combiner's values come as one column) or a Limelight ``double[]``."""
+    return entry.kind == "module" or (entry.camera_kind == "limelight" and entry.type_string == "double[]")
+
+
+def _late_events(module_records: list, camera_records: list, sink: _RecordSink) -> list[tuple[int, int, str, float, Any]]:
+    """The events of the records the walk set aside, as (their record's byte offset, events before
+    that record, key, time s, value), in file order: the per-module states through the sink's
+    combiner as one column (``ModuleStateCombiner.decode_states`` and ``push_states``, the rule
+    ``take`` applies one value at a time), the Limelight arrays through
     ``assembly.limelight_readings``. Raises ``_NeedsReader`` for a payload a typed getter refuses."""
     from physics_core.adapters.assembly import limelight_readings
 
-    if not late:
-        return []
-    _, entries, times_us, raws = zip(*late)
-    modules_of = list(map(_MODULE_OF, entries))
-    is_module = list(map((-1).__lt__, modules_of))  # (a Limelight entry's module is -1)
-    made: list[tuple[int, str, float, Any]] = []
-    if any(is_module):
-        types = list(map(_TYPE_OF, compress(entries, is_module)))
-        payloads = list(compress(raws, is_module))
+    made: list[tuple[int, int, str, float, Any]] = []
+    if module_records:
+        offsets, positions, times_us, payloads, entries = zip(*module_records)
+        types = list(map(_TYPE_OF, entries))
         if not set(types).isdisjoint(_GETTERS):  # a module entry of a typed value: its getter's value
             payloads = [raw if _GETTERS.get(type_string) is None else _GETTERS[type_string](raw)
                         for type_string, raw in zip(types, payloads)]
         combiner = sink.combiner
+        modules = list(map(_MODULE_OF, entries))
         states = combiner.decode_states(types, payloads)
-        numbers = list(compress(range(len(late)), is_module))
         undecodable, invalid = sink.result.undecodable, sink._invalid
-        for number, event in combiner.push_states(list(compress(modules_of, is_module)),
-                                                  list(map(_MICROS.__rtruediv__, compress(times_us, is_module))),
-                                                  states):
+        for number, event in combiner.push_states(modules, list(map(_MICROS.__rtruediv__, times_us)), states):
             if isinstance(event.value, invalid):
                 undecodable["module_states"] = undecodable.get("module_states", 0) + 1
-            made.append((numbers[number], event.key, event.timestamp_s, event.value))
-        sink.module_seen.update(compress(modules_of, is_module))
-    if not all(is_module):
-        is_camera = list(map(not_, is_module))
-        payloads = list(compress(raws, is_camera))
+            made.append((offsets[number], positions[number], event.key, event.timestamp_s, event.value))
+        sink.module_seen.update(modules)
+    if camera_records:
+        offsets, positions, times_us, payloads, entries = zip(*camera_records)
         if any(map((7).__and__, map(len, payloads))):
             raise _NeedsReader  # not a whole number of doubles: getDoubleArray refuses it
-        readings = limelight_readings(list(compress(times_us, is_camera)), payloads)
         sort = bool(made)
-        for number, key, reading in zip(compress(range(len(late)), is_camera),
-                                        map(_KEY_OF, compress(entries, is_camera)), readings):
+        for offset, position, key, reading in zip(offsets, positions, map(_KEY_OF, entries),
+                                                  limelight_readings(times_us, payloads)):
             if reading is not None:
-                made.append((number, key, *reading))
+                made.append((offset, position, key, *reading))
         if sort:
             made.sort(key=_first)
     return made
 
 
-def _put_in_place(result: RecordedInputs, late: list, made: list[tuple[int, str, float, Any]],
+def _put_in_place(result: RecordedInputs, made: list[tuple[int, int, str, float, Any]],
                   markers: list[tuple[int, int]]) -> list:
     """Put the late records' events where the one-by-one path appends them: each before the
     event that came after its record in the file. The events and input columns made so far move
@@ -917,9 +918,8 @@ def _put_in_place(result: RecordedInputs, late: list, made: list[tuple[int, str,
     if not made:
         result.batch_ends.extend(position for position, _ in markers)
         return events
-    numbers, keys, times_s, values = zip(*made)
-    positions = [late[number][0] for number in numbers]  # events before each one's record
-    result.batch_ends.extend(position + bisect_left(numbers, records) for position, records in markers)
+    offsets, positions, keys, times_s, values = zip(*made)
+    result.batch_ends.extend(position + bisect_left(offsets, offset) for position, offset in markers)
     marks = [0] * (len(events) + 1)
     for position in positions:
         marks[position] += 1
