@@ -274,3 +274,22 @@ def test_limelight_readings_equal_the_one_by_one_limelight_events_bit_for_bit():
             assert repr(reading) == repr(None if event is None else (event.timestamp_s, event.value)), payload
     kinds = {type(r[1]).__name__ if r else "None" for r in limelight_readings(times_us, payloads)}
     assert kinds == {"Pose2", "Invalid", "None"}
+
+
+@pytest.mark.parametrize("first_id", [65_000, 65_530, 1 << 24])
+def test_an_entry_id_past_the_scanners_list_goes_to_the_reader(tmp_path, first_id):
+    """The scanner keeps its entries in a list of the 65,536 ids a 1 or 2-byte id holds; a file
+    with a larger id (a start record, or a record of an entry never started) is read by WPILib's
+    reader, with the same result."""
+    path = tmp_path / "ids.wpilog"
+    with WpilogRecorder(path) as log:
+        log._next_id = first_id
+        for i in range(40):
+            t = 1_000_000 + 20_000 * i
+            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
+            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+            log.append_double_array(LIMELIGHT, t + 300, [0.04 * i, 0.5, 0, 0, 0, 1.0, 20.0, 1.0])
+    assert_fast_paths_agree(path, CONFIG, scanned=first_id == 65_000)  # (65,530: the limelight is 65,536)
+    stray = tmp_path / "stray.wpilog"
+    stray.write_bytes(path.read_bytes() + bytes((0x03 | 0x10,)) + (1 << 20).to_bytes(4, "little") + b"\x00\x01\x00")
+    assert_fast_paths_agree(stray, CONFIG, scanned=False)

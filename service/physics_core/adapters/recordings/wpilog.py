@@ -647,8 +647,10 @@ def _header_table() -> tuple:
     return tuple(table)
 
 
-#: the entries-dict value of entry id 0, control records
+#: the entries-list value of entry id 0, control records
 _CONTROL = object()
+#: the scanner's entry ids are below this (a larger one: the file goes to WPILib's reader)
+_MAX_LISTED_ID = 1 << 16
 _HEADERS = _header_table()
 
 
@@ -766,7 +768,10 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
     pos = 12 + _UINT32.unpack_from(data, 8)[0]
     result = RecordedInputs(path=str(path))
     control = _CONTROL
-    entries: dict[int, Any] = {0: control}
+    # entry id -> its _Entry (None: not read); a list (a third faster than a dict's get per record)
+    # of the ids a 1 or 2-byte id can hold: a larger id (rare: ids are given from 1 up) goes to the reader
+    entries: list[Any] = [None] * _MAX_LISTED_ID
+    entries[0] = control
     batched: list[_Entry] = []
     columns = result._columns
     events = result._events
@@ -774,7 +779,6 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
     sink = _RecordSink(result, plan, events)
     take = sink.take
     headers = _HEADERS
-    get = entries.get
     previous_id, previous_t, previous_raw = -1, -1, b""
     count = 0
     #: (events before it, entry, timestamp us, payload) of each per-module state or Limelight record
@@ -791,7 +795,7 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
             body = pos + header_len
             pos = body + size
             count += 1
-            entry = get(entry_id)
+            entry = entries[entry_id]  # (an IndexError for a larger id: the reader's)
             if entry is None:
                 continue  # an entry replay does not read (most records of a real robot's log)
             if entry is control:
@@ -802,10 +806,8 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
                     started_id, name, type_string = start
                     if started_id == 0:
                         return None
-                    entries.pop(started_id, None)
-                    started = plan.entry_for(name, type_string, result.sources)
+                    started = entries[started_id] = plan.entry_for(name, type_string, result.sources)
                     if started is not None:
-                        entries[started_id] = started
                         if started.kind == "input":
                             started.batch = batch_shape(started.key, started.nt_type, started.camera_kind)
                             if started.batch is not None:
@@ -814,8 +816,8 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
                             started.late = module_records if started.kind == "module" else camera_records
                 elif data[body] == _CONTROL_FINISH:
                     finished = _UINT32.unpack_from(data, body + 1)[0]
-                    if finished:
-                        entries.pop(finished, None)
+                    if finished and finished < _MAX_LISTED_ID:
+                        entries[finished] = None
                 continue
             t_us &= mask
             if t_us < 0:
