@@ -781,7 +781,6 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
     headers = _HEADERS
     previous_id, previous_t, previous_raw = -1, -1, b""
     count = 0
-    #: (events before it, entry, timestamp us, payload) of each per-module state or Limelight record
     #: the records set aside (``_Entry.late``): the per-module states', the Limelight arrays'
     module_records: list[tuple[int, int, int, bytes, _Entry]] = []
     camera_records: list[tuple[int, int, int, bytes, _Entry]] = []
