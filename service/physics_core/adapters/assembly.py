@@ -55,7 +55,7 @@ import math
 import struct
 from collections import deque
 from dataclasses import dataclass, field
-from itertools import accumulate, chain, count, islice, repeat
+from itertools import accumulate, chain, islice, repeat
 from operator import lt
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
@@ -1260,8 +1260,8 @@ class ModuleStateCombiner:
 
     def push(self, index: int, timestamp_s: float, type_string: str, payload: Any) -> tuple[InputEvent, ...]:
         """One value of module ``index``; the ``module_states`` events it completes (0, 1 or 2)."""
-        state = self._decode(type_string, payload)
-        return tuple([event for _, event in self.push_states((index,), (timestamp_s,), (state,))])
+        done = self.push_states((index,), (timestamp_s,), (self._decode(type_string, payload),))
+        return tuple([event for _, event in done]) if done else ()
 
     def push_states(
         self, indexes: Sequence[int], times_s: Sequence[float], states: Sequence[ModuleState | Invalid],
@@ -1271,19 +1271,20 @@ class ModuleStateCombiner:
         The grouping rule lives here alone; ``push`` is this for one value, a recording's reader
         gives it a whole column."""
         done: list[tuple[int, InputEvent]] = []
-        open_s, bad = self._open_s, self._bad
-        latest, times, names, topics, close = self._latest, self._times_s, self.names, self.topics, self._close
-        for number, index, t_s, state in zip(count(), indexes, times_s, states):
+        open_s, bad, latest, times = self._open_s, self._bad, self._latest, self._times_s
+        for number in range(len(states)):
+            t_s, state = times_s[number], states[number]
             if open_s is not None and t_s != open_s:
-                closed = close(open_s, bad)
+                closed = self._close(open_s, bad)
                 if closed:
                     done += [(number, event) for event in closed]
                 bad = None
             open_s = t_s
             if isinstance(state, Invalid):
                 if bad is None:
-                    bad = f"{state.reason} ({names[index]}, {topics[index]})"
+                    bad = f"{state.reason} ({self.names[indexes[number]]}, {self.topics[indexes[number]]})"
                 continue
+            index = indexes[number]
             latest[index] = state
             times[index] = t_s
             if bad is None:
@@ -1291,7 +1292,7 @@ class ModuleStateCombiner:
                     if t != t_s:  # (None, or another time: a module still to come)
                         break
                 else:  # every module at this time: no need to wait
-                    done += [(number, event) for event in close(t_s, None)]
+                    done += [(number, event) for event in self._close(t_s, None)]
                     open_s = None
         self._open_s, self._bad = open_s, bad
         return done
