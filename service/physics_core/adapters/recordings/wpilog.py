@@ -768,8 +768,9 @@ def _scan(path, plan: _Plan) -> RecordedInputs | None:
     pos = 12 + _UINT32.unpack_from(data, 8)[0]
     result = RecordedInputs(path=str(path))
     control = _CONTROL
-    # entry id -> its _Entry (None: not read); a list (a third faster than a dict's get per record)
-    # of the ids a 1 or 2-byte id can hold: a larger id (rare: ids are given from 1 up) goes to the reader
+    # entry id -> its _Entry (None: not read): a list of the ids a 1 or 2-byte id can hold, indexed
+    # faster than a dict's get (~2 ms of the team 302 log's ~30); a larger id (rare: ids are given
+    # from 1 up) goes to the reader
     entries: list[Any] = [None] * _MAX_LISTED_ID
     entries[0] = control
     batched: list[_Entry] = []
