@@ -15,6 +15,16 @@ RECORDED_FIELDS = ("events", "batch_ends", "sources", "missing", "outputs", "und
                    "modules_seen")
 
 
+def drive_loop(log, i: int) -> int:
+    """Loop ``i`` of a straight 2 m/s drive at 50 Hz into ``log`` (a ``WpilogRecorder``): the pose
+    at its time and the chassis speeds 100 us after, as a robot publishes them; returns the
+    loop's time in us, for the test's own entries of that loop."""
+    t_us = 1_000_000 + 20_000 * i
+    log.append_struct("NT:/Catalyst/Swerve/Pose", t_us, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
+    log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t_us + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+    return t_us
+
+
 def _finite_floats(value) -> bool:
     """Every number in ``value`` (a float, or tuples of them nested) a finite float."""
     if isinstance(value, tuple):

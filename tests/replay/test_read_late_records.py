@@ -27,7 +27,7 @@ from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.adapters.recordings.wpilog import WpilogRecorder, read_inputs
 from physics_core.config import load_config, parse_config
 from physics_core.tools.replay import extension_topics, extensions_for
-from replay.fast_paths import RECORDED_FIELDS, assert_fast_paths_agree
+from replay.fast_paths import RECORDED_FIELDS, assert_fast_paths_agree, drive_loop
 from shared_data import TEAM302_WPILOG
 
 TOPICS = [f"/Catalyst/Swerve/Module{i}State" for i in range(4)]
@@ -137,9 +137,7 @@ def test_a_module_stream_ending_mid_time_and_two_cameras(tmp_path, monkeypatch):
     path = tmp_path / "two.wpilog"
     with WpilogRecorder(path) as log:
         for i in range(90):
-            t = 1_000_000 + 20_000 * i
-            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
-            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+            t = drive_loop(log, i)
             for m, topic in enumerate(TOPICS[: 3 if i == 89 else 4]):  # the last loop's last module never comes
                 log.append_struct("NT:" + topic, t + 200, MODULE_STATE_TYPE, state(2.0, 0.1 * m))
             log.append_double_array("NT:/limelight-" + ("front" if i % 2 else "back") + "/botpose_wpiblue",
@@ -179,9 +177,7 @@ def test_a_limelight_array_of_a_partial_double_goes_to_the_reader(tmp_path, monk
     path = tmp_path / "partial.wpilog"
     with WpilogRecorder(path) as log:
         for i in range(30):
-            t = 1_000_000 + 20_000 * i
-            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
-            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+            t = drive_loop(log, i)
             raw = struct.pack("<8d", 0.1, 0.5, 0, 0, 0, 1.0, 20.0, 1.0)
             log._append(LIMELIGHT, "double[]", t + 300, raw[:size] if i == 10 else raw)
     assert wpilog._scan(path, wpilog._Plan(CONFIG, {}, True)) is None
@@ -285,9 +281,7 @@ def test_an_entry_id_past_the_scanners_list_goes_to_the_reader(tmp_path, first_i
     with WpilogRecorder(path) as log:
         log._next_id = first_id
         for i in range(40):
-            t = 1_000_000 + 20_000 * i
-            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
-            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+            t = drive_loop(log, i)
             log.append_double_array(LIMELIGHT, t + 300, [0.04 * i, 0.5, 0, 0, 0, 1.0, 20.0, 1.0])
     assert_fast_paths_agree(path, CONFIG, scanned=first_id == 65_000)  # (65,530: the limelight is 65,536)
     stray = tmp_path / "stray.wpilog"

@@ -27,7 +27,7 @@ from physics_core.config import load_config, parse_config
 from physics_core.core.types import ModuleState, Pose2
 from recordings.sim_log import write_sim_log
 from physics_core.tools.replay import load_recording
-from replay.fast_paths import assert_fast_paths_agree
+from replay.fast_paths import assert_fast_paths_agree, drive_loop
 from shared_data import TEAM302_WPILOG
 
 CASES = {
@@ -157,9 +157,7 @@ def test_a_non_finite_scalar_in_a_batch_decoded_column_is_still_checked(tmp_path
         path = tmp_path / f"yaw-{bad}.wpilog"
         with WpilogRecorder(path) as log:
             for i in range(60):
-                t = 1_000_000 + 20_000 * i
-                log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
-                log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+                t = drive_loop(log, i)
                 log.append_struct("NT:/Catalyst/IMU/Acceleration", t + 200, "struct:Translation2d", (0.1, 0.0))
                 log.append_double("NT:/Catalyst/IMU/YawRate", t + 400, bad if i == 25 else 0.01 * i)
         assert_fast_paths_agree(path, CAMERA, whole=False)
@@ -268,9 +266,7 @@ def test_an_input_that_stops_is_named_at_the_end_by_both_paths(tmp_path):
     path = tmp_path / "stops.wpilog"
     with WpilogRecorder(path) as log:
         for i in range(100):
-            t = 1_000_000 + 20_000 * i
-            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
-            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+            t = drive_loop(log, i)
             if i < 50:
                 log.append_struct("NT:/Catalyst/IMU/Acceleration", t + 200, "struct:Translation2d", (0.1, 0.0))
     assert_fast_paths_agree(path, CAMERA)
@@ -286,9 +282,7 @@ def test_two_cameras_keep_their_own_std_and_source(tmp_path):
     path = tmp_path / "two-cameras.wpilog"
     with WpilogRecorder(path) as log:
         for i in range(120):
-            t = 1_000_000 + 20_000 * i
-            log.append_struct("NT:/Catalyst/Swerve/Pose", t, "struct:Pose2d", (0.04 * i, 0.0, 0.0))
-            log.append_struct("NT:/Catalyst/Swerve/ChassisSpeeds", t + 100, "struct:ChassisSpeeds", (2.0, 0.0, 0.0))
+            t = drive_loop(log, i)
             if i % 3 == 0:
                 log.append_struct("NT:/Catalyst/Vision/front/Pose", t - 5_000, "struct:Pose2d", (0.04 * i, 0.01, 0.0))
             if i % 4 == 1:
