@@ -23,6 +23,11 @@ CPU per sample is the loop thread's ``time.thread_time()`` over each step that p
 its wait included (``Service._cpu_ms``); the mean over the whole phase, read from the thread's CPU
 clock, also counts the steps that published nothing (a loop split across drains).
 
+Then the bare NT floor: the same robot with only a bare pyntcore client connected that does the
+service's NT work and nothing else (the same inputs read, the same outputs set with values made
+beforehand, one flush; ``floor_main``). Its CPU per sample is what any Python client of this
+contract pays on the machine; the service's figure over it is Physics Core's own.
+
 Targets (issue 3): added latency over the echo <= 1 ms at p99; CPU per sample <= 0.3 ms at p99;
 memory after 100,000 samples within 5 MB of its value after 10,000. Figures are printed, never
 asserted.
@@ -164,7 +169,129 @@ def echo_main(args) -> int:
     return 0
 
 
+# --- the bare NT floor (a subprocess) -----------------------------------------------------------
+
+
+def _floor_writer(publisher, nt_type: str, value):
+    """A setter for one output, its value made ready beforehand (a struct already packed): the
+    floor pays only the NT call."""
+    if nt_type.startswith("struct:"):
+        payload = bytes.fromhex(value)
+        return lambda t_us: publisher.setRaw(payload, t_us)
+    setter = {"double": publisher.setDouble, "int": publisher.setInteger, "boolean": publisher.setBoolean,
+              "string": publisher.setString, "string[]": publisher.setStringArray,
+              "double[]": publisher.setDoubleArray}[nt_type]
+    return lambda t_us: setter(value, t_us)
+
+
+def floor_main(args) -> int:
+    """The NT work the service does each robot loop and nothing else, in bare pyntcore: the same
+    inputs subscribed with the same options, woken on the subscribers' handles, every queue read
+    and every value's payload and time taken; once a loop's inputs are in (the service's settle
+    rule), the same outputs set, with values made beforehand, and one flush. Its loop CPU per
+    sample is what any Python client of this contract pays on this machine."""
+    import ntcore
+    import wpiutil.sync as wpi_sync
+
+    from physics_core.adapters.nt.inputs import INPUT_OPTIONS
+    from physics_core.adapters.nt.outputs import OUTPUT_OPTIONS
+    from physics_core.tools.daemon import LOOP_SETTLE_S
+
+    plan = json.loads(Path(args.plan).read_text())
+    inst = ntcore.NetworkTableInstance.create()
+    inst.startClient4("floor")
+    inst.setServer("127.0.0.1", args.port)
+    subs = [inst.getTopic(topic).genericSubscribe(INPUT_OPTIONS) for topic in plan["inputs"]]
+    trigger = plan["inputs"].index(plan["trigger"])
+    writers = [_floor_writer(inst.getTopic(topic).genericPublish(nt_type, OUTPUT_OPTIONS), nt_type, value)
+               for topic, nt_type, value in plan["outputs"]]
+    handles = [sub._m_subHandle for sub in subs]
+    cpu_ms: list[float] = []
+    stop = Path(args.stop)
+    last_loop: set[int] = set()
+    settled = 0
+
+    def drain(got: set[int]) -> int:
+        stamp = 0
+        for index, sub in enumerate(subs):
+            queue = sub.readQueue()
+            for value in queue:
+                value.value()
+                stamp = value.server_time() if index == trigger else stamp
+                got.add(index)
+        return stamp
+
+    while not stop.exists():
+        started = time.thread_time()
+        wpi_sync.waitForObjects(handles, 0.1)
+        got: set[int] = set()
+        stamp = drain(got)
+        if trigger not in got:
+            continue
+        deadline = time.monotonic() + LOOP_SETTLE_S
+        settled += not last_loop <= got
+        while not last_loop <= got and time.monotonic() < deadline:
+            wpi_sync.waitForObjects(handles, max(0.0, deadline - time.monotonic()))
+            drain(got)
+        last_loop = got
+        local_us = max(1, stamp - (inst.getServerTimeOffset() or 0))
+        for write in writers:
+            write(local_us)
+        inst.flush()
+        cpu_ms.append((time.thread_time() - started) * 1000.0)
+    Path(args.result).write_text(json.dumps({"cpu_ms": cpu_ms, "settled": settled}))
+    inst.stopClient()
+    ntcore.NetworkTableInstance.destroy(inst)
+    return 0
+
+
 # --- the service and the report (this process) -------------------------------------------------
+
+
+def _floor_plan(service, values: list) -> dict:
+    """What the floor client does: the service's input topics (the pose's arrival starts a loop)
+    and, from the service's last frame, every output it published with a value ready to set."""
+    from physics_core.adapters import structs
+    from physics_core.adapters.nt.outputs import is_finite_value
+
+    outputs = []
+    for value in values:
+        if not is_finite_value(value.nt_type, value.value):
+            continue  # the service skips it too
+        ready = value.value
+        if value.nt_type.startswith("struct:"):
+            ready = structs.ENCODERS[value.nt_type](ready).hex()
+        elif value.nt_type in ("string[]", "double[]"):
+            ready = list(ready)
+        outputs.append((f"{service.outputs.root}/{value.suffix}", value.nt_type, ready))
+    return {"inputs": [spec.topic for spec in service.inputs.specs],
+            "trigger": service.config.input_topic("pose"), "outputs": outputs}
+
+
+def _measure_floor(args, plan: dict) -> dict:
+    """The robot at 50 Hz for the same loops with only the floor client connected: the floor's
+    CPU per sample (``cpu_ms``, one figure per loop it answered) and the loops that waited for
+    the rest of their inputs (``settled``)."""
+    import tempfile
+
+    work = Path(tempfile.mkdtemp(prefix="nt-floor-"))
+    port = free_port()
+    me = [sys.executable, os.path.abspath(__file__), "--port", str(port)]
+    files = {k: str(work / k) for k in ("ready", "go", "stop", "result", "floor", "plan")}
+    Path(files["plan"]).write_text(json.dumps(plan))
+    robot = subprocess.Popen(me + ["--role", "robot", "--ready", files["ready"], "--go", files["go"], "--result", files["result"]])
+    while not Path(files["ready"]).exists():
+        time.sleep(0.05)
+    floor = subprocess.Popen(me + ["--role", "floor", "--stop", files["stop"], "--plan", files["plan"],
+                                   "--result", files["floor"]])
+    time.sleep(2.0)  # connected and clock-synced, as the service's phase waits
+    Path(files["go"]).write_text(json.dumps([["latency", 50.0, int(args.seconds * 50)]]))
+    while not Path(files["go"] + ".latency.done").exists():
+        time.sleep(0.05)
+    Path(files["stop"]).write_text("stop")
+    robot.wait(30)
+    floor.wait(30)
+    return json.loads(Path(files["floor"]).read_text())
 
 
 def _measure(args, label: str, extensions, memory: bool) -> None:
@@ -192,6 +319,15 @@ def _measure(args, label: str, extensions, memory: bool) -> None:
         phases += [["memory10k", args.fast_rate, max(0, fast_first - latency_loops)],
                    ["memory", args.fast_rate, fast_rest]]
     rss = {}
+    published_last: list = []
+    publish = service._publish
+
+    def keep_last(values, sample_s):  # the floor's outputs: the topics and values of a frame
+        if sample_s is not None:  # (not an idle refresh's few health topics)
+            published_last[:] = values
+        publish(values, sample_s)
+
+    service._publish = keep_last
     with service.run_in_thread():
         service.wait_connected(10.0)
         time.sleep(1.0)
@@ -204,6 +340,7 @@ def _measure(args, label: str, extensions, memory: bool) -> None:
         loop_cpu_s = time.clock_gettime(loop_clock) - loop_cpu_s
         phase_frames = service.frames_published - frames_before
         cpu = list(service._cpu_ms)[-latency_loops:]
+        floor_plan = _floor_plan(service, published_last)
         settle = (service.settle_waits, service.frames_published)
         for name, _, _ in phases[1:]:
             done = Path(files["go"] + f".{name}.done")
@@ -230,6 +367,14 @@ def _measure(args, label: str, extensions, memory: bool) -> None:
           f"p99 {cpu_p99:.3f} ms (target <= 0.3 ms at p99: {cpu_p99 / 0.3:.2f}x the target)")
     print(f"  loop thread CPU over the phase: {loop_cpu_s * 1000.0 / max(1, phase_frames):.3f} ms per frame "
           f"({phase_frames} frames; every step: drains that completed no loop, the settle waits, idle refreshes)")
+    floor = _measure_floor(args, floor_plan)
+    floor_cpu = floor["cpu_ms"]
+    floor_p99 = _pct(floor_cpu, 0.99)
+    print(f"  the bare NT floor (the same inputs read, the same {len(floor_plan['outputs'])} outputs set and one flush, "
+          f"no Physics Core code; {len(floor_cpu)} loops, {floor['settled']} waited for the rest of theirs): CPU per sample median {statistics.median(floor_cpu):.3f} ms, "
+          f"p99 {floor_p99:.3f} ms ({floor_p99 / 0.3:.2f}x the target on its own); "
+          f"the service over it: median {statistics.median(cpu) - statistics.median(floor_cpu):+.3f} ms, "
+          f"p99 {cpu_p99 - floor_p99:+.3f} ms")
     if memory:
         (n10, m10), (n_end, m_end) = rss["memory10k"], rss["memory"]
         print(f"  resident memory after {n10} samples {m10:.1f} MB, after {n_end} samples {m_end:.1f} MB "
@@ -242,7 +387,8 @@ def main() -> int:
     parser.add_argument("--samples", type=int, default=100_000, help="samples before the last memory reading")
     parser.add_argument("--fast-rate", type=float, default=400.0, help="publish rate of the memory phase (Hz)")
     parser.add_argument("--only", choices=("core", "default"), help="measure one configuration only")
-    parser.add_argument("--role", choices=("robot", "echo"), help=argparse.SUPPRESS)
+    parser.add_argument("--role", choices=("robot", "echo", "floor"), help=argparse.SUPPRESS)
+    parser.add_argument("--plan", help=argparse.SUPPRESS)
     parser.add_argument("--port", type=int, help=argparse.SUPPRESS)
     parser.add_argument("--ready", help=argparse.SUPPRESS)
     parser.add_argument("--go", help=argparse.SUPPRESS)
@@ -253,6 +399,8 @@ def main() -> int:
         return robot_main(args)
     if args.role == "echo":
         return echo_main(args)
+    if args.role == "floor":
+        return floor_main(args)
 
     from physics_core.tools import logging_setup
 
