@@ -217,7 +217,9 @@ def floor_main(args) -> int:
             queue = sub.readQueue()
             for value in queue:
                 value.value()
-                stamp = value.server_time() if index == trigger else stamp
+                server_us = value.server_time()
+                if index == trigger:
+                    stamp = server_us
                 got.add(index)
         return stamp
 
@@ -248,6 +250,20 @@ def floor_main(args) -> int:
 # --- the service and the report (this process) -------------------------------------------------
 
 
+def _start_robot(prefix: str, more_files: tuple[str, ...]):
+    """The robot-side server subprocess on a free port, once it is ready: (this script's command
+    line ending in that port, for the other roles; the hand-over files by name; the process)."""
+    import tempfile
+
+    work = Path(tempfile.mkdtemp(prefix=prefix))
+    me = [sys.executable, os.path.abspath(__file__), "--port", str(free_port())]
+    files = {k: str(work / k) for k in ("ready", "go", "stop", "result", *more_files)}
+    robot = subprocess.Popen(me + ["--role", "robot", "--ready", files["ready"], "--go", files["go"], "--result", files["result"]])
+    while not Path(files["ready"]).exists():
+        time.sleep(0.05)
+    return me, files, robot
+
+
 def _floor_plan(service, values: list) -> dict:
     """What the floor client does: the service's input topics (the pose's arrival starts a loop)
     and, from the service's last frame, every output it published with a value ready to set."""
@@ -272,16 +288,8 @@ def _measure_floor(args, plan: dict) -> dict:
     """The robot at 50 Hz for the same loops with only the floor client connected: the floor's
     CPU per sample (``cpu_ms``, one figure per loop it answered) and the loops that waited for
     the rest of their inputs (``settled``)."""
-    import tempfile
-
-    work = Path(tempfile.mkdtemp(prefix="nt-floor-"))
-    port = free_port()
-    me = [sys.executable, os.path.abspath(__file__), "--port", str(port)]
-    files = {k: str(work / k) for k in ("ready", "go", "stop", "result", "floor", "plan")}
+    me, files, robot = _start_robot("nt-floor-", ("floor", "plan"))
     Path(files["plan"]).write_text(json.dumps(plan))
-    robot = subprocess.Popen(me + ["--role", "robot", "--ready", files["ready"], "--go", files["go"], "--result", files["result"]])
-    while not Path(files["ready"]).exists():
-        time.sleep(0.05)
     floor = subprocess.Popen(me + ["--role", "floor", "--stop", files["stop"], "--plan", files["plan"],
                                    "--result", files["floor"]])
     time.sleep(2.0)  # connected and clock-synced, as the service's phase waits
@@ -296,21 +304,14 @@ def _measure_floor(args, plan: dict) -> dict:
 
 def _measure(args, label: str, extensions, memory: bool) -> None:
     """One robot, echo and service trio: the 50 Hz latency phase, then (``memory``) the fast one."""
-    import tempfile
-
     from physics_core.tools.daemon import Service
     from physics_core.tools.demo import demo_config
 
-    work = Path(tempfile.mkdtemp(prefix="nt-latency-"))
-    port = free_port()
-    me = [sys.executable, os.path.abspath(__file__), "--port", str(port)]
-    files = {k: str(work / k) for k in ("ready", "go", "stop", "result")}
-    robot = subprocess.Popen(me + ["--role", "robot", "--ready", files["ready"], "--go", files["go"], "--result", files["result"]])
-    while not Path(files["ready"]).exists():
-        time.sleep(0.05)
+    me, files, robot = _start_robot("nt-latency-", ("heartbeat",))
     echo = subprocess.Popen(me + ["--role", "echo", "--stop", files["stop"]])
     config = demo_config()
-    service = Service(config, server="127.0.0.1", port=port, heartbeat_file=work / "heartbeat", extensions=extensions)
+    service = Service(config, server="127.0.0.1", port=int(me[-1]), heartbeat_file=Path(files["heartbeat"]),
+                      extensions=extensions)
     latency_loops = int(args.seconds * 50)
     fast_first = 10_000
     fast_rest = max(0, args.samples - fast_first - latency_loops)
