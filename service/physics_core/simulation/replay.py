@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from physics_core.core.numerics import java_format
-from physics_core.core.telemetry import TelemetryValue
+from physics_core.core.telemetry import TelemetryValue, launch_values
 from physics_core.extensions import FrameContext
 from physics_core.gc_pause import without_gc_passes
 from physics_core.core.types import (
@@ -240,7 +240,7 @@ class PhysicsReplay:
                         values.extend(extension.step(context))
                 if keep_telemetry:
                     if values:
-                        values.extend(launch_values(core, flight_time_s))
+                        values.extend(launch_values(core.predict_launch_state(), flight_time_s))
                     telemetry.append(tuple(values))
             if progress is not None and index % every == 0:
                 progress(index, total)
@@ -256,21 +256,3 @@ class PhysicsReplay:
             health.describe(),
             tuple(health.degraded_inputs),
         )
-
-
-def launch_values(core: Any, flight_time_s: float | None) -> list[TelemetryValue]:
-    """The ``Launch/*`` topics of CONTRACT 4.2 for the core's current state (as the daemon's)."""
-    launch = core.predict_launch_state()
-    pose = launch.pose
-    velocity = launch.field_velocity
-    values = [
-        TelemetryValue("Launch/Pose", "struct:Pose2d", (pose[0], pose[1], pose[2])),
-        TelemetryValue("Launch/Velocity", "struct:Translation2d", (velocity[0], velocity[1])),
-        TelemetryValue("Launch/DelaySeconds", "double", launch.release_delay_s, "s"),
-        TelemetryValue("Launch/Confidence", "double", launch.quality.confidence),
-    ]
-    if flight_time_s is not None:
-        values.append(
-            TelemetryValue("Launch/MissRadiusMeters", "double", launch.miss_radius_m(flight_time_s), "m")
-        )
-    return values

@@ -45,7 +45,7 @@ from physics_core.adapters.assembly import BATCH_MARKER_ENTRY
 from physics_core.adapters.nt.inputs import NtInputs, RawValue, input_specs
 from physics_core.adapters.nt.outputs import NtOutputs
 from physics_core.core.health import PhysicsHealth
-from physics_core.core.telemetry import TelemetryValue
+from physics_core.core.telemetry import TelemetryValue, launch_values
 from physics_core.errors import ConfigurationError
 from physics_core.extensions import FrameContext
 from physics_core.tools import sd_notify
@@ -460,7 +460,7 @@ class Service:
         health = core.health(now_s if now_s is not None else sample.timestamp_s)
         merged = self._merge_degraded(health, frame.degraded, extension_degraded)
         if core.state().quality is not None and telemetry:
-            self._add_launch_values(telemetry)
+            telemetry.extend(launch_values(core.predict_launch_state(), self.flight_time_s))
         self._last_sample_s = sample.timestamp_s
         latency_ms = (ntcore._now() - arrival_us) / 1000.0
         self._add_service_values(telemetry, sample.timestamp_s, health, merged, latency_ms)
@@ -514,21 +514,6 @@ class Service:
         append(tv(TV, ("Health/Profile", "string", health.profile, None)))
         append(tv(TV, ("Health/LatencyMs", "double", latency_ms, "ms")))
         append(tv(TV, ("Health/RejectedInputs", "int", self.problem_count, None)))
-
-    def _add_launch_values(self, out: list) -> None:
-        """Append Launch/* of this frame to ``out``."""
-        launch = self.core.predict_launch_state()
-        pose = launch.pose
-        velocity = launch.field_velocity
-        tv = _tuple_new
-        TV = TelemetryValue
-        append = out.append
-        append(tv(TV, ("Launch/Pose", "struct:Pose2d", (pose[0], pose[1], pose[2]), None)))
-        append(tv(TV, ("Launch/Velocity", "struct:Translation2d", (velocity[0], velocity[1]), None)))
-        append(tv(TV, ("Launch/DelaySeconds", "double", launch.release_delay_s, "s")))
-        append(tv(TV, ("Launch/Confidence", "double", launch.quality.confidence, None)))
-        if self.flight_time_s is not None:
-            append(tv(TV, ("Launch/MissRadiusMeters", "double", launch.miss_radius_m(self.flight_time_s), "m")))
 
     def _publish(self, values: list[TelemetryValue], sample_s: float | None) -> None:
         stamp = self._local_us(sample_s) if sample_s is not None else 0
