@@ -46,7 +46,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
-from loopback import free_port, start_server, stop_server  # noqa: E402
+from loopback import free_port, nt_client, start_server, stop_server  # noqa: E402
 
 
 def _pct(values, q):
@@ -145,27 +145,23 @@ def echo_main(args) -> int:
 
     from physics_core.adapters.nt.inputs import INPUT_OPTIONS
 
-    inst = ntcore.NetworkTableInstance.create()
-    inst.startClient4("echo")
-    inst.setServer("127.0.0.1", args.port)
-    sub = inst.getTopic("/Catalyst/Swerve/Pose").genericSubscribe(INPUT_OPTIONS)
-    pub = inst.getDoubleTopic("/Echo/SampleTimestamp").publish(ntcore.PubSubOptions(sendAll=True, keepDuplicates=True))
-    wake = threading.Event()
-    listener = ntcore.NetworkTableListener.createListener(sub, ntcore.EventFlags.kValueAll, lambda _e: wake.set())
-    stop = Path(args.stop)
-    while not stop.exists():
-        wake.wait(0.1)
-        wake.clear()
-        offset = inst.getServerTimeOffset()
-        for value in sub.readQueue():
-            if value.type() == ntcore.NetworkTableType.kUnassigned or offset is None:
-                continue
-            pub.set(value.server_time() / 1e6, value.server_time() - offset)
-        inst.flush()
-    listener.close()
-    pub.close()
-    inst.stopClient()
-    ntcore.NetworkTableInstance.destroy(inst)
+    with nt_client("echo", args.port) as inst:
+        sub = inst.getTopic("/Catalyst/Swerve/Pose").genericSubscribe(INPUT_OPTIONS)
+        pub = inst.getDoubleTopic("/Echo/SampleTimestamp").publish(ntcore.PubSubOptions(sendAll=True, keepDuplicates=True))
+        wake = threading.Event()
+        listener = ntcore.NetworkTableListener.createListener(sub, ntcore.EventFlags.kValueAll, lambda _e: wake.set())
+        stop = Path(args.stop)
+        while not stop.exists():
+            wake.wait(0.1)
+            wake.clear()
+            offset = inst.getServerTimeOffset()
+            for value in sub.readQueue():
+                if value.type() == ntcore.NetworkTableType.kUnassigned or offset is None:
+                    continue
+                pub.set(value.server_time() / 1e6, value.server_time() - offset)
+            inst.flush()
+        listener.close()
+        pub.close()
     return 0
 
 
@@ -190,7 +186,6 @@ def floor_main(args) -> int:
     and every value's payload and time taken; once a loop's inputs are in (the service's settle
     rule), the same outputs set, with values made beforehand, and one flush. Its loop CPU per
     sample is what any Python client of this contract pays on this machine."""
-    import ntcore
     import wpiutil.sync as wpi_sync
 
     from physics_core.adapters.nt.inputs import INPUT_OPTIONS
@@ -198,52 +193,48 @@ def floor_main(args) -> int:
     from physics_core.tools.daemon import LOOP_SETTLE_S
 
     plan = json.loads(Path(args.plan).read_text())
-    inst = ntcore.NetworkTableInstance.create()
-    inst.startClient4("floor")
-    inst.setServer("127.0.0.1", args.port)
-    subs = [inst.getTopic(topic).genericSubscribe(INPUT_OPTIONS) for topic in plan["inputs"]]
-    trigger = plan["inputs"].index(plan["trigger"])
-    writers = [_floor_writer(inst.getTopic(topic).genericPublish(nt_type, OUTPUT_OPTIONS), nt_type, value)
-               for topic, nt_type, value in plan["outputs"]]
-    handles = [sub._m_subHandle for sub in subs]
-    cpu_ms: list[float] = []
-    stop = Path(args.stop)
-    last_loop: set[int] = set()
-    settled = 0
+    with nt_client("floor", args.port) as inst:
+        subs = [inst.getTopic(topic).genericSubscribe(INPUT_OPTIONS) for topic in plan["inputs"]]
+        trigger = plan["inputs"].index(plan["trigger"])
+        writers = [_floor_writer(inst.getTopic(topic).genericPublish(nt_type, OUTPUT_OPTIONS), nt_type, value)
+                   for topic, nt_type, value in plan["outputs"]]
+        handles = [sub._m_subHandle for sub in subs]
+        cpu_ms: list[float] = []
+        stop = Path(args.stop)
+        last_loop: set[int] = set()
+        settled = 0
 
-    def drain(got: set[int]) -> int:
-        stamp = 0
-        for index, sub in enumerate(subs):
-            queue = sub.readQueue()
-            for value in queue:
-                value.value()
-                server_us = value.server_time()
-                if index == trigger:
-                    stamp = server_us
-                got.add(index)
-        return stamp
+        def drain(got: set[int]) -> int:
+            stamp = 0
+            for index, sub in enumerate(subs):
+                queue = sub.readQueue()
+                for value in queue:
+                    value.value()
+                    server_us = value.server_time()
+                    if index == trigger:
+                        stamp = server_us
+                    got.add(index)
+            return stamp
 
-    while not stop.exists():
-        started = time.thread_time()
-        wpi_sync.waitForObjects(handles, 0.1)
-        got: set[int] = set()
-        stamp = drain(got)
-        if trigger not in got:
-            continue
-        deadline = time.monotonic() + LOOP_SETTLE_S
-        settled += not last_loop <= got
-        while not last_loop <= got and time.monotonic() < deadline:
-            wpi_sync.waitForObjects(handles, max(0.0, deadline - time.monotonic()))
-            drain(got)
-        last_loop = got
-        local_us = max(1, stamp - (inst.getServerTimeOffset() or 0))
-        for write in writers:
-            write(local_us)
-        inst.flush()
-        cpu_ms.append((time.thread_time() - started) * 1000.0)
-    Path(args.result).write_text(json.dumps({"cpu_ms": cpu_ms, "settled": settled}))
-    inst.stopClient()
-    ntcore.NetworkTableInstance.destroy(inst)
+        while not stop.exists():
+            started = time.thread_time()
+            wpi_sync.waitForObjects(handles, 0.1)
+            got: set[int] = set()
+            stamp = drain(got)
+            if trigger not in got:
+                continue
+            deadline = time.monotonic() + LOOP_SETTLE_S
+            settled += not last_loop <= got
+            while not last_loop <= got and time.monotonic() < deadline:
+                wpi_sync.waitForObjects(handles, max(0.0, deadline - time.monotonic()))
+                drain(got)
+            last_loop = got
+            local_us = max(1, stamp - (inst.getServerTimeOffset() or 0))
+            for write in writers:
+                write(local_us)
+            inst.flush()
+            cpu_ms.append((time.thread_time() - started) * 1000.0)
+        Path(args.result).write_text(json.dumps({"cpu_ms": cpu_ms, "settled": settled}))
     return 0
 
 
