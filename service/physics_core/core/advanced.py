@@ -20,8 +20,8 @@ BALANCED runs beside it every loop (a few microseconds): its state is published 
 filter has nothing to offer (no accelerometer reading), has not yet earned it after a (re)start
 (the warm-up: enough accepted wheel readings, a small velocity sigma; then a 5-loop blend), or
 has diverged (the wheels rejected for longer than the slip budget, the accepted innovations
-inconsistent with the covariance over a window, or a non-finite number); health says so. Plain floats only: the 5x5 covariance is a flat
-list written out by hand.
+inconsistent with the covariance over a window, or a non-finite number); health says so. Plain
+floats only: the 5x5 covariance is a flat list written out by hand.
 """
 
 from __future__ import annotations
