@@ -4,9 +4,11 @@ directory that cannot be created, or a disk that fills, costs the recording only
 
 from __future__ import annotations
 
+import json
 import resource
 import signal
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -81,6 +83,43 @@ def test_a_signal_under_load_exits_0_with_the_recording_closed_and_readable(robo
     seen = set(outputs.series("SampleTimestamp"))
     assert seen and seen <= set(recorded["NT:/Catalyst/Physics/SampleTimestamp"])
     assert len(recorded["NT:/Catalyst/Swerve/Pose"]) >= len(seen)
+
+
+#: a log line whose writing is interrupted by SIGTERM, as a daemon's can be at any moment
+_SIGNAL_MID_LINE = """
+import signal, sys
+import structlog
+from physics_core.tools import logging_setup
+from physics_core.tools.stop_signals import StopOnSignal
+
+class SignalMidLine:
+    raised = False
+    def write(self, text):
+        if not SignalMidLine.raised:  # inside structlog's print, holding its lock for this stream
+            SignalMidLine.raised = True
+            signal.raise_signal(signal.SIGTERM)
+        sys.stdout.write(text)
+    def flush(self):
+        sys.stdout.flush()
+
+logging_setup.configure("info", json=True, stream=SignalMidLine())
+log = structlog.get_logger(component="test")
+stop = StopOnSignal().install()
+log.info("health_changed", status="nominal")
+stop.log_request(log)
+log.info("service_stopped", stopped=stop.is_set())
+"""
+
+
+def test_a_signal_that_lands_while_a_log_line_is_written_still_stops_the_loop():
+    """The bug: the SIGTERM handler logged ``stop_requested`` itself. A signal that arrived while
+    the main thread was writing a log line ran the handler inside that write, holding structlog's
+    print lock, and the handler's own line waited on it forever (1 in 20 SIGTERMs under load)."""
+    done = subprocess.run([sys.executable, "-c", _SIGNAL_MID_LINE], capture_output=True, text=True, timeout=30)
+    assert done.returncode == 0, done.stderr[-2000:]
+    events = [json.loads(line) for line in done.stdout.splitlines() if line.strip()]
+    assert [e["event"] for e in events] == ["health_changed", "stop_requested", "service_stopped"]
+    assert events[1]["signal"] == "SIGTERM" and events[2]["stopped"] is True
 
 
 def _recording_events(service: ServiceProcess) -> list[dict]:

@@ -27,7 +27,6 @@ import contextlib
 import importlib
 import math
 import os
-import signal
 import stat
 import statistics
 import threading
@@ -49,6 +48,7 @@ from physics_core.core.telemetry import TelemetryValue, launch_values
 from physics_core.errors import ConfigurationError
 from physics_core.extensions import FrameContext
 from physics_core.tools import sd_notify
+from physics_core.tools.stop_signals import StopOnSignal
 from physics_core.tools.wiring import build_assembler, build_core  # noqa: F401 (build_* re-exported for tests)
 
 __all__ = [
@@ -317,7 +317,7 @@ class Service:
             self.recorder = None
         log.info("service_stopped", frames=self.frames_published, heartbeat=self.heartbeat)
 
-    def run(self, stop_event: threading.Event) -> None:
+    def run(self, stop_event: threading.Event | StopOnSignal) -> None:
         """The loop, in this thread, until ``stop_event`` is set."""
         self.loop_thread_id = threading.get_ident()
         while not stop_event.is_set():
@@ -771,18 +771,11 @@ def run(args: argparse.Namespace) -> int:
     except ConfigurationError as error:
         print(str(error), flush=True)
         return 2
-    stop_event = threading.Event()
-
-    def request_stop(signum, _frame) -> None:
-        log.info("stop_requested", signal=signal.Signals(signum).name)
-        stop_event.set()
-        service.wake()
-
-    signal.signal(signal.SIGTERM, request_stop)
-    signal.signal(signal.SIGINT, request_stop)
+    stop = StopOnSignal(wake=service.wake).install()
     try:
         service.start()
-        service.run(stop_event)
+        service.run(stop)
     finally:
+        stop.log_request(log)
         service.stop()
     return 0

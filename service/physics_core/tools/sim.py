@@ -10,11 +10,11 @@ a bridge network).
 from __future__ import annotations
 
 import argparse
-import signal
-import threading
 
 import ntcore
 import structlog
+
+from physics_core.tools.stop_signals import StopOnSignal
 
 log = structlog.get_logger(component="sim")  # lazy: bound at first use, after logging_setup.configure
 
@@ -43,14 +43,7 @@ def run(args: argparse.Namespace) -> int:
         print(str(error))
         return 2
     logging_setup.configure("info")
-    stop = threading.Event()
-
-    def request_stop(signum, _frame) -> None:
-        log.info("stop_requested", signal=signal.Signals(signum).name)
-        stop.set()
-
-    signal.signal(signal.SIGTERM, request_stop)
-    signal.signal(signal.SIGINT, request_stop)
+    stop = StopOnSignal().install()
     server = ntcore.NetworkTableInstance.create()
     server.startServer("", args.listen, 0, args.port)
     robot = RobotPublisher(server, config)
@@ -66,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         play(scenario, robot, base_us=robot_clock_us(), stop_event=stop, on_step=narrate)
     finally:
+        stop.log_request(log)
         robot.close()
         server.stopServer()
         ntcore.NetworkTableInstance.destroy(server)
