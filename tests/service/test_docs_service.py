@@ -12,14 +12,16 @@ from physics_core.tools import cli
 
 REPO = Path(__file__).resolve().parents[2]
 DAEMON = REPO / "service" / "physics_core" / "tools" / "daemon.py"
+#: the daemon's own code, and the piece that logs stop_requested for it (after the loop stops)
+DAEMON_LOGGING = (DAEMON, REPO / "service" / "physics_core" / "tools" / "stop_signals.py")
 DOCS = {name: REPO / "docs" / name for name in ("service.md", "install-coprocessor.md", "docker.md")}
 LOG_METHODS = {"debug", "info", "warning", "error"}
 
 
 def daemon_events() -> set[str]:
-    """The event names of every structlog call in tools/daemon.py (its first string argument)."""
+    """The event names of every structlog call in the daemon's code (its first string argument)."""
     events = set()
-    for node in ast.walk(ast.parse(DAEMON.read_text())):
+    for node in (node for path in DAEMON_LOGGING for node in ast.walk(ast.parse(path.read_text()))):
         if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
                 and node.func.attr in LOG_METHODS and node.args
                 and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)):
