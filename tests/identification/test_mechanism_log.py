@@ -130,7 +130,7 @@ def test_csv_with_header_in_any_order_and_bad_rows_dropped(tmp_path):
 @pytest.mark.parametrize(
     "content, expected",
     [
-        ("time,voltage,velocity\n0,1,2\n", "lacks position"),
+        ("time,voltage,position\n0,1,2\n", "lacks velocity"),
         ("", "is empty"),
         ("time,voltage,position,velocity\n0,1,2,3\n", "usable data rows"),
     ],

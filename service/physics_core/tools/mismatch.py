@@ -2,7 +2,9 @@
 
 The baseline (what the simulation models) comes from a simulation recording (``--sim``), from gains
 on the command line (``--baseline kS=0,kV=2.4,kA=0.06``), or from a motor's spec sheet
-(``--motor falcon500 --gearing 12.75 ...``). Exit status: 0 when the analysis ran (whatever it
+(``--motor falcon500 --gearing 12.75 ...``). ``--swerve`` analyses each swerve module's drive motor
+and says which module differs from the others; ``--list-mechanisms LOG`` prints what a log holds.
+Exit status: 0 when the analysis ran (whatever it
 found), 1 when the recordings cannot be analysed (too little motion, gains that make no sense),
 2 on bad usage or an unreadable file.
 """
@@ -18,9 +20,14 @@ from pathlib import Path
 import numpy as np
 
 from physics_core.adapters.recordings.mechanism_log import (
+    ANGLE_UNITS,
+    UNKNOWN_UNITS,
+    LogContents,
     MechanismRecording,
     RecordingError,
+    list_mechanisms,
     load_mechanism_recordings,
+    load_swerve_recordings,
 )
 from physics_core.mismatch.analysis import analyse
 from physics_core.mismatch.baseline import (
@@ -33,15 +40,20 @@ from physics_core.mismatch.baseline import (
 from physics_core.mismatch.effects import default_library
 from physics_core.mismatch.report import ReportError, console_summary, to_json, wpilog_series, write_report
 from physics_core.mismatch.simulate import KINDS, MechanismData
+from physics_core.mismatch.swerve import compare_modules
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
-_ANGLE_RAD_PER_UNIT = {"rad": 1.0, "deg": math.pi / 180.0, "rot": 2.0 * math.pi}
+_ANGLE_RAD_PER_UNIT = ANGLE_UNITS
 _LINEAR_UNITS = ("m", "ft", "in")
+_ENTRY_FLAGS = ("voltage", "velocity", "position", "current")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--real", required=True, metavar="REAL", help="the real recording (.wpilog, SysId JSON or CSV)")
+    parser.add_argument("--real", metavar="REAL", help="the real recording (.wpilog, SysId JSON or CSV)")
+    parser.add_argument("--list-mechanisms", metavar="LOG",
+                        help="print every mechanism and swerve module LOG (a .wpilog) holds, with the entries and "
+                             "units an analysis would use, and stop")
     source = parser.add_argument_group("baseline (one of)")
     source.add_argument("--sim", metavar="SIM", help="a recording of the simulation doing the same kind of run")
     source.add_argument("--baseline", metavar="TERMS", help="the simulation's gains, e.g. kS=0,kV=2.4,kA=0.06[,kG=0.4]")
@@ -53,7 +65,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     spec.add_argument("--mass-kg", type=float, help="mass the mechanism moves (one drivetrain side: its share), kg")
     spec.add_argument("--moi-kg-m2", type=float, help="moment of inertia at the output, kg m^2 (flywheel, arm)")
     spec.add_argument("--arm-com-m", type=float, help="arm pivot to centre of mass, m (gives the spec kG)")
-    parser.add_argument("--mechanism", metavar="NAME", help="which mechanism in a .wpilog (entries /NAME/Voltage ...)")
+    parser.add_argument("--mechanism", metavar="NAME",
+                        help="which mechanism in a .wpilog (entries /NAME/Voltage ... or AdvantageKit's "
+                             "NAME/AppliedVolts ...); the full name or its last part (Module2)")
+    entries = parser.add_argument_group("entries named outright (a .wpilog whose names are not recognised)")
+    for signal in _ENTRY_FLAGS:
+        entries.add_argument(f"--{signal}-entry", metavar="ENTRY",
+                             help=f"the {signal} entry's name; its unit is read from the name when it ends in "
+                                  "one (RadPerSec, RPM, Rotations, Meters ...)")
+    parser.add_argument("--swerve", action="store_true",
+                        help="analyse every swerve module's drive motor (Drive/ModuleN/Drive...) and say which "
+                             "module differs from the others")
+    parser.add_argument("--all-rows", action="store_true",
+                        help="a match log: keep disabled rows and rests (default: enabled stretches only)")
     parser.add_argument("--kind", choices=KINDS,
                         help="mechanism kind (default: drivetrain for a drivetrain SysId file, else guessed from "
                              "the mechanism's name (--mechanism, else the SysId test or the CSV file's name) "
@@ -61,7 +85,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--side", choices=("left", "right", "both"), default="both",
                         help="drivetrain SysId recordings: one side, or both pooled (default)")
     parser.add_argument("--angle-units", choices=sorted(_ANGLE_RAD_PER_UNIT),
-                        help="an arm's position unit when the recording does not say (default deg, as Catalyst publishes)")
+                        help="the angle unit of entries or columns whose names do not say (converted to rad); "
+                             "default for an arm: deg, as Catalyst publishes")
     parser.add_argument("--max-effects", type=int, default=4, help="most effects to name (default 4)")
     parser.add_argument("--json", metavar="OUT", help="write the result as JSON (its fields: docs/mismatch.md, Output); - for stdout")
     parser.add_argument("--report", metavar="DIR", help="write report.html, PNG plots and corrected.wpilog into DIR")
@@ -82,13 +107,45 @@ def _kind_from_name(name: str) -> str:
     return "simple"
 
 
+def _resolved_units(rec: MechanismRecording, kind: str) -> tuple[MechanismRecording, str | None]:
+    """Units for a recording whose names did not say them: an arm's degrees (converted to rad) and an
+    elevator's metres, as Catalyst publishes them; else left unknown, with a note to print."""
+    if rec.units != UNKNOWN_UNITS:
+        return rec, None
+    if kind == "arm":
+        return rec.with_units("rad", _ANGLE_RAD_PER_UNIT["deg"]), None
+    if kind == "elevator":
+        return rec.with_units("m", 1.0), None
+    return rec, (f"note: {rec.name}'s entries do not name their unit, so figures are per recorded unit; "
+                 "name it in the entry (VelocityRadPerSec, VelocityRPM ...) or give --angle-units")
+
+
 def _to_data(recordings: tuple[MechanismRecording, ...], side: str, kind: str | None,
-             angle_units: str | None, name: str | None) -> MechanismData:
-    """Pick or pool drivetrain sides, and turn a recording into the analysis's plain arrays."""
+             angle_units: str | None, name: str | None, notes: list[str] | None = None) -> MechanismData:
+    """Pick or pool drivetrain sides, and turn a recording into the analysis's plain arrays.
+
+    A recording without a position gets the integral of its velocity, unless the kind needs where
+    the mechanism is (an arm's gravity): then ``ValueError``.
+    """
     if len(recordings) == 2 and side in ("left", "right"):
         recordings = tuple(r for r in recordings if r.side == side)
     first = recordings[0]
     inferred = kind or ("drivetrain" if first.side is not None else _kind_from_name(name or first.name))
+    resolved = []
+    for rec in recordings:
+        rec, note = _resolved_units(rec, inferred)
+        if note and notes is not None and note not in notes:
+            notes.append(note)
+        if rec.position is None:
+            if inferred == "arm":
+                raise ValueError(
+                    f"{rec.source}: {rec.name} has no position, and an arm's gravity depends on its angle; "
+                    "log the position (PositionRad, PositionDeg ...) or name it with --position-entry"
+                )
+            rec = rec.with_position_from_velocity()
+        resolved.append(rec)
+    recordings = tuple(resolved)
+    first = recordings[0]
     segments: list[tuple[str, int, int]] = []
     offset = 0
     for rec in recordings:
@@ -104,7 +161,7 @@ def _to_data(recordings: tuple[MechanismRecording, ...], side: str, kind: str | 
     units = first.units
     angle = 1.0
     if inferred == "arm":
-        angle = _ANGLE_RAD_PER_UNIT.get(angle_units or (units if units in _ANGLE_RAD_PER_UNIT else "deg"), 1.0)
+        angle = _ANGLE_RAD_PER_UNIT.get(units, 1.0)
     base_name = name or (first.name.rsplit(" ", 1)[0] if first.side and len(recordings) > 1 else first.name)
     return MechanismData(
         name=base_name,
@@ -148,11 +205,16 @@ class _ProgressBar:
         sys.stderr.flush()
 
 
+def _load(path: str, args: argparse.Namespace) -> tuple[MechanismRecording, ...]:
+    entries = {signal: getattr(args, f"{signal}_entry") for signal in _ENTRY_FLAGS}
+    return load_mechanism_recordings(path, args.mechanism, entries=entries, angle_units=args.angle_units,
+                                     all_rows=args.all_rows)
+
+
 def _baseline(args: argparse.Namespace, real: MechanismData) -> BaselineFit:
     """The baseline from whichever source was given; ``ValueError`` (one line) if it cannot be built."""
     if args.sim:
-        sim = _to_data(load_mechanism_recordings(args.sim, args.mechanism), args.side, real.kind,
-                       args.angle_units, args.mechanism)
+        sim = _to_data(_load(args.sim, args), args.side, real.kind, args.angle_units, args.mechanism)
         return identify_baseline(sim)
     if args.baseline:
         return BaselineFit(parse_baseline_terms(args.baseline, real.kind), "given on the command line")
@@ -175,33 +237,175 @@ def _units_per_rad(units: str) -> float:
     return 1.0 / _ANGLE_RAD_PER_UNIT.get(units, 1.0)
 
 
+def _print_contents(contents: LogContents) -> None:
+    """The mechanisms a log holds, their entries and the units an analysis would use."""
+    print(f"{contents.path}: {len(contents.mechanisms)} mechanism{'s' if len(contents.mechanisms) != 1 else ''} "
+          "to analyse")
+    for mech in contents.mechanisms:
+        units = mech.si_unit
+        where = f", swerve module {mech.module} of {mech.swerve}" if mech.module else ""
+        print(f"  {mech.name} ({contents.rows.get(mech.name, 0)} rows{where}; "
+              f"analysed in {units + ' and ' + units + '/s' if units else 'the recorded unit (the names do not say)'})")
+        for signal in _ENTRY_FLAGS:
+            entry = mech.entries.get(signal)
+            if entry is None:
+                print(f"    {signal:<8s} (none)" + ("  integrated from the velocity; an arm needs it"
+                                                    if signal == "position" else ""))
+                continue
+            unit = mech.units.get(signal)
+            text = {"voltage": "V", "current": "A"}.get(signal) or (
+                f"{unit.recorded}" + (f" -> {unit.si_unit}{'/s' if signal == 'velocity' else ''}"
+                                      if unit.factor != 1.0 else "") if unit else "unit not named")
+            print(f"    {signal:<8s} {entry}  [{text}]")
+    for name, signals in contents.incomplete.items():
+        print(f"  not analysable: {name} has {', '.join(signals)} but no "
+              f"{' and no '.join(s for s in ('voltage', 'velocity') if s not in signals)}")
+    if contents.enabled_entry:
+        print(f"  enabled: {contents.enabled_entry}, {contents.enabled_s:.1f} s in all (only enabled stretches are "
+              "analysed; --all-rows for every row)")
+    else:
+        print("  enabled: no DS:enabled or DriverStation/Enabled entry; every row is analysed")
+
+
+def _analyse_one(real: MechanismData, baseline: BaselineFit, args: argparse.Namespace, label: str = ""):
+    library = default_library()
+    bar = _ProgressBar(args.max_effects * len(library), args.progress or sys.stderr.isatty())
+    result = analyse(real, baseline, library=library, max_effects=args.max_effects,
+                     progress=(lambda text: bar.step(f"{label}{text}")) if label else bar.step)
+    bar.finish()
+    return result
+
+
+def _run_swerve(args: argparse.Namespace) -> int:
+    """Every module's drive motor against the simulation (its same module) or the given baseline."""
+    if args.mechanism or any(getattr(args, f"{s}_entry") for s in _ENTRY_FLAGS):
+        return _fail("--swerve finds the modules itself; leave out --mechanism and the --*-entry flags")
+    notes: list[str] = []
+    try:
+        real_modules = load_swerve_recordings(args.real, args.angle_units, args.all_rows)
+        sim_modules = load_swerve_recordings(args.sim, args.angle_units, args.all_rows) if args.sim else None
+        if sim_modules is not None and set(sim_modules) != set(real_modules):
+            return _fail(f"{args.sim}: its modules ({', '.join(sim_modules)}) are not the real log's "
+                         f"({', '.join(real_modules)})")
+        datas = {label: _to_data((rec,), "both", args.kind or "drivetrain", args.angle_units, label, notes)
+                 for label, rec in real_modules.items()}
+    except RecordingError as exc:
+        return _fail(str(exc))
+    except ValueError as exc:
+        return _fail(str(exc))
+    results = {}
+    for label, real in datas.items():
+        try:
+            if sim_modules is not None:
+                sim = _to_data((sim_modules[label],), "both", real.kind, args.angle_units, label, notes)
+                baseline = identify_baseline(sim)
+            else:
+                baseline = _baseline(args, real)
+            results[label] = _analyse_one(real, baseline, args, f"{label} ")
+        except ValueError as exc:
+            return _fail(f"{label}: {exc}", EXIT_FAILED if args.sim else EXIT_USAGE)
+    units = next(iter(datas.values())).units
+    comparison = compare_modules({label: r.corrected for label, r in results.items()}, units)
+    doc = {
+        "modules": [to_json(r) for r in results.values()],
+        "summary": [{"module": c.module, "differs": c.differs, "description": c.description} for c in comparison],
+    }
+    if args.json == "-":
+        print(json.dumps(doc, indent=2))
+    else:
+        for note in notes:
+            print(note)
+        print(swerve_table(results, comparison, units))
+        if args.json:
+            try:
+                Path(args.json).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+            except OSError as exc:
+                return _fail(f"{args.json}: cannot write the JSON ({exc.strerror or exc})")
+    if args.report:
+        for label, result in results.items():
+            code = _write_report(result, str(Path(args.report) / label), args.json == "-")
+            if code != EXIT_OK:
+                return code
+    return EXIT_OK
+
+
+def swerve_table(results: dict, comparison, units: str) -> str:
+    """One table: each module's findings, its held-out error before and after, and how it differs."""
+    rows = [("module", "findings", f"held-out RMSE ({units}/s)", "against the others")]
+    for c in comparison:
+        r = results[c.module]
+        found = "; ".join(f.description for f in r.findings) or "nothing found"
+        rows.append((c.module, found, f"{r.baseline_heldout_rmse:.3g} -> {r.corrected_heldout_rmse:.3g}",
+                     c.description))
+    widths = [max(len(row[i]) for row in rows) for i in range(3)]
+    lines = ["  ".join(cell.ljust(w) for cell, w in zip(row[:3], widths)) + "  " + row[3] for row in rows]
+    differing = [c for c in comparison if c.differs]
+    if differing:
+        lines.append("; ".join(f"{c.module} differs: {c.description}" for c in differing))
+    else:
+        lines.append(f"no module differs materially from the others ({len(comparison)} modules compared)")
+    return "\n".join(lines)
+
+
+def _write_report(result, directory: str, quiet: bool) -> int:
+    try:
+        files = write_report(result, directory)
+    except ReportError as exc:
+        return _fail(str(exc))
+    from physics_core.adapters.recordings.wpilog import WpilogRecorder
+
+    try:
+        events = sorted(
+            (t_us, name, value)
+            for name, (stamps, values) in wpilog_series(result).items()
+            for t_us, value in zip(stamps, values)
+        )
+        with WpilogRecorder(Path(directory) / "corrected.wpilog", extra_header="physics-core mismatch") as log:
+            for t_us, name, value in events:  # in time order, as a logger writes
+                log.append_double(name, t_us, value)
+    except RecordingError as exc:
+        return _fail(str(exc))
+    if not quiet:
+        print(f"  report: {', '.join(files + ['corrected.wpilog'])} in {directory}")
+    return EXIT_OK
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.list_mechanisms:
+        try:
+            _print_contents(list_mechanisms(args.list_mechanisms))
+        except RecordingError as exc:
+            return _fail(str(exc))
+        return EXIT_OK
+    if not args.real:
+        return _fail("--real REAL is required (or --list-mechanisms LOG)")
     sources = [s for s in (args.sim, args.baseline, args.motor) if s]
     if len(sources) != 1:
         return _fail("give exactly one baseline: --sim SIM, --baseline TERMS or --motor NAME --gearing G")
     if args.max_effects < 1:
         return _fail(f"--max-effects must be at least 1, got {args.max_effects}")
+    if args.swerve:
+        return _run_swerve(args)
+    notes: list[str] = []
     try:
-        real = _to_data(load_mechanism_recordings(args.real, args.mechanism), args.side, args.kind,
-                        args.angle_units, args.mechanism)
+        real = _to_data(_load(args.real, args), args.side, args.kind, args.angle_units, args.mechanism, notes)
         baseline = _baseline(args, real)
     except RecordingError as exc:
         return _fail(str(exc))
     except ValueError as exc:
         return _fail(str(exc), EXIT_FAILED if args.sim else EXIT_USAGE)
 
-    library = default_library()
-    bar = _ProgressBar(args.max_effects * len(library), args.progress or sys.stderr.isatty())
     try:
-        result = analyse(real, baseline, library=library, max_effects=args.max_effects, progress=bar.step)
+        result = _analyse_one(real, baseline, args)
     except ValueError as exc:
         return _fail(str(exc), EXIT_FAILED)
-    bar.finish()
 
     doc = to_json(result)
     if args.json == "-":
         print(json.dumps(doc, indent=2))
     else:
+        for note in notes:
+            print(note)
         print(console_summary(result))
         if args.json:
             try:
@@ -209,23 +413,5 @@ def run(args: argparse.Namespace) -> int:
             except OSError as exc:
                 return _fail(f"{args.json}: cannot write the JSON ({exc.strerror or exc})")
     if args.report:
-        try:
-            files = write_report(result, args.report)
-        except ReportError as exc:
-            return _fail(str(exc))
-        from physics_core.adapters.recordings.wpilog import WpilogRecorder
-
-        try:
-            events = sorted(
-                (t_us, name, value)
-                for name, (stamps, values) in wpilog_series(result).items()
-                for t_us, value in zip(stamps, values)
-            )
-            with WpilogRecorder(Path(args.report) / "corrected.wpilog", extra_header="physics-core mismatch") as log:
-                for t_us, name, value in events:  # in time order, as a logger writes
-                    log.append_double(name, t_us, value)
-        except RecordingError as exc:
-            return _fail(str(exc))
-        if args.json != "-":
-            print(f"  report: {', '.join(files + ['corrected.wpilog'])} in {args.report}")
+        return _write_report(result, args.report, args.json == "-")
     return EXIT_OK

@@ -1,14 +1,25 @@
-"""Load one mechanism's voltage, position and velocity from a recording, whatever wrote it.
+"""Load one mechanism's voltage, velocity (and position, current) from a recording, whatever wrote it.
 
 Three formats, chosen by content (not only by extension):
 
-* **WPILib DataLog** (``.wpilog``, from DataLogManager or AdvantageKit). A mechanism ``NAME`` is the
-  entries whose names end in ``/NAME/Voltage``, ``/NAME/Velocity`` and ``/NAME/Position``, with an
-  optional ``/NAME/Current`` and ``/Catalyst/Power/BatteryVoltage``. The prefixes ``NT:``,
-  ``/RealOutputs/``, ``/AdvantageKit/`` and ``/Catalyst/`` are stripped first. Values are read as
-  doubles (``float`` and ``int64`` entries are accepted too). The rows are the velocity entry's
-  timestamps; every other signal is its latest value at or before that time, and the recording
-  starts once every signal present has arrived. ``units`` is ``"units"``: a DataLog does not say.
+* **WPILib DataLog** (``.wpilog``, from DataLogManager or AdvantageKit). The prefixes ``NT:``,
+  ``/RealOutputs/``, ``/AdvantageKit/`` and ``/Catalyst/`` are stripped, then a mechanism is found by
+  its entries' names (``mechanism_entries.py``): ours, ``/NAME/Voltage``, ``/NAME/Velocity``,
+  ``/NAME/Position``, ``/NAME/Current``; AdvantageKit's, ``NAME/AppliedVolts``,
+  ``NAME/VelocityRadPerSec`` (``MetersPerSec``, ``RPM``, ...), ``NAME/PositionRad`` (``Meters``,
+  ``Rotations``, ``Deg``), ``NAME/CurrentAmps`` (``SupplyCurrentAmps``, ``StatorCurrentAmps``);
+  a swerve module's ``Drive/Module0/DriveAppliedVolts`` ... Voltage and velocity are required,
+  position and current optional; ``entries`` names any of them outright. Values are ``double``,
+  ``float`` or ``int64`` (a ``double[]`` current is summed over its motors). The rows are the
+  velocity entry's timestamps; every other signal is its latest value at or before that time, and
+  the recording starts once every signal present has arrived. The battery is
+  ``/Power/BatteryVoltage`` or AdvantageKit's ``/SystemStats/BatteryVoltage``.
+
+  **Match logs.** When the log records whether the robot was enabled (``DS:enabled`` from
+  DataLogManager, AdvantageKit's ``/DriverStation/Enabled``), only enabled rows are kept, and inside
+  them rests (no motion and no voltage for over ``REST_MIN_S``) are cut, keeping ``REST_PAD_S``
+  either side; each remaining stretch is a segment (``"enabled 12.3-45.6 s"``) of at least
+  ``MIN_SEGMENT_S``. ``all_rows=True`` keeps every row as one segment.
 * **WPILib SysId JSON, 2022-2023 layout**: keys ``slow-forward``, ``slow-backward``,
   ``fast-forward``, ``fast-backward`` (any subset), optional ``test``, ``units`` and
   ``unitsPerRotation``. A mechanism row is ``[t s, volts, position, velocity]``; a drivetrain row is
@@ -17,8 +28,17 @@ Three formats, chosen by content (not only by extension):
   so a ``"Radians"`` file comes back in rad and rad/s (``units = "rad"``). Each test becomes one
   named segment; segments are laid out in recording order (by their first timestamp), so
   ``time_s`` never goes backwards, but it jumps between segments: difference only inside one.
-* **CSV** with a header row naming the columns ``time,voltage,position,velocity`` and optionally
-  ``current`` and ``battery_voltage`` (any order). ``units`` is ``"units"``.
+* **CSV** with a header row. Columns are found by their words as teams write them: time
+  (``time``, ``timestamp``; ``(s)``, ``(ms)``), voltage (``voltage``, ``volts``, ``Input voltage
+  (V)``), velocity (``velocity``, ``speed``, ``rate``; ``(rad/s)``, ``(rpm)``, ``(m/s)`` ...),
+  position (``position``, ``angle``, ``distance``; optional), current (``current``, ``amps``;
+  optional) and battery voltage (``battery``, ``bus voltage``; optional), in any order.
+
+**Units.** ``units`` is the unit of ``position`` (``velocity`` is in ``units``/s): ``"rad"`` or
+``"m"`` when the entry names or the CSV header say (converted: rotations, degrees and RPM become
+radians, inches and feet metres), or ``angle_units`` (``rad``, ``deg``, ``rot``) for names that do
+not say; else :data:`UNKNOWN_UNITS`, and the tools decide by the mechanism's kind. A SysId JSON's
+units are its own (``units``/``unitsPerRotation``).
 
 **Drivetrain SysId JSON.** A drivetrain file holds two mechanisms, the left and right sides.
 ``load_mechanism_recording(path, side="left")`` (or ``"right"``) returns that side alone, named
@@ -37,25 +57,54 @@ from __future__ import annotations
 import csv
 import json
 import math
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from physics_core.adapters.recordings.errors import RecordingError
+from physics_core.adapters.recordings.mechanism_entries import (
+    BATTERY_ENTRIES,
+    ENABLED_ENTRIES,
+    MechanismEntries,
+    UnitScale,
+    discover_mechanisms,
+    parse_signal_name,
+    position_unit,
+    velocity_unit,
+)
 
 __all__ = [
+    "ANGLE_UNITS",
+    "LogContents",
     "MechanismRecording",
     "RecordingError",
     "SYSID_TESTS",
+    "UNKNOWN_UNITS",
+    "list_mechanisms",
     "load_mechanism_recording",
     "load_mechanism_recordings",
+    "load_swerve_recordings",
     "strip_entry_prefixes",
 ]
 
 #: The SysId 2022-2023 test names: quasistatic (slow ramp) and dynamic (step), each way.
 SYSID_TESTS = ("slow-forward", "slow-backward", "fast-forward", "fast-backward")
+#: ``units`` when nothing says what the position and velocity are in.
+UNKNOWN_UNITS = "units"
+#: ``angle_units`` for entries and columns that do not name their unit: radians per unit.
+ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0, "rot": 2.0 * math.pi}
+
+#: A rest shorter than this stays in the segment; longer ones are cut.
+REST_MIN_S = 1.0
+#: Rows kept either side of a cut rest, so a start from standstill and a stop are still seen.
+REST_PAD_S = 0.25
+#: Enabled stretches shorter than this are dropped.
+MIN_SEGMENT_S = 0.5
+#: A rest has |voltage| at most this.
+REST_VOLTAGE_V = 0.1
 
 _PREFIXES = ("NT:", "/RealOutputs/", "/AdvantageKit/", "/Catalyst/")
 _SYSID_UNITS = {
@@ -68,22 +117,25 @@ _SYSID_UNITS = {
 }
 _DRIVETRAIN_COLUMNS = {"left": (1, 3, 5), "right": (2, 4, 6)}
 _NUMERIC_LOG_TYPES = ("double", "float", "int64")
+_ENTRY_SIGNALS = ("voltage", "velocity", "position", "current")
 
 
 @dataclass(frozen=True)
 class MechanismRecording:
     """One mechanism's recorded motion, as arrays of equal length (one entry per row).
 
-    ``position`` is in ``units`` and ``velocity`` in ``units``/s; ``segments`` names row ranges
-    ``(name, start, stop)`` with ``stop`` exclusive (a whole recording is one segment, ``"all"``).
-    ``side`` is ``"left"``/``"right"`` for one side of a drivetrain, else ``None``;
-    ``sysid_test`` is a SysId JSON's test type, ``None`` for the other formats.
+    ``position`` is in ``units`` (``None`` when the recording has none) and ``velocity`` in
+    ``units``/s; ``segments`` names row ranges ``(name, start, stop)`` with ``stop`` exclusive (a
+    whole recording is one segment, ``"all"``). ``side`` is ``"left"``/``"right"`` for one side of a
+    drivetrain, else ``None``; ``sysid_test`` is a SysId JSON's test type, ``None`` for the other
+    formats. ``entries`` names where each signal came from (entry or column); ``module`` is a swerve
+    module's label.
     """
 
     name: str
     time_s: np.ndarray
     voltage_v: np.ndarray
-    position: np.ndarray
+    position: np.ndarray | None
     velocity: np.ndarray
     current_a: np.ndarray | None
     battery_v: np.ndarray | None
@@ -93,29 +145,52 @@ class MechanismRecording:
     source: str = ""
     dropped_rows: int = 0
     sysid_test: str | None = None  # a SysId JSON's "test" ("Simple", "Elevator", "Arm", "Drivetrain")
+    entries: dict[str, str] = field(default_factory=dict)
+    module: str | None = None
 
     def __len__(self) -> int:
         return int(self.time_s.shape[0])
+
+    @property
+    def velocity_units(self) -> str:
+        return f"{self.units}/s"
 
     def segment(self, name: str) -> MechanismRecording | None:
         """The rows of one named segment as a recording of its own, or ``None`` if absent."""
         for seg_name, start, stop in self.segments:
             if seg_name == name:
-                return MechanismRecording(
-                    name=self.name,
+                return replace(
+                    self,
                     time_s=self.time_s[start:stop],
                     voltage_v=self.voltage_v[start:stop],
-                    position=self.position[start:stop],
+                    position=None if self.position is None else self.position[start:stop],
                     velocity=self.velocity[start:stop],
                     current_a=None if self.current_a is None else self.current_a[start:stop],
                     battery_v=None if self.battery_v is None else self.battery_v[start:stop],
-                    units=self.units,
                     segments=((seg_name, 0, stop - start),),
-                    side=self.side,
-                    source=self.source,
-                    sysid_test=self.sysid_test,
+                    dropped_rows=0,
                 )
         return None
+
+    def with_units(self, units: str, factor: float) -> MechanismRecording:
+        """The same recording with position and velocity multiplied by ``factor``, now in ``units``."""
+        return replace(
+            self,
+            units=units,
+            position=None if self.position is None else self.position * factor,
+            velocity=self.velocity * factor,
+        )
+
+    def with_position_from_velocity(self) -> MechanismRecording:
+        """Position as the integral of velocity inside each segment (from 0 at its start), for a
+        mechanism kind that does not need where it is in its travel (flywheel, drive wheel)."""
+        position = np.zeros(len(self))
+        for _, start, stop in self.segments:
+            t = self.time_s[start:stop]
+            v = self.velocity[start:stop]
+            if stop - start >= 2:
+                position[start + 1 : stop] = np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))
+        return replace(self, position=position)
 
 
 def strip_entry_prefixes(entry_name: str) -> str:
@@ -135,9 +210,18 @@ def strip_entry_prefixes(entry_name: str) -> str:
 
 
 def load_mechanism_recordings(
-    path: str | Path, mechanism: str | None = None
+    path: str | Path,
+    mechanism: str | None = None,
+    entries: dict[str, str] | None = None,
+    angle_units: str | None = None,
+    all_rows: bool = False,
 ) -> tuple[MechanismRecording, ...]:
-    """Every mechanism the file holds: ``(left, right)`` for a drivetrain SysId JSON, else one."""
+    """Every mechanism the file holds: ``(left, right)`` for a drivetrain SysId JSON, else one.
+
+    ``entries`` (``{"voltage": NAME, ...}``) names DataLog entries outright; ``angle_units`` is the
+    unit of entries and columns that do not name one; ``all_rows`` keeps a match log's disabled
+    rows and rests.
+    """
     kind, payload = _open(path)
     if kind == "sysid":
         test = _sysid_test(path, payload)
@@ -145,17 +229,19 @@ def load_mechanism_recordings(
             return tuple(_from_sysid(path, payload, mechanism, side) for side in ("left", "right"))
         return (_from_sysid(path, payload, mechanism, None),)
     if kind == "csv":
-        return (_from_csv(path, payload, mechanism),)
-    return (_from_wpilog(path, mechanism),)
+        return (_from_csv(path, payload, mechanism, angle_units),)
+    log = _read_wpilog(path, entries)
+    return (_from_log(log, _choose_mechanism(log, mechanism, entries), angle_units, all_rows),)
 
 
 def load_mechanism_recording(
-    path: str | Path, mechanism: str | None = None, side: str | None = None
+    path: str | Path, mechanism: str | None = None, side: str | None = None, **options: Any
 ) -> MechanismRecording:
     """One mechanism from a ``.wpilog``, a SysId JSON or a CSV; see the module docstring.
 
     ``mechanism`` picks the ``NAME`` in a DataLog (needed only when it holds several) and names the
-    result for the other formats; ``side`` (``"left"``/``"right"``) picks a drivetrain side.
+    result for the other formats; ``side`` (``"left"``/``"right"``) picks a drivetrain side;
+    ``options`` are :func:`load_mechanism_recordings`' ``entries``, ``angle_units`` and ``all_rows``.
     """
     if side is not None and side not in _DRIVETRAIN_COLUMNS:
         raise RecordingError(str(path), f"side must be 'left' or 'right', got {side!r}")
@@ -175,9 +261,63 @@ def load_mechanism_recording(
         return _from_sysid(path, payload, mechanism, None)
     if side is not None:
         raise RecordingError(str(path), f"side {side!r} applies only to a drivetrain SysId JSON")
-    if kind == "csv":
-        return _from_csv(path, payload, mechanism)
-    return _from_wpilog(path, mechanism)
+    return load_mechanism_recordings(path, mechanism, **options)[0]
+
+
+def load_swerve_recordings(
+    path: str | Path, angle_units: str | None = None, all_rows: bool = False
+) -> dict[str, MechanismRecording]:
+    """Each swerve module's drive motor in a ``.wpilog``, by module label (``{"Module0": ...}``)."""
+    kind, _payload = _open(path)
+    if kind != "wpilog":
+        raise RecordingError(str(path), "--swerve needs a .wpilog with the modules' drive entries")
+    log = _read_wpilog(path, None)
+    drives = sorted({m.swerve for m in log.mechanisms.values() if m.swerve is not None})
+    if not drives:
+        raise RecordingError(
+            str(path),
+            "holds no swerve drive: no two modules with drive entries such as Drive/Module0/DriveAppliedVolts "
+            "and Drive/Module0/DriveVelocityRadPerSec",
+        )
+    if len(drives) > 1:
+        raise RecordingError(str(path), f"holds several swerve drives ({', '.join(drives)}); expected one")
+    modules = sorted((m for m in log.mechanisms.values() if m.swerve == drives[0]), key=lambda m: m.module or "")
+    return {m.module or m.name: _from_log(log, m, angle_units, all_rows) for m in modules}
+
+
+@dataclass(frozen=True)
+class LogContents:
+    """What :func:`list_mechanisms` found: analysable mechanisms, the rest, and the enabled entry."""
+
+    path: str
+    mechanisms: tuple[MechanismEntries, ...]
+    incomplete: dict[str, list[str]]
+    enabled_entry: str | None
+    enabled_s: float
+    rows: dict[str, int]
+
+
+def list_mechanisms(path: str | Path) -> LogContents:
+    """Every mechanism (and swerve module) a ``.wpilog`` holds, with its entries and units."""
+    kind, _payload = _open(path)
+    if kind != "wpilog":
+        raise RecordingError(str(path), "--list-mechanisms reads a .wpilog (a SysId JSON or CSV holds one mechanism)")
+    log = _read_wpilog(path, None)
+    rows = {name: len(log.series[m.entries["velocity"]][0]) for name, m in log.mechanisms.items()}
+    enabled_s = 0.0
+    if log.enabled is not None and log.enabled[0].size:
+        t, on = log.enabled
+        end = max([t[-1]] + [float(s[0][-1]) for s in log.series.values() if s[0].size])
+        edges = np.append(t, end)
+        enabled_s = float(np.sum(np.diff(edges)[on > 0.5]))
+    return LogContents(
+        path=str(path),
+        mechanisms=tuple(log.mechanisms[name] for name in sorted(log.mechanisms)),
+        incomplete=dict(sorted(log.incomplete.items())),
+        enabled_entry=log.enabled_entry,
+        enabled_s=enabled_s,
+        rows=rows,
+    )
 
 
 # --- format detection ---------------------------------------------------------------------------
@@ -304,25 +444,67 @@ def _from_sysid(path: str | Path, doc: dict, mechanism: str | None, side: str | 
 
 # --- CSV ----------------------------------------------------------------------------------------
 
-_CSV_REQUIRED = ("time", "voltage", "position", "velocity")
-_CSV_OPTIONAL = ("current", "battery_voltage")
+_CSV_EXPECTED = "a time, a voltage and a velocity column (e.g. time,voltage,position,velocity)"
+_TIME_UNITS = {"s": 1.0, "sec": 1.0, "seconds": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6}
 
 
-def _from_csv(path: str | Path, text: str, mechanism: str | None) -> MechanismRecording:
+def _column_role(header: str) -> tuple[str | None, str]:
+    """A CSV column's role (``time``, ``voltage``, ``battery``, ``velocity``, ``position``,
+    ``current``; ``None``: not one of ours) and its unit text (in brackets, or after the words)."""
+    text = header.strip().lower()
+    bracket = re.search(r"[\(\[]([^\)\]]*)[\)\]]", text)
+    unit = bracket.group(1).strip() if bracket else ""
+    words = re.sub(r"[\(\[][^\)\]]*[\)\]]", " ", text)
+    words = re.sub(r"[_\-]", " ", words)
+    if re.search(r"\b(time|timestamp|t)\b", words):
+        return "time", unit
+    if "battery" in words or "bus volt" in words or "supply volt" in words:
+        return "battery", unit
+    if "volt" in words or unit == "v":
+        return "voltage", unit
+    if "current" in words or "amps" in words or unit == "a":
+        return "current", unit
+    if re.search(r"velocity|speed|\brate\b|\bomega\b", words):
+        return "velocity", unit or words
+    if re.search(r"position|angle|distance|displacement|\btheta\b", words):
+        return "position", unit or words
+    return None, unit
+
+
+def _from_csv(path: str | Path, text: str, mechanism: str | None, angle_units: str | None) -> MechanismRecording:
     reader = csv.reader(text.splitlines())
     header = next(reader, None)
     if header is None:
-        raise RecordingError(str(path), "is empty (expected a header row time,voltage,position,velocity)")
-    names = [h.strip().lower() for h in header]
-    missing = [c for c in _CSV_REQUIRED if c not in names]
+        raise RecordingError(str(path), f"is empty (expected a header row with {_CSV_EXPECTED})")
+    roles: dict[str, tuple[int, str]] = {}
+    for i, name in enumerate(header):
+        role, unit = _column_role(name)
+        if role is None:
+            continue
+        if role in roles:
+            raise RecordingError(
+                str(path),
+                f"CSV columns {header[roles[role][0]].strip()!r} and {name.strip()!r} both look like the {role}; "
+                "rename one",
+            )
+        roles[role] = (i, unit)
+    missing = [r for r in ("time", "voltage", "velocity") if r not in roles]
     if missing:
         raise RecordingError(
             str(path),
-            f"CSV header lacks {', '.join(missing)} (expected time,voltage,position,velocity[,current], "
-            f"got {','.join(h.strip() for h in header)})",
+            f"CSV header lacks {', '.join(missing)} (expected {_CSV_EXPECTED}, got {','.join(h.strip() for h in header)})",
         )
-    wanted = list(_CSV_REQUIRED) + [c for c in _CSV_OPTIONAL if c in names]
-    index = [names.index(c) for c in wanted]
+    time_unit = roles["time"][1]
+    if time_unit and time_unit not in _TIME_UNITS:
+        raise RecordingError(str(path), f"time column unit {time_unit!r} is not s, ms or us")
+    v_unit = velocity_unit(roles["velocity"][1]) if roles["velocity"][1] else None
+    p_unit = position_unit(roles["position"][1]) if "position" in roles and roles["position"][1] else None
+    if v_unit and p_unit and v_unit.si_unit != p_unit.si_unit:
+        raise RecordingError(
+            str(path), f"velocity is in {v_unit.recorded} but position in {p_unit.recorded}; expected one kind of unit"
+        )
+    wanted = [r for r in ("time", "voltage", "velocity", "position", "current", "battery") if r in roles]
+    index = [roles[r][0] for r in wanted]
     rows: list[list[float]] = []
     dropped = 0
     last_t = -math.inf
@@ -343,151 +525,320 @@ def _from_csv(path: str | Path, text: str, mechanism: str | None) -> MechanismRe
         raise RecordingError(str(path), f"has {len(rows)} usable data rows, expected at least 2")
     data = np.asarray(rows, dtype=float)
     column = {name: data[:, k].copy() for k, name in enumerate(wanted)}
+    units, v_factor, p_factor = _resolve_units(v_unit, p_unit, angle_units)
     return MechanismRecording(
         name=mechanism or Path(path).stem,
-        time_s=column["time"],
+        time_s=column["time"] * _TIME_UNITS.get(time_unit, 1.0),
         voltage_v=column["voltage"],
-        position=column["position"],
-        velocity=column["velocity"],
+        position=column["position"] * p_factor if "position" in column else None,
+        velocity=column["velocity"] * v_factor,
         current_a=column.get("current"),
-        battery_v=column.get("battery_voltage"),
-        units="units",
+        battery_v=column.get("battery"),
+        units=units,
         segments=(("all", 0, data.shape[0]),),
         side=None,
         source=str(path),
         dropped_rows=dropped,
+        entries={role: header[i].strip() for role, (i, _) in roles.items()},
     )
+
+
+def _resolve_units(
+    v_unit: UnitScale | None, p_unit: UnitScale | None, angle_units: str | None
+) -> tuple[str, float, float]:
+    """``(units, velocity factor, position factor)``: named units to SI, else ``angle_units``."""
+    if angle_units is not None and angle_units not in ANGLE_UNITS:
+        raise ValueError(f"angle_units: expected one of {', '.join(ANGLE_UNITS)}, got {angle_units!r}")
+    known = v_unit or p_unit
+    if known is None:
+        if angle_units is None:
+            return UNKNOWN_UNITS, 1.0, 1.0
+        return "rad", ANGLE_UNITS[angle_units], ANGLE_UNITS[angle_units]
+    v_factor = v_unit.factor if v_unit else p_unit.factor  # type: ignore[union-attr]
+    p_factor = p_unit.factor if p_unit else v_unit.factor  # type: ignore[union-attr]
+    return known.si_unit, v_factor, p_factor
 
 
 # --- WPILib DataLog -----------------------------------------------------------------------------
 
 
-def _from_wpilog(path: str | Path, mechanism: str | None) -> MechanismRecording:
+@dataclass
+class _Log:
+    """The entries of one DataLog this reader uses: ``series[name] = (t_s, values)``."""
+
+    path: str
+    series: dict[str, tuple[np.ndarray, np.ndarray]]
+    dropped: dict[str, int]
+    mechanisms: dict[str, MechanismEntries]
+    incomplete: dict[str, list[str]]
+    enabled: tuple[np.ndarray, np.ndarray] | None
+    enabled_entry: str | None
+    battery: str | None
+
+
+def _read_wpilog(path: str | Path, overrides: dict[str, str] | None) -> _Log:
+    """One pass over the file, keeping the entries that can be a mechanism's signal."""
     from wpiutil.log import DataLogReader  # only this format needs wpiutil
 
     reader = DataLogReader(str(path))
     if not reader.isValid():
         raise RecordingError(str(path), "is not a valid WPILib DataLog (bad header)")
-    entries: dict[int, tuple[str, str]] = {}  # id -> (normalised name, type)
-    values: dict[int, list[tuple[int, float]]] = {}
+    override_names = {strip_entry_prefixes(n) for n in (overrides or {}).values() if n}
+    wanted: dict[int, tuple[str, str]] = {}  # entry id -> (normalised name, type)
+    points: dict[int, list[tuple[int, float]]] = {}
     for record in reader:
         if record.isStart():
             start = record.getStartData()
-            entries[start.entry] = (strip_entry_prefixes(start.name), start.type)
-            values.setdefault(start.entry, [])
+            name = strip_entry_prefixes(start.name)
+            kind = start.type
+            if kind == "boolean" and name in ENABLED_ENTRIES:
+                pass
+            elif kind in _NUMERIC_LOG_TYPES or kind == "double[]":
+                if not (name in BATTERY_ENTRIES or name in override_names or parse_signal_name(name)):
+                    continue
+                if kind == "double[]" and (parse_signal_name(name) or _NO_SIGNAL).signal != "current" \
+                        and name not in override_names:
+                    continue
+            else:
+                continue
+            wanted[start.entry] = (name, kind)
+            points.setdefault(start.entry, [])
             continue
         if record.isControl():
             continue
         entry_id = record.getEntry()
-        info = entries.get(entry_id)
-        if info is None or not _wanted_name(info[0]) or info[1] not in _NUMERIC_LOG_TYPES:
+        info = wanted.get(entry_id)
+        if info is None:
             continue
+        kind = info[1]
         try:
-            if info[1] == "double":
+            if kind == "double":
                 value = record.getDouble()
-            elif info[1] == "float":
+            elif kind == "float":
                 value = record.getFloat()
-            else:
+            elif kind == "int64":
                 value = float(record.getInteger())
+            elif kind == "boolean":
+                value = 1.0 if record.getBoolean() else 0.0
+            else:
+                value = float(sum(record.getDoubleArray()))
         except (TypeError, ValueError, RuntimeError):
             continue
-        values[entry_id].append((record.getTimestamp(), value))
+        points[entry_id].append((record.getTimestamp(), value))
 
-    by_name: dict[str, tuple[int, str]] = {}
-    for entry_id, (name, log_type) in entries.items():
-        if not _wanted_name(name):
-            continue
-        # The same signal under two prefixes: keep the one with more values.
-        if name not in by_name or len(values[entry_id]) > len(values[by_name[name][0]]):
-            by_name[name] = (entry_id, log_type)
+    # The same signal under two prefixes (NT and the file): keep the one with more values.
+    best: dict[str, int] = {}
+    for entry_id, (name, _kind) in wanted.items():
+        if name not in best or len(points[entry_id]) > len(points[best[name]]):
+            best[name] = entry_id
+    series: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    dropped: dict[str, int] = {}
+    for name, entry_id in best.items():
+        t_s, v, bad = _clean_series(points[entry_id])
+        series[name] = (t_s, v)
+        dropped[name] = bad
+    numeric = [n for n in series if wanted[best[n]][1] != "boolean" and series[n][0].size]
+    mechanisms, incomplete = discover_mechanisms(numeric)
+    enabled_entry = next((n for n in ENABLED_ENTRIES if n in series and series[n][0].size), None)
+    battery = next((n for n in BATTERY_ENTRIES if n in series and series[n][0].size), None)
+    return _Log(
+        path=str(path),
+        series=series,
+        dropped=dropped,
+        mechanisms=mechanisms,
+        incomplete=incomplete,
+        enabled=series[enabled_entry] if enabled_entry else None,
+        enabled_entry=enabled_entry,
+        battery=battery,
+    )
 
-    name = _choose_mechanism(path, by_name, mechanism)
+
+class _NoSignal:
+    signal = ""
+
+
+_NO_SIGNAL = _NoSignal()
+
+
+def _choose_mechanism(log: _Log, mechanism: str | None, overrides: dict[str, str] | None) -> MechanismEntries:
+    """The mechanism named (or the only one), with any entries given outright put in its place."""
+    overrides = {k: v for k, v in (overrides or {}).items() if v}
+    for signal, name in overrides.items():
+        if signal not in _ENTRY_SIGNALS:
+            raise ValueError(f"entries: unknown signal {signal!r}, expected one of {', '.join(_ENTRY_SIGNALS)}")
+        if strip_entry_prefixes(name) not in log.series or not log.series[strip_entry_prefixes(name)][0].size:
+            raise RecordingError(log.path, f"--{signal}-entry {name}: no such numeric entry with values in the log")
+    base: MechanismEntries | None = None
+    if mechanism or not ("voltage" in overrides and "velocity" in overrides):
+        base = _find_mechanism(log, mechanism, overrides)
+    if base is None:
+        base = MechanismEntries(mechanism or _name_from_entry(overrides["velocity"]), {}, {})
+    entries = dict(base.entries)
+    units = dict(base.units)
+    for signal, name in overrides.items():
+        normalised = strip_entry_prefixes(name)
+        entries[signal] = normalised
+        if signal in ("velocity", "position"):
+            leaf = normalised.rsplit("/", 1)[-1]
+            units[signal] = velocity_unit(leaf) if signal == "velocity" else position_unit(leaf)
+    chosen = MechanismEntries(base.name, entries, units, base.module, base.swerve)
+    conflict = chosen.unit_conflict()
+    if conflict:
+        raise RecordingError(log.path, conflict)
+    return chosen
+
+
+def _name_from_entry(entry: str) -> str:
+    parsed = parse_signal_name(strip_entry_prefixes(entry))
+    return parsed.mechanism if parsed else strip_entry_prefixes(entry).strip("/").rsplit("/", 1)[0] or "Mechanism"
+
+
+def _find_mechanism(log: _Log, mechanism: str | None, overrides: dict[str, str]) -> MechanismEntries | None:
+    names = sorted(log.mechanisms)
+    if mechanism:
+        wanted = mechanism.strip("/")
+        if wanted in log.mechanisms:
+            return log.mechanisms[wanted]
+        parts = wanted.split("/")
+        matches = [n for n in names if n.split("/")[-len(parts):] == parts]
+        if not matches:
+            matches = [n for n in names if wanted in n.split("/")]
+        if len(matches) == 1:
+            return log.mechanisms[matches[0]]
+        if len(matches) > 1:
+            raise RecordingError(log.path, f"--mechanism {mechanism} matches {', '.join(matches)}; give the full name")
+        if overrides:
+            return None
+        partial = log.incomplete.get(wanted)
+        lacking = "/NAME/Voltage (or AppliedVolts) and /NAME/Velocity (or VelocityRadPerSec ...)"
+        if partial is not None:
+            raise RecordingError(
+                log.path,
+                f"mechanism {mechanism} has only {', '.join(partial)} entries; expected a voltage and a velocity "
+                f"({lacking.replace('NAME', wanted)}), or name them with --voltage-entry and --velocity-entry",
+            )
+        raise RecordingError(
+            log.path,
+            f"mechanism {mechanism} lacks {lacking.replace('NAME', wanted)}"
+            + (f"; the log holds {', '.join(names)}" if names else ""),
+        )
+    if not names:
+        raise RecordingError(
+            log.path,
+            "holds no mechanism: no NAME has both a voltage entry (/NAME/Voltage or NAME/AppliedVolts) and a "
+            "velocity entry (/NAME/Velocity or NAME/VelocityRadPerSec ...); name them with --voltage-entry and "
+            "--velocity-entry",
+        )
+    if len(names) > 1:
+        raise RecordingError(
+            log.path, f"holds several mechanisms ({', '.join(names)}); choose one with --mechanism"
+        )
+    return log.mechanisms[names[0]]
+
+
+def _from_log(log: _Log, mech: MechanismEntries, angle_units: str | None, all_rows: bool) -> MechanismRecording:
     signals: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     dropped = 0
-    for signal in ("Voltage", "Velocity", "Position", "Current"):
-        key = f"/{name}/{signal}"
-        found = _find_suffix(by_name, key)
-        if found is None:
+    for signal in _ENTRY_SIGNALS:
+        name = mech.entries.get(signal)
+        if name is None:
             continue
-        entry_id, log_type = by_name[found]
-        if log_type not in _NUMERIC_LOG_TYPES:
-            raise RecordingError(str(path), f"entry {found} is {log_type}, expected double")
-        t_s, v, bad = _clean_series(values[entry_id])
-        dropped += bad
-        signals[signal] = (t_s, v)
-    battery = _find_suffix(by_name, "/Power/BatteryVoltage")
-    if battery is not None and by_name[battery][1] in _NUMERIC_LOG_TYPES:
-        t_s, v, bad = _clean_series(values[by_name[battery][0]])
-        dropped += bad
-        if t_s.size:
-            signals["Battery"] = (t_s, v)
-    for required in ("Voltage", "Velocity", "Position"):
+        signals[signal] = log.series[name]
+        dropped += log.dropped.get(name, 0)
+    if log.battery is not None:
+        signals["battery"] = log.series[log.battery]
+    for required in ("voltage", "velocity"):
         if required not in signals or signals[required][0].size == 0:
-            raise RecordingError(str(path), f"mechanism {name} has no finite values in its {required} entry")
-
-    base_t = signals["Velocity"][0]
+            raise RecordingError(log.path, f"mechanism {mech.name} has no finite values in its {required} entry")
+    base_t = signals["velocity"][0]
     first = max(series[0][0] for series in signals.values())
     base_t = base_t[base_t >= first]
     if base_t.size < 2:
         raise RecordingError(
-            str(path), f"mechanism {name} has {base_t.size} rows once every signal has arrived, expected at least 2"
+            log.path, f"mechanism {mech.name} has {base_t.size} rows once every signal has arrived, expected at least 2"
         )
     aligned = {signal: _hold(series, base_t) for signal, series in signals.items()}
-    return MechanismRecording(
-        name=name,
-        time_s=base_t,
-        voltage_v=aligned["Voltage"],
-        position=aligned["Position"],
-        velocity=aligned["Velocity"],
-        current_a=aligned.get("Current"),
-        battery_v=aligned.get("Battery"),
-        units="units",
-        segments=(("all", 0, int(base_t.size)),),
-        side=None,
-        source=str(path),
-        dropped_rows=dropped,
-    )
-
-
-def _wanted_name(name: str) -> bool:
-    return name.endswith(("/Voltage", "/Velocity", "/Position", "/Current", "/Power/BatteryVoltage"))
-
-
-def _find_suffix(by_name: dict[str, tuple[int, str]], suffix: str) -> str | None:
-    matches = sorted(n for n in by_name if n.endswith(suffix))
-    if not matches:
-        return None
-    # Prefer the shortest name: "/Elevator/Voltage" over "/Sim/Elevator/Voltage".
-    return min(matches, key=len)
-
-
-def _choose_mechanism(path: str | Path, by_name: dict[str, tuple[int, str]], mechanism: str | None) -> str:
-    if mechanism:
-        needed = [s for s in ("Voltage", "Velocity", "Position") if _find_suffix(by_name, f"/{mechanism}/{s}") is None]
-        if needed:
+    try:
+        units, v_factor, p_factor = _resolve_units(mech.units.get("velocity"), mech.units.get("position"), angle_units)
+    except ValueError as exc:
+        raise RecordingError(log.path, str(exc)) from None
+    velocity = aligned["velocity"] * v_factor
+    position = aligned["position"] * p_factor if "position" in aligned else None
+    if log.enabled is not None and not all_rows:
+        enabled = _hold(log.enabled, base_t, before=0.0) > 0.5
+        segments = _active_segments(base_t, aligned["voltage"], velocity, enabled)
+        if not segments:
             raise RecordingError(
-                str(path),
-                f"mechanism {mechanism} lacks {', '.join(f'/{mechanism}/{s}' for s in needed)} "
-                "(expected Voltage, Velocity and Position entries)",
+                log.path,
+                f"mechanism {mech.name}: no enabled stretch with motion of at least {MIN_SEGMENT_S:g} s "
+                f"({log.enabled_entry} is true for {int(enabled.sum())} of {base_t.size} rows); "
+                "--all-rows analyses every row",
             )
-        return mechanism
-    candidates = sorted(
-        {
-            n.rsplit("/", 2)[-2]
-            for n in by_name
-            if n.endswith("/Voltage")
-            and all(_find_suffix(by_name, f"/{n.rsplit('/', 2)[-2]}/{s}") for s in ("Velocity", "Position"))
-        }
+    else:
+        segments = [(f"all", 0, int(base_t.size))]
+    keep = np.concatenate([np.arange(a, b) for _, a, b in segments])
+    out_segments, offset = [], 0
+    for name, a, b in segments:
+        out_segments.append((name, offset, offset + b - a))
+        offset += b - a
+
+    def pick(values: np.ndarray | None) -> np.ndarray | None:
+        return None if values is None else values[keep]
+
+    return MechanismRecording(
+        name=mech.name,
+        time_s=base_t[keep],
+        voltage_v=aligned["voltage"][keep],
+        position=pick(position),
+        velocity=velocity[keep],
+        current_a=pick(aligned.get("current")),
+        battery_v=pick(aligned.get("battery")),
+        units=units,
+        segments=tuple(out_segments),
+        side=None,
+        source=log.path,
+        dropped_rows=dropped,
+        entries=dict(mech.entries),
+        module=mech.module,
     )
-    if not candidates:
-        raise RecordingError(
-            str(path), "holds no mechanism: no NAME has all of /NAME/Voltage, /NAME/Velocity and /NAME/Position"
-        )
-    if len(candidates) > 1:
-        raise RecordingError(
-            str(path), f"holds several mechanisms ({', '.join(candidates)}); choose one with --mechanism"
-        )
-    return candidates[0]
+
+
+def _active_segments(
+    t_s: np.ndarray, voltage_v: np.ndarray, velocity: np.ndarray, enabled: np.ndarray
+) -> list[tuple[str, int, int]]:
+    """Enabled stretches with their long rests cut out, as ``(name, start, stop)`` row ranges."""
+    moving_v = velocity[enabled]
+    if moving_v.size >= 3:
+        d = np.diff(moving_v)
+        noise = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / math.sqrt(2.0)
+        peak = float(np.max(np.abs(moving_v)))
+    else:
+        noise, peak = 0.0, 0.0
+    still_speed = max(4.0 * noise, 0.01 * peak)
+    rest = enabled & (np.abs(voltage_v) <= REST_VOLTAGE_V) & (np.abs(velocity) <= still_speed)
+    active = enabled.copy()
+    dt = float(np.median(np.diff(t_s))) if t_s.size > 1 else 0.02
+    pad = max(1, int(round(REST_PAD_S / dt))) if dt > 0 else 1
+    for a, b in _runs(rest):
+        if t_s[b - 1] - t_s[a] >= REST_MIN_S:
+            lo = a + pad if a > 0 and enabled[a - 1] else a
+            hi = b - pad if b < rest.size and enabled[b] else b
+            if hi > lo:
+                active[lo:hi] = False
+    segments = []
+    for a, b in _runs(active):
+        if t_s[b - 1] - t_s[a] >= MIN_SEGMENT_S and not np.all(rest[a:b]):
+            segments.append((f"enabled {t_s[a]:.1f}-{t_s[b - 1]:.1f} s", a, b))
+    return segments
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """``(start, stop)`` of each run of True."""
+    if mask.size == 0:
+        return []
+    padded = np.concatenate([[False], mask, [False]]).astype(np.int8)
+    edges = np.flatnonzero(np.diff(padded))
+    return list(zip(edges[::2].tolist(), edges[1::2].tolist()))
 
 
 def _clean_series(points: list[tuple[int, float]]) -> tuple[np.ndarray, np.ndarray, int]:
@@ -501,11 +852,14 @@ def _clean_series(points: list[tuple[int, float]]) -> tuple[np.ndarray, np.ndarr
     return arr[finite, 0] * 1e-6, arr[finite, 1], int((~finite).sum())
 
 
-def _hold(series: tuple[np.ndarray, np.ndarray], at_t_s: np.ndarray) -> np.ndarray:
-    """The latest value at or before each time (sample and hold)."""
+def _hold(series: tuple[np.ndarray, np.ndarray], at_t_s: np.ndarray, before: float | None = None) -> np.ndarray:
+    """The latest value at or before each time (sample and hold); ``before`` ahead of the first."""
     t_s, v = series
     index = np.searchsorted(t_s, at_t_s, side="right") - 1
-    return v[np.clip(index, 0, None)]
+    out = v[np.clip(index, 0, None)]
+    if before is not None:
+        out = np.where(index < 0, before, out)
+    return out
 
 
 def _is_finite_number(value: Any) -> bool:
