@@ -1,6 +1,7 @@
 """``physics-core identify LOG``: feedforward gains (and battery resistance) from a recording.
 
-Reads a ``.wpilog``, a WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) the way
+Reads a ``.wpilog`` (our entry names or AdvantageKit's; a match log's enabled stretches only), a
+WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) the way
 SysId does, and prints them with their uncertainty, whether each is pinned down, and the fit
 quality SysId users know. Gains are in volts per the recording's units; for a SysId file in radians
 that is V/(rad/s) and V/(rad/s^2), and the V per rotation/s figures are printed beside them. A
@@ -19,8 +20,11 @@ import sys
 from typing import Any
 
 from physics_core.adapters.recordings.mechanism_log import (
+    ANGLE_UNITS,
+    MechanismRecording,
     RecordingError,
     load_mechanism_recordings,
+    with_kind_units,
 )
 from physics_core.identification.offline import (
     KINDS,
@@ -36,8 +40,15 @@ EXIT_USAGE = 2
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("log", metavar="LOG", help="a .wpilog, a WPILib SysId JSON or a CSV (time,voltage,position,velocity[,current])")
-    parser.add_argument("--mechanism", metavar="NAME", help="the mechanism in a .wpilog (entries /NAME/Voltage, /NAME/Velocity, /NAME/Position)")
+    parser.add_argument("log", metavar="LOG", help="a .wpilog, a WPILib SysId JSON or a CSV (time, voltage, velocity[, position, current] columns)")
+    parser.add_argument("--mechanism", metavar="NAME",
+                        help="the mechanism in a .wpilog (entries /NAME/Voltage, /NAME/Velocity ... or AdvantageKit's "
+                             "NAME/AppliedVolts, NAME/VelocityRadPerSec ...); see mismatch --list-mechanisms")
+    for signal in ("voltage", "velocity", "position", "current"):
+        parser.add_argument(f"--{signal}-entry", metavar="ENTRY",
+                            help=f"the {signal} entry of a .wpilog, named outright (unit read from the name)")
+    parser.add_argument("--all-rows", action="store_true",
+                        help="a match log: keep disabled rows and rests (default: enabled stretches only)")
     parser.add_argument("--json", metavar="OUT", help="also write the result as JSON to OUT")
     parser.add_argument(
         "--kind",
@@ -53,9 +64,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--angle-units",
-        choices=("rad", "deg"),
-        help="an arm's position units; default: the SysId file's, degrees for a .wpilog "
-        "(Catalyst publishes degrees), radians for a CSV",
+        choices=sorted(ANGLE_UNITS),
+        help="the angle unit of entries or columns whose names do not say (converted to rad); default for an "
+        "arm: the SysId file's, degrees for a .wpilog (Catalyst publishes degrees), radians for a CSV",
     )
 
 
@@ -71,16 +82,29 @@ def _kind_of(records, requested: str | None) -> str:
     return "simple"
 
 
-def _angle_scale(records, path: str, requested: str | None) -> float:
-    units = requested
-    if units is None:
-        if records[0].units in ("rad", "deg"):
-            units = records[0].units
-        elif records[0].units == "rot":
-            return 2.0 * math.pi
-        else:
-            units = "deg" if path.lower().endswith(".wpilog") else "rad"
-    return math.pi / 180.0 if units == "deg" else 1.0
+def _angle_scale(records) -> float:
+    """Radians per position unit, for an arm's gravity term."""
+    return ANGLE_UNITS.get(records[0].units, 1.0)
+
+
+def _ready(records: tuple[MechanismRecording, ...], kind: str, path: str) -> tuple[tuple[MechanismRecording, ...], list[str]]:
+    """Units for recordings whose names did not say them, and a position where one is missing
+    (the velocity's integral; an arm needs its real angle: ``ValueError``)."""
+    arm_units = "deg" if path.lower().endswith(".wpilog") else "rad"
+    out, notes = [], []
+    for rec in records:
+        rec, note = with_kind_units(rec, kind, arm_units)
+        if note:
+            notes.append(note)
+        if rec.position is None:
+            if kind == "arm":
+                raise ValueError(
+                    f"{path}: {rec.name} has no position, and an arm's gravity depends on its angle; log the "
+                    "position (PositionRad, PositionDeg ...) or name it with --position-entry"
+                )
+            rec = rec.with_position_from_velocity()
+        out.append(rec)
+    return tuple(out), notes
 
 
 def _fit_as_json(fit: FeedforwardFit) -> dict[str, Any]:
@@ -141,9 +165,13 @@ def _quality_line(fit: FeedforwardFit, indent: str = "  ") -> str:
 
 def run(args: argparse.Namespace) -> int:
     path = str(args.log)
+    entries = {signal: getattr(args, f"{signal}_entry") for signal in ("voltage", "velocity", "position", "current")}
     try:
-        records = load_mechanism_recordings(path, args.mechanism)
-    except RecordingError as exc:
+        records = load_mechanism_recordings(path, args.mechanism, entries=entries, angle_units=args.angle_units,
+                                            all_rows=args.all_rows)
+        kind = "simple" if len(records) == 2 and all(r.side for r in records) else _kind_of(records, args.kind)
+        records, notes = _ready(records, kind, path)
+    except (RecordingError, ValueError) as exc:
         print(f"physics-core identify: {exc}", file=sys.stderr)
         return EXIT_USAGE
     if args.motion_floor is not None and not (args.motion_floor >= 0.0 and math.isfinite(args.motion_floor)):
@@ -153,10 +181,7 @@ def run(args: argparse.Namespace) -> int:
     if len(records) == 2 and all(r.side for r in records):
         fit = fit_drivetrain(records, args.motion_floor, name=args.mechanism)
     else:
-        kind = _kind_of(records, args.kind)
-        fit = fit_feedforward(
-            records, kind, args.motion_floor, _angle_scale(records, path, args.angle_units), name=args.mechanism
-        )
+        fit = fit_feedforward(records, kind, args.motion_floor, _angle_scale(records), name=args.mechanism)
 
     result = _fit_as_json(fit)
     if fit.sides:
@@ -173,6 +198,8 @@ def run(args: argparse.Namespace) -> int:
             "note": battery.note,
         }
 
+    for note in notes:
+        print(note)
     floor_text = f"{fit.motion_floor:g} {fit.units}/s"
     scope = "both sides together" if fit.sides else fit.kind
     print(f"{fit.mechanism} ({scope}, {fit.sample_count} samples faster than {floor_text}), from {path}")

@@ -21,13 +21,13 @@ import numpy as np
 
 from physics_core.adapters.recordings.mechanism_log import (
     ANGLE_UNITS,
-    UNKNOWN_UNITS,
     LogContents,
     MechanismRecording,
     RecordingError,
     list_mechanisms,
     load_mechanism_recordings,
     load_swerve_recordings,
+    with_kind_units,
 )
 from physics_core.mismatch.analysis import analyse
 from physics_core.mismatch.baseline import (
@@ -107,19 +107,6 @@ def _kind_from_name(name: str) -> str:
     return "simple"
 
 
-def _resolved_units(rec: MechanismRecording, kind: str) -> tuple[MechanismRecording, str | None]:
-    """Units for a recording whose names did not say them: an arm's degrees (converted to rad) and an
-    elevator's metres, as Catalyst publishes them; else left unknown, with a note to print."""
-    if rec.units != UNKNOWN_UNITS:
-        return rec, None
-    if kind == "arm":
-        return rec.with_units("rad", _ANGLE_RAD_PER_UNIT["deg"]), None
-    if kind == "elevator":
-        return rec.with_units("m", 1.0), None
-    return rec, (f"note: {rec.name}'s entries do not name their unit, so figures are per recorded unit; "
-                 "name it in the entry (VelocityRadPerSec, VelocityRPM ...) or give --angle-units")
-
-
 def _to_data(recordings: tuple[MechanismRecording, ...], side: str, kind: str | None,
              angle_units: str | None, name: str | None, notes: list[str] | None = None) -> MechanismData:
     """Pick or pool drivetrain sides, and turn a recording into the analysis's plain arrays.
@@ -133,7 +120,7 @@ def _to_data(recordings: tuple[MechanismRecording, ...], side: str, kind: str | 
     inferred = kind or ("drivetrain" if first.side is not None else _kind_from_name(name or first.name))
     resolved = []
     for rec in recordings:
-        rec, note = _resolved_units(rec, inferred)
+        rec, note = with_kind_units(rec, inferred)
         if note and notes is not None and note not in notes:
             notes.append(note)
         if rec.position is None:

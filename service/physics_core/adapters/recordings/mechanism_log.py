@@ -88,6 +88,7 @@ __all__ = [
     "load_mechanism_recordings",
     "load_swerve_recordings",
     "strip_entry_prefixes",
+    "with_kind_units",
 ]
 
 #: The SysId 2022-2023 test names: quasistatic (slow ramp) and dynamic (step), each way.
@@ -191,6 +192,20 @@ class MechanismRecording:
             if stop - start >= 2:
                 position[start + 1 : stop] = np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))
         return replace(self, position=position)
+
+
+def with_kind_units(rec: MechanismRecording, kind: str, arm_units: str = "deg") -> tuple[MechanismRecording, str | None]:
+    """A recording whose names did not say its units, given the ones Catalyst publishes for its kind:
+    an arm's angle in ``arm_units`` (degrees, converted to rad), an elevator's metres. Any other kind
+    keeps :data:`UNKNOWN_UNITS` and comes back with a one-line note saying so (else ``None``)."""
+    if rec.units != UNKNOWN_UNITS:
+        return rec, None
+    if kind == "arm":
+        return rec.with_units("rad", ANGLE_UNITS[arm_units]), None
+    if kind == "elevator":
+        return rec.with_units("m", 1.0), None
+    return rec, (f"note: {rec.name}'s entries do not name their unit, so figures are per recorded unit; "
+                 "name it in the entry (VelocityRadPerSec, VelocityRPM ...) or give --angle-units")
 
 
 def strip_entry_prefixes(entry_name: str) -> str:
@@ -457,7 +472,8 @@ def _column_role(header: str) -> tuple[str | None, str]:
     words = re.sub(r"[\(\[][^\)\]]*[\)\]]", " ", text)
     words = re.sub(r"[_\-]", " ", words)
     if re.search(r"\b(time|timestamp|t)\b", words):
-        return "time", unit
+        last = words.split()[-1]
+        return "time", unit or (last if last in _TIME_UNITS else "")
     if "battery" in words or "bus volt" in words or "supply volt" in words:
         return "battery", unit
     if "volt" in words or unit == "v":
@@ -703,6 +719,10 @@ def _find_mechanism(log: _Log, mechanism: str | None, overrides: dict[str, str])
         matches = [n for n in names if n.split("/")[-len(parts):] == parts]
         if not matches:
             matches = [n for n in names if wanted in n.split("/")]
+            # "Module1" is that swerve module's drive motor rather than its turn motor.
+            modules = [n for n in matches if log.mechanisms[n].module == wanted]
+            if len(modules) == 1:
+                matches = modules
         if len(matches) == 1:
             return log.mechanisms[matches[0]]
         if len(matches) > 1:

@@ -1,0 +1,94 @@
+"""An AdvantageKit-format swerve match log (written with our writer) analysed end to end, no mapping flags.
+
+A 150 s match at 50 Hz: auto and teleop enabled, the robot still and disabled around them, rests
+while enabled; every module's drive motor follows trapezoidal speed profiles in closed loop. In the
+real log module 2 has 0.3 V more friction than the simulation (and the other three) have.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from physics_core.tools.cli import main
+
+from ._practice import practice
+
+
+@pytest.fixture(scope="module")
+def match_logs(tmp_path_factory):
+    plants = [practice.SIM_MODULE] * practice.MODULES
+    plants[2] = practice.DrivePlant(kS=practice.SIM_MODULE.kS + 0.3)
+    return practice.swerve_pair(tmp_path_factory.mktemp("match"), plants, 150.0, seed=3, match=True)
+
+
+@pytest.fixture(scope="module")
+def control_logs(tmp_path_factory):
+    plants = [practice.SIM_MODULE] * practice.MODULES
+    return practice.swerve_pair(tmp_path_factory.mktemp("control"), plants, 150.0, seed=11, match=True)
+
+
+def test_swerve_sim_against_real_names_module_2_and_its_friction(match_logs, capsys, tmp_path):
+    sim, real = match_logs
+    out = tmp_path / "swerve.json"
+    assert main(["mismatch", "--swerve", "--sim", str(sim), "--real", str(real), "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "Module2 differs: friction 0.3" in text, text
+    assert "rad/s" in text and "units/s" not in text
+    doc = json.loads(out.read_text())
+    assert [m["mechanism"] for m in doc["modules"]] == ["Module0", "Module1", "Module2", "Module3"]
+    summary = {row["module"]: row for row in doc["summary"]}
+    assert [name for name, row in summary.items() if row["differs"]] == ["Module2"]
+    assert summary["Module2"]["description"].startswith("friction 0.3")
+    module2 = doc["modules"][2]
+    friction = [f for f in module2["findings"] if f["effect"] == "coulomb_friction"]
+    assert friction and friction[0]["parameters"]["kS"] == pytest.approx(0.3, rel=0.15)
+    for other in (0, 1, 3):  # the same physics as the simulation: nothing to find
+        assert doc["modules"][other]["findings"] == [], doc["modules"][other]["findings"]
+
+
+def test_swerve_real_log_against_a_baseline_names_module_2(match_logs, capsys):
+    _sim, real = match_logs
+    code = main(["mismatch", "--swerve", "--baseline", "kS=0.1,kV=0.125,kA=0.01", "--real", str(real), "--json", "-"])
+    assert code == 0
+    doc = json.loads(capsys.readouterr().out)
+    differing = [row for row in doc["summary"] if row["differs"]]
+    assert [row["module"] for row in differing] == ["Module2"]
+    assert "friction 0.3" in differing[0]["description"]
+
+
+def test_swerve_control_with_nothing_missing_names_no_module(control_logs, capsys):
+    sim, real = control_logs
+    assert main(["mismatch", "--swerve", "--sim", str(sim), "--real", str(real), "--json", "-"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert not any(row["differs"] for row in doc["summary"]), doc["summary"]
+    assert all(m["findings"] == [] for m in doc["modules"])
+
+
+def test_one_module_by_its_short_name_is_its_drive_motor_in_rad(match_logs, capsys):
+    sim, real = match_logs
+    assert main(["mismatch", "--sim", str(sim), "--real", str(real), "--mechanism", "Module2"]) == 0
+    text = capsys.readouterr().out
+    assert "coulomb_friction" in text and "kS = 0.3" in text
+    assert "rad/s" in text and "units" not in text
+
+
+def test_list_mechanisms_shows_modules_entries_and_units(match_logs, capsys):
+    _sim, real = match_logs
+    assert main(["mismatch", "--list-mechanisms", str(real)]) == 0
+    text = capsys.readouterr().out
+    for i in range(4):
+        assert f"Drive/Module{i}/Drive (7500 rows, swerve module Module{i} of Drive; analysed in rad and rad/s)" in text
+        assert f"velocity /Drive/Module{i}/DriveVelocityRadPerSec  [rad/s]" in text
+        assert f"current  /Drive/Module{i}/DriveCurrentAmps  [A]" in text
+        assert f"Drive/Module{i}/Turn (" in text  # the turn motors are mechanisms too, not modules
+    assert "enabled: /DriverStation/Enabled, 143.0 s" in text
+
+
+def test_swerve_on_a_log_without_modules_is_one_line_exit_2(tmp_path, capsys):
+    from shared_data import TEAM302_WPILOG
+
+    assert main(["mismatch", "--swerve", "--baseline", "kV=0.125,kA=0.01", "--real", str(TEAM302_WPILOG)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "holds no swerve drive" in err and "\n" not in err
