@@ -79,7 +79,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--all-rows", action="store_true",
                         help="a match log: keep disabled rows and rests (default: enabled stretches only)")
     parser.add_argument("--kind", choices=KINDS,
-                        help="mechanism kind (default: drivetrain for a drivetrain SysId file, else guessed from "
+                        help="mechanism kind (default: drivetrain for a drivetrain SysId file or a swerve module, else guessed from "
                              "the mechanism's name (--mechanism, else the SysId test or the CSV file's name) "
                              "containing drive, arm, elevator, flywheel or shooter, else simple)")
     parser.add_argument("--side", choices=("left", "right", "both"), default="both",
@@ -117,7 +117,8 @@ def _to_data(recordings: tuple[MechanismRecording, ...], side: str, kind: str | 
     if len(recordings) == 2 and side in ("left", "right"):
         recordings = tuple(r for r in recordings if r.side == side)
     first = recordings[0]
-    inferred = kind or ("drivetrain" if first.side is not None else _kind_from_name(name or first.name))
+    inferred = kind or ("drivetrain" if first.side is not None or first.module is not None
+                        else _kind_from_name(name or first.name))
     resolved = []
     for rec in recordings:
         rec, note = with_kind_units(rec, inferred)
