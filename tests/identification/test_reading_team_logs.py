@@ -226,3 +226,16 @@ def test_velocity_unit_words():
     assert velocity_unit("m/s").si_unit == "m"
     assert velocity_unit("deg/s").factor == pytest.approx(math.pi / 180)
     assert velocity_unit("furlongs") is None
+
+
+def test_list_mechanisms_on_a_sysid_file_and_a_csv(tmp_path, capsys):
+    from shared_data import TEAM581_SYSID
+
+    assert main(["mismatch", "--list-mechanisms", str(TEAM581_SYSID)]) == 0
+    out = capsys.readouterr().out
+    assert "Drivetrain left (5992 rows in 4 runs; analysed in rad and rad/s)" in out and "Drivetrain right" in out
+    path = tmp_path / "shooter.csv"
+    path.write_text('"Time (s)","Input voltage (V)","Velocity (RPM)"\n0,1,600\n0.02,1,660\n')
+    assert main(["mismatch", "--list-mechanisms", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "analysed in rad and rad/s" in out and "velocity 'Velocity (RPM)'" in out and "position (none)" in out

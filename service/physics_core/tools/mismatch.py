@@ -255,6 +255,28 @@ def _print_contents(contents: LogContents) -> None:
         print("  enabled: no DS:enabled or DriverStation/Enabled entry; every row is analysed")
 
 
+def _is_wpilog(path: str) -> bool:
+    """A DataLog by its header; a file that cannot be opened goes to the reader, which says why."""
+    try:
+        with open(path, "rb") as handle:
+            return handle.read(6) == b"WPILOG"
+    except OSError:
+        return True
+
+
+def _print_recordings(path: str, recordings: tuple[MechanismRecording, ...]) -> None:
+    """A SysId JSON's or a CSV's mechanism(s): rows, runs, the columns read and their units."""
+    print(f"{path}: {len(recordings)} mechanism{'s' if len(recordings) != 1 else ''} to analyse")
+    for rec in recordings:
+        units = "the recorded unit (the header does not say)" if rec.units == "units" else f"{rec.units} and {rec.units}/s"
+        print(f"  {rec.name} ({len(rec)} rows in {len(rec.segments)} run{'s' if len(rec.segments) != 1 else ''}; "
+              f"analysed in {units})")
+        for role, column in rec.entries.items():
+            print(f"    {role:<8s} {column!r}")
+        if rec.position is None:
+            print("    position (none)  integrated from the velocity; an arm needs it")
+
+
 def _analyse_one(real: MechanismData, baseline: BaselineFit, args: argparse.Namespace, label: str = ""):
     library = default_library()
     bar = _ProgressBar(args.max_effects * len(library), args.progress or sys.stderr.isatty())
@@ -361,7 +383,10 @@ def _write_report(result, directory: str, quiet: bool) -> int:
 def run(args: argparse.Namespace) -> int:
     if args.list_mechanisms:
         try:
-            _print_contents(list_mechanisms(args.list_mechanisms))
+            if not _is_wpilog(args.list_mechanisms):
+                _print_recordings(args.list_mechanisms, load_mechanism_recordings(args.list_mechanisms))
+            else:
+                _print_contents(list_mechanisms(args.list_mechanisms))
         except RecordingError as exc:
             return _fail(str(exc))
         return EXIT_OK
