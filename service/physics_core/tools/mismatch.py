@@ -47,6 +47,7 @@ EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 _ANGLE_RAD_PER_UNIT = ANGLE_UNITS
 _LINEAR_UNITS = ("m", "ft", "in")
 _ENTRY_FLAGS = ("voltage", "velocity", "position", "current")
+_UNNAMED_UNITS = "the recorded unit: the names do not say (--angle-units; an arm: deg, an elevator: m)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -233,7 +234,7 @@ def _print_contents(contents: LogContents) -> None:
         units = mech.si_unit
         where = f", swerve module {mech.module} of {mech.swerve}" if mech.module else ""
         print(f"  {mech.name} ({contents.rows.get(mech.name, 0)} rows{where}; "
-              f"analysed in {units + ' and ' + units + '/s' if units else 'the recorded unit (the names do not say)'})")
+              f"analysed in {units + ' and ' + units + '/s' if units else _UNNAMED_UNITS})")
         for signal in _ENTRY_FLAGS:
             entry = mech.entries.get(signal)
             if entry is None:

@@ -607,15 +607,7 @@ def _read_wpilog(path: str | Path, overrides: dict[str, str] | None) -> _Log:
             start = record.getStartData()
             name = strip_entry_prefixes(start.name)
             kind = start.type
-            if kind == "boolean" and name in ENABLED_ENTRIES:
-                pass
-            elif kind in _NUMERIC_LOG_TYPES or kind == "double[]":
-                if not (name in BATTERY_ENTRIES or name in override_names or parse_signal_name(name)):
-                    continue
-                if kind == "double[]" and (parse_signal_name(name) or _NO_SIGNAL).signal != "current" \
-                        and name not in override_names:
-                    continue
-            else:
+            if not _wanted_entry(name, kind, override_names):
                 continue
             wanted[start.entry] = (name, kind)
             points.setdefault(start.entry, [])
@@ -669,11 +661,19 @@ def _read_wpilog(path: str | Path, overrides: dict[str, str] | None) -> _Log:
     )
 
 
-class _NoSignal:
-    signal = ""
-
-
-_NO_SIGNAL = _NoSignal()
+def _wanted_entry(name: str, kind: str, override_names: set[str]) -> bool:
+    """An entry worth keeping: the enabled flag, the battery, a signal (a ``double[]`` only as a
+    current, summed over its motors), or one named outright."""
+    if kind == "boolean":
+        return name in ENABLED_ENTRIES
+    if kind not in _NUMERIC_LOG_TYPES and kind != "double[]":
+        return False
+    if name in override_names:
+        return True
+    parsed = parse_signal_name(name)
+    if kind == "double[]":
+        return parsed is not None and parsed.signal == "current"
+    return name in BATTERY_ENTRIES or parsed is not None
 
 
 def _choose_mechanism(log: _Log, mechanism: str | None, overrides: dict[str, str] | None) -> MechanismEntries:
