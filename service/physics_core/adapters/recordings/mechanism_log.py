@@ -56,6 +56,7 @@ from __future__ import annotations
 
 import csv
 import json
+from array import array
 import math
 import re
 from dataclasses import dataclass, field, replace
@@ -601,7 +602,9 @@ def _read_wpilog(path: str | Path, overrides: dict[str, str] | None) -> _Log:
         raise RecordingError(str(path), "is not a valid WPILib DataLog (bad header)")
     override_names = {strip_entry_prefixes(n) for n in (overrides or {}).values() if n}
     wanted: dict[int, tuple[str, str]] = {}  # entry id -> (normalised name, type)
-    points: dict[int, list[tuple[int, float]]] = {}
+    # Stamps and values in typed arrays: a 30-minute log holds millions of them.
+    stamps: dict[int, array] = {}
+    points: dict[int, array] = {}
     for record in reader:
         if record.isStart():
             start = record.getStartData()
@@ -610,7 +613,8 @@ def _read_wpilog(path: str | Path, overrides: dict[str, str] | None) -> _Log:
             if not _wanted_entry(name, kind, override_names):
                 continue
             wanted[start.entry] = (name, kind)
-            points.setdefault(start.entry, [])
+            stamps.setdefault(start.entry, array("q"))
+            points.setdefault(start.entry, array("d"))
             continue
         if record.isControl():
             continue
@@ -632,7 +636,8 @@ def _read_wpilog(path: str | Path, overrides: dict[str, str] | None) -> _Log:
                 value = float(sum(record.getDoubleArray()))
         except (TypeError, ValueError, RuntimeError):
             continue
-        points[entry_id].append((record.getTimestamp(), value))
+        stamps[entry_id].append(record.getTimestamp())
+        points[entry_id].append(value)
 
     # The same signal under two prefixes (NT and the file): keep the one with more values.
     best: dict[str, int] = {}
@@ -642,7 +647,7 @@ def _read_wpilog(path: str | Path, overrides: dict[str, str] | None) -> _Log:
     series: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     dropped: dict[str, int] = {}
     for name, entry_id in best.items():
-        t_s, v, bad = _clean_series(points[entry_id])
+        t_s, v, bad = _clean_series(stamps[entry_id], points[entry_id])
         series[name] = (t_s, v)
         dropped[name] = bad
     numeric = [n for n in series if wanted[best[n]][1] != "boolean" and series[n][0].size]
@@ -861,15 +866,16 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(edges[::2].tolist(), edges[1::2].tolist()))
 
 
-def _clean_series(points: list[tuple[int, float]]) -> tuple[np.ndarray, np.ndarray, int]:
+def _clean_series(stamps_us: array, values: array) -> tuple[np.ndarray, np.ndarray, int]:
     """Microsecond timestamps to seconds, sorted, non-finite values dropped (and counted)."""
-    if not points:
+    if not values:
         return np.empty(0), np.empty(0), 0
-    arr = np.asarray(points, dtype=float)
-    order = np.argsort(arr[:, 0], kind="stable")
-    arr = arr[order]
-    finite = np.isfinite(arr[:, 1])
-    return arr[finite, 0] * 1e-6, arr[finite, 1], int((~finite).sum())
+    t_us = np.frombuffer(stamps_us, dtype=np.int64)
+    v = np.frombuffer(values, dtype=np.float64)
+    order = np.argsort(t_us, kind="stable")
+    t_us, v = t_us[order], v[order]
+    finite = np.isfinite(v)
+    return t_us[finite] * 1e-6, v[finite], int((~finite).sum())
 
 
 def _hold(series: tuple[np.ndarray, np.ndarray], at_t_s: np.ndarray, before: float | None = None) -> np.ndarray:
