@@ -239,3 +239,15 @@ def test_list_mechanisms_on_a_sysid_file_and_a_csv(tmp_path, capsys):
     assert main(["mismatch", "--list-mechanisms", str(path)]) == 0
     out = capsys.readouterr().out
     assert "analysed in rad and rad/s" in out and "velocity 'Velocity (RPM)'" in out and "position (none)" in out
+
+
+@pytest.mark.parametrize(
+    "text, recorded",
+    [("rad", "rad"), ("position_m", "m"), ("Rotations", "rot"), ("°", "deg"), ("PositionMeters", "m"),
+     ("AngleRad", "rad"), ("position", None), ("x", None)],
+)
+def test_position_unit_words(text, recorded):
+    from physics_core.adapters.recordings.mechanism_entries import position_unit
+
+    unit = position_unit(text)
+    assert (unit.recorded if unit else None) == recorded

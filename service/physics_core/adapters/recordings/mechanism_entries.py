@@ -167,28 +167,28 @@ def parse_signal_name(entry: str) -> SignalName | None:
     return None
 
 
-def velocity_unit(text: str) -> UnitScale | None:
-    """A velocity unit from free text: ``rad/s``, ``RPM``, ``RotationsPerSec``, ``m/s`` ..."""
-    key = re.sub(r"[\s_\-]", "", text.lower()).replace("°", "deg")
-    key = key.replace("/sec", "/s").replace("persecond", "persec").replace("/min", "pm")
-    if key in _VELOCITY_UNITS:
-        return _VELOCITY_UNITS[key]
-    key = key.replace("/", "per")
-    for suffix in sorted(_VELOCITY_UNITS, key=len, reverse=True):
-        if "/" not in suffix and key.endswith(suffix) and len(suffix) > 2:
-            return _VELOCITY_UNITS[suffix]
+def _unit_from_text(text: str, table: dict[str, UnitScale]) -> UnitScale | None:
+    """The unit a name or header ends in: the whole text, its last word, or a long suffix."""
+    lowered = text.lower().replace("°", "deg").replace("/sec", "/s").replace("persecond", "persec")
+    words = re.split(r"[\s_\-]+", lowered.strip())
+    key = "".join(words)
+    for candidate in (key, words[-1] if words else ""):
+        if candidate in table:
+            return table[candidate]
+    for suffix in sorted(table, key=len, reverse=True):
+        if "/" not in suffix and len(suffix) > 2 and key.endswith(suffix):
+            return table[suffix]
     return None
+
+
+def velocity_unit(text: str) -> UnitScale | None:
+    """A velocity unit from free text: ``rad/s``, ``RPM``, ``RotationsPerSec``, ``velocity_mps`` ..."""
+    return _unit_from_text(text, _VELOCITY_UNITS)
 
 
 def position_unit(text: str) -> UnitScale | None:
-    """A position unit from free text: ``rad``, ``rotations``, ``deg``, ``m``, ``Meters`` ..."""
-    key = re.sub(r"[\s_\-]", "", text.lower()).replace("°", "deg")
-    if key in _POSITION_UNITS:
-        return _POSITION_UNITS[key]
-    for suffix in sorted(_POSITION_UNITS, key=len, reverse=True):
-        if len(suffix) > 2 and key.endswith(suffix):
-            return _POSITION_UNITS[suffix]
-    return None
+    """A position unit from free text: ``rad``, ``rotations``, ``deg``, ``m``, ``PositionMeters`` ..."""
+    return _unit_from_text(text, _POSITION_UNITS)
 
 
 @dataclass(frozen=True)
