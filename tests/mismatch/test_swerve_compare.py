@@ -73,3 +73,16 @@ def test_values_are_kept_for_the_report():
     comparison = compare_modules(_modules(Module2={"kS": 0.42}), "rad")
     assert comparison[2].values["kS"] == pytest.approx(0.42)
     assert math.isinf(comparison[2].values["accel_limit"])
+
+
+def test_the_comparison_is_pure():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; import physics_core.mismatch.swerve; "
+        "bad = [m for m in sys.modules if m in ('ntcore', 'structlog') or m.startswith('physics_core.adapters') "
+        "or m.startswith('physics_core.tools')]; print(','.join(bad)); sys.exit(1 if bad else 0)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
