@@ -45,6 +45,7 @@ class DrivePlant:
     kV: float = 0.125
     kA: float = 0.01
     motor_ohm: float = 0.03
+    gain: float = 1.0  # measured / true velocity: a worn wheel's encoder conversion, say
 
 
 SIM_MODULE = DrivePlant()
@@ -137,7 +138,7 @@ def drive(
                 u = 0.0
             volts[k, m] = u
             meas[k, m] = v_meas
-            pos[k, m] = x
+            pos[k, m] = plant.gain * x
             amps[k, m] = (u - kv * v) / plant.motor_ohm  # stator current over the loop's start
             for _ in range(SUBSTEPS):
                 if v == 0.0 and abs(u) <= ks:
@@ -149,7 +150,7 @@ def drive(
                     v_new = 0.0
                 x += 0.5 * (v + v_new) * h
                 v = v_new
-            v_meas = v + noise[k]
+            v_meas = plant.gain * v + noise[k]
     return {"volts": volts, "velocity": meas, "position": pos, "current": amps}
 
 

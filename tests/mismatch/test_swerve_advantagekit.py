@@ -92,3 +92,43 @@ def test_swerve_on_a_log_without_modules_is_one_line_exit_2(tmp_path, capsys):
     assert main(["mismatch", "--swerve", "--baseline", "kV=0.125,kA=0.01", "--real", str(TEAM302_WPILOG)]) == 2
     err = capsys.readouterr().err.strip()
     assert "holds no swerve drive" in err and "\n" not in err
+
+
+@pytest.mark.parametrize(
+    "seed, module, plant, words",
+    [
+        (7, 0, {"kS": 0.3}, "friction 0.20 V above the other three"),
+        (8, 3, {"gain": 0.96}, "velocity reads 4.0% low against the other three"),
+        (9, 1, {"kA": 0.013}, "inertia (kA) 30% above the other three"),
+    ],
+)
+def test_other_modules_and_other_differences_are_named(tmp_path, capsys, seed, module, plant, words):
+    plants = [practice.SIM_MODULE] * practice.MODULES
+    plants[module] = practice.DrivePlant(**plant)
+    sim, real = practice.swerve_pair(tmp_path, plants, 150.0, seed=seed, match=True)
+    assert main(["mismatch", "--swerve", "--sim", str(sim), "--real", str(real), "--json", "-"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    differing = {row["module"]: row["description"] for row in doc["summary"] if row["differs"]}
+    assert list(differing) == [f"Module{module}"], differing
+    assert differing[f"Module{module}"].startswith(words)
+
+
+def test_the_match_is_read_as_its_enabled_driving_with_rests_cut(match_logs):
+    import numpy as np
+
+    from physics_core.adapters.recordings.mechanism_log import REST_MIN_S, REST_PAD_S, load_swerve_recordings
+
+    modules = load_swerve_recordings(match_logs[1])
+    rec = modules["Module0"]
+    assert rec.units == "rad" and rec.entries["velocity"] == "/Drive/Module0/DriveVelocityRadPerSec"
+    everything = load_swerve_recordings(match_logs[1], all_rows=True)["Module0"]
+    assert len(everything) == 7500 and len(rec) < 0.9 * 7143  # 143 s enabled, rests cut
+    for _name, start, stop in rec.segments:
+        t = rec.time_s[start:stop]
+        assert (3.0 <= t[0] and t[-1] < 18.0) or (21.0 <= t[0] and t[-1] < 156.0)  # auto or teleop
+        still = (np.abs(rec.voltage_v[start:stop]) <= 0.1) & (np.abs(rec.velocity[start:stop]) <= 1.0)
+        longest, run = 0, 0
+        for flag in still.tolist():
+            run = run + 1 if flag else 0
+            longest = max(longest, run)
+        assert longest * 0.02 <= REST_MIN_S + 2 * REST_PAD_S + 0.02
