@@ -154,7 +154,9 @@ def drive(
     return {"volts": volts, "velocity": meas, "position": pos, "current": amps}
 
 
-def write_log(path: Path, t_s: np.ndarray, enabled: np.ndarray, run: dict[str, np.ndarray], rng: np.random.Generator) -> Path:
+def write_log(
+    path: Path, t_s: np.ndarray, enabled: np.ndarray, run: dict[str, np.ndarray], rng: np.random.Generator
+) -> Path:
     """The AdvantageKit-named log of one run (turn motors hold small steering moves)."""
     n = t_s.size
     steer = np.cumsum(rng.normal(0.0, 0.01, size=(n, MODULES)), axis=0) * enabled[:, None]

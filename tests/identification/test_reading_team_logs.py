@@ -131,7 +131,8 @@ def test_identify_fits_the_enabled_stretches_and_not_the_hand_spins(practice_fly
     assert doc["kV"] == pytest.approx(KV, rel=0.05) and doc["kS"] == pytest.approx(KS, abs=0.15)
     assert "V/(rad/s)" in capsys.readouterr().out
     # Every row, the hand spins too: the fitted gains no longer re-run the recording.
-    assert main(["identify", str(practice_flywheel), "--angle-units", "rad", "--all-rows", "--json", str(out)]) in (0, 1)
+    code = main(["identify", str(practice_flywheel), "--angle-units", "rad", "--all-rows", "--json", str(out)])
+    assert code in (0, 1)
     spoiled = json.loads(out.read_text())
     assert spoiled["rmse_velocity"] is None or spoiled["rmse_velocity"] > 3.0 * doc["rmse_velocity"]
 

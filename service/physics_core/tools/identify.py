@@ -87,7 +87,9 @@ def _angle_scale(records) -> float:
     return ANGLE_UNITS.get(records[0].units, 1.0)
 
 
-def _ready(records: tuple[MechanismRecording, ...], kind: str, path: str) -> tuple[tuple[MechanismRecording, ...], list[str]]:
+def _ready(
+    records: tuple[MechanismRecording, ...], kind: str, path: str
+) -> tuple[tuple[MechanismRecording, ...], list[str]]:
     """Units for recordings whose names did not say them, and a position where one is missing
     (the velocity's integral; an arm needs its real angle: ``ValueError``)."""
     arm_units = "deg" if path.lower().endswith(".wpilog") else "rad"

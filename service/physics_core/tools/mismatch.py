@@ -269,7 +269,8 @@ def _print_recordings(path: str, recordings: tuple[MechanismRecording, ...]) -> 
     """A SysId JSON's or a CSV's mechanism(s): rows, runs, the columns read and their units."""
     print(f"{path}: {len(recordings)} mechanism{'s' if len(recordings) != 1 else ''} to analyse")
     for rec in recordings:
-        units = "the recorded unit (the header does not say)" if rec.units == "units" else f"{rec.units} and {rec.units}/s"
+        units = (f"{rec.units} and {rec.units}/s" if rec.units != "units"
+                 else "the recorded unit (the header does not say)")
         print(f"  {rec.name} ({len(rec)} rows in {len(rec.segments)} run{'s' if len(rec.segments) != 1 else ''}; "
               f"analysed in {units})")
         for role, column in rec.entries.items():

@@ -195,7 +195,9 @@ class MechanismRecording:
         return replace(self, position=position)
 
 
-def with_kind_units(rec: MechanismRecording, kind: str, arm_units: str = "deg") -> tuple[MechanismRecording, str | None]:
+def with_kind_units(
+    rec: MechanismRecording, kind: str, arm_units: str = "deg"
+) -> tuple[MechanismRecording, str | None]:
     """A recording whose names did not say its units, given the ones Catalyst publishes for its kind:
     an arm's angle in ``arm_units`` (degrees, converted to rad), an elevator's metres. Any other kind
     keeps :data:`UNKNOWN_UNITS` and comes back with a one-line note saying so (else ``None``)."""
@@ -509,7 +511,8 @@ def _from_csv(path: str | Path, text: str, mechanism: str | None, angle_units: s
     if missing:
         raise RecordingError(
             str(path),
-            f"CSV header lacks {', '.join(missing)} (expected {_CSV_EXPECTED}, got {','.join(h.strip() for h in header)})",
+            f"CSV header lacks {', '.join(missing)} (expected {_CSV_EXPECTED}, "
+            f"got {','.join(h.strip() for h in header)})",
         )
     time_unit = roles["time"][1]
     if time_unit and time_unit not in _TIME_UNITS:
@@ -800,7 +803,7 @@ def _from_log(log: _Log, mech: MechanismEntries, angle_units: str | None, all_ro
                 "--all-rows analyses every row",
             )
     else:
-        segments = [(f"all", 0, int(base_t.size))]
+        segments = [("all", 0, int(base_t.size))]
     keep = np.concatenate([np.arange(a, b) for _, a, b in segments])
     out_segments, offset = [], 0
     for name, a, b in segments:
