@@ -252,3 +252,18 @@ def test_position_unit_words(text, recorded):
 
     unit = position_unit(text)
     assert (unit.recorded if unit else None) == recorded
+
+
+def test_a_simulation_in_other_units_than_the_real_recording_is_refused(tmp_path, capsys):
+    rng = np.random.default_rng(6)
+    t_s = np.arange(0.0, 20.0, 0.02)
+    volts, speed = _flywheel(t_s, np.ones(t_s.size, dtype=bool), rng)
+    rows = "".join(f"{t:.3f},{u:.5f},{v:.4f}\n" for t, u, v in zip(t_s, volts, speed))
+    (tmp_path / "sim.csv").write_text("time,voltage,velocity\n" + rows)
+    (tmp_path / "real.csv").write_text("time (s),voltage (V),velocity (rad/s)\n" + rows)
+    code = main(["mismatch", "--sim", str(tmp_path / "sim.csv"), "--real", str(tmp_path / "real.csv")])
+    err = capsys.readouterr().err.strip()
+    assert code == 1 and "is in units but the real one in rad" in err and "\n" not in err
+    code = main(["mismatch", "--sim", str(tmp_path / "sim.csv"), "--real", str(tmp_path / "real.csv"),
+                 "--angle-units", "rad", "--json", "-"])
+    assert code == 0 and json.loads(capsys.readouterr().out)["findings"] == []

@@ -204,7 +204,7 @@ def _baseline(args: argparse.Namespace, real: MechanismData) -> BaselineFit:
     """The baseline from whichever source was given; ``ValueError`` (one line) if it cannot be built."""
     if args.sim:
         sim = _to_data(_load(args.sim, args), args.side, real.kind, args.angle_units, args.mechanism)
-        return identify_baseline(sim)
+        return identify_baseline(_same_units(sim, real, args.sim))
     if args.baseline:
         return BaselineFit(parse_baseline_terms(args.baseline, real.kind), "given on the command line")
     if args.gearing is None:
@@ -220,6 +220,16 @@ def _baseline(args: argparse.Namespace, real: MechanismData) -> BaselineFit:
         linear=linear,
     )
     return BaselineFit(model, f"spec sheet: {args.motors} x {args.motor} through {args.gearing:g}:1, no friction")
+
+
+def _same_units(sim: MechanismData, real: MechanismData, sim_path: str) -> MechanismData:
+    """The simulation's recording, if it is in the real one's units (gains are per unit)."""
+    if sim.units != real.units:
+        raise ValueError(
+            f"{sim_path}: the simulation's {sim.name} is in {sim.units} but the real one in {real.units}; "
+            "expected the same units (name them in the entries, or give --angle-units)"
+        )
+    return sim
 
 
 def _units_per_rad(units: str) -> float:
@@ -310,7 +320,7 @@ def _run_swerve(args: argparse.Namespace) -> int:
         try:
             if sim_modules is not None:
                 sim = _to_data((sim_modules[label],), "both", real.kind, args.angle_units, label, notes)
-                baseline = identify_baseline(sim)
+                baseline = identify_baseline(_same_units(sim, real, args.sim))
             else:
                 baseline = _baseline(args, real)
             results[label] = _analyse_one(real, baseline, args, f"{label} ")
