@@ -132,3 +132,31 @@ def test_the_match_is_read_as_its_enabled_driving_with_rests_cut(match_logs):
             run = run + 1 if flag else 0
             longest = max(longest, run)
         assert longest * 0.02 <= REST_MIN_S + 2 * REST_PAD_S + 0.02
+
+
+def test_two_modules_are_analysed_but_not_compared(match_logs, tmp_path, capsys):
+    from wpiutil.log import DataLogReader
+
+    from physics_core.adapters.recordings.wpilog import WpilogRecorder
+
+    # The match log with modules 2 and 3 left out, copied record by record.
+    names = {}
+    two = tmp_path / "two.wpilog"
+    with WpilogRecorder(two) as log:
+        for record in DataLogReader(str(match_logs[1])):
+            if record.isStart():
+                start = record.getStartData()
+                names[start.entry] = (start.name, start.type)
+                continue
+            if record.isControl():
+                continue
+            name, kind = names[record.getEntry()]
+            if kind == "double" and "/Module2/" not in name and "/Module3/" not in name:
+                log.append_double(name, record.getTimestamp(), record.getDouble())
+            elif kind == "boolean":
+                log.append_boolean(name, record.getTimestamp(), record.getBoolean())
+    code = main(["mismatch", "--swerve", "--baseline", "kS=0.1,kV=0.125,kA=0.01", "--real", str(two)])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "Module0" in out and "Module1" in out and "Module2" not in out
+    assert "at least 3 are needed" in out

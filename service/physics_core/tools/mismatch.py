@@ -40,7 +40,7 @@ from physics_core.mismatch.baseline import (
 from physics_core.mismatch.effects import default_library
 from physics_core.mismatch.report import ReportError, console_summary, to_json, wpilog_series, write_report
 from physics_core.mismatch.simulate import KINDS, MechanismData
-from physics_core.mismatch.swerve import compare_modules
+from physics_core.mismatch.swerve import ModuleComparison, compare_modules
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
@@ -327,7 +327,14 @@ def _run_swerve(args: argparse.Namespace) -> int:
         except ValueError as exc:
             return _fail(f"{label}: {exc}", EXIT_FAILED if args.sim else EXIT_USAGE)
     units = next(iter(datas.values())).units
-    comparison = compare_modules({label: r.corrected for label, r in results.items()}, units)
+    if len(results) >= 3:
+        comparison = compare_modules({label: r.corrected for label, r in results.items()}, units)
+    else:  # two modules: which of them is the odd one cannot be said
+        comparison = tuple(
+            ModuleComparison(label, False, f"not compared: only {len(results)} modules have drive entries, "
+                             "at least 3 are needed to find the one that differs", {})
+            for label in results
+        )
     doc = {
         "modules": [to_json(r) for r in results.values()],
         "summary": [{"module": c.module, "differs": c.differs, "description": c.description} for c in comparison],
@@ -364,6 +371,8 @@ def swerve_table(results: dict, comparison, units: str) -> str:
     differing = [c for c in comparison if c.differs]
     if differing:
         lines.append("; ".join(f"{c.module} differs: {c.description}" for c in differing))
+    elif len(comparison) < 3:
+        lines.append(comparison[0].description if comparison else "no modules")
     else:
         lines.append(f"no module differs materially from the others ({len(comparison)} modules compared)")
     return "\n".join(lines)
