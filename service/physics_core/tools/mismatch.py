@@ -113,7 +113,7 @@ def _to_data(recordings: tuple[MechanismRecording, ...], side: str, kind: str | 
     """Pick or pool drivetrain sides, and turn a recording into the analysis's plain arrays.
 
     A recording without a position gets the integral of its velocity, unless the kind needs where
-    the mechanism is (an arm's gravity): then ``ValueError``.
+    the mechanism is (an arm's gravity): then ``RecordingError``.
     """
     if len(recordings) == 2 and side in ("left", "right"):
         recordings = tuple(r for r in recordings if r.side == side)
@@ -127,8 +127,8 @@ def _to_data(recordings: tuple[MechanismRecording, ...], side: str, kind: str | 
             notes.append(note)
         if rec.position is None:
             if inferred == "arm":
-                raise ValueError(
-                    f"{rec.source}: {rec.name} has no position, and an arm's gravity depends on its angle; "
+                raise RecordingError(
+                    rec.source, f"{rec.name} has no position, and an arm's gravity depends on its angle; "
                     "log the position (PositionRad, PositionDeg ...) or name it with --position-entry"
                 )
             rec = rec.with_position_from_velocity()
