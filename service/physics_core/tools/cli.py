@@ -22,6 +22,7 @@ VERBS: dict[str, tuple[str, str]] = {
     "mismatch": ("mismatch", "sim versus real: locate the mismatch, name the missing physics, fit it"),
     "identify": ("identify", "offline kS/kV/kA/kG and battery resistance from a recording"),
     "check-config": ("check_config", "check a config file and print what it describes"),
+    "trend": ("trend", "what changed on the robot across an event's recordings, in which match, and what physics"),
 }
 
 EXIT_OK = 0

@@ -88,6 +88,7 @@ __all__ = [
     "load_mechanism_recording",
     "load_mechanism_recordings",
     "load_swerve_recordings",
+    "load_every_mechanism",
     "strip_entry_prefixes",
     "with_kind_units",
 ]
@@ -301,6 +302,33 @@ def load_swerve_recordings(
         raise RecordingError(str(path), f"holds several swerve drives ({', '.join(drives)}); expected one")
     modules = sorted((m for m in log.mechanisms.values() if m.swerve == drives[0]), key=lambda m: m.module or "")
     return {m.module or m.name: _from_log(log, m, angle_units, all_rows) for m in modules}
+
+
+def load_every_mechanism(
+    path: str | Path, extra_entries: tuple[str, ...] = (), angle_units: str | None = None
+) -> tuple[dict[str, MechanismRecording], dict[str, tuple[np.ndarray, np.ndarray]], dict[str, str]]:
+    """Every analysable mechanism of a ``.wpilog`` (swerve modules under their labels) from one pass
+    over the file, the ``(t_s, values)`` of each numeric ``extra_entries`` name found (after
+    :func:`strip_entry_prefixes`; a ``double[]`` is summed), and the mechanisms that cannot be used
+    with the reason (no enabled motion ...). A SysId JSON or CSV gives its one mechanism (both
+    sides of a drivetrain) and nothing else."""
+    kind, _payload = _open(path)
+    if kind != "wpilog":
+        return {rec.name: rec for rec in load_mechanism_recordings(path, angle_units=angle_units)}, {}, {}
+    wanted = {f"extra{i}": name for i, name in enumerate(extra_entries)}
+    log = _read_wpilog(path, wanted)
+    found, unusable = {}, {}
+    for name, m in log.mechanisms.items():
+        try:
+            found[m.module or name] = _from_log(log, m, angle_units, False)
+        except RecordingError as exc:
+            unusable[m.module or name] = exc.problem
+    extras = {}
+    for name in extra_entries:
+        key = strip_entry_prefixes(name)
+        if key in log.series and log.series[key][0].size:
+            extras[key] = log.series[key]
+    return found, extras, unusable
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,277 @@
+"""``physics-core trend PATH...``: what changed on the robot across an event's recordings.
+
+Wiring only: the recordings are found, read and ordered by ``adapters.recordings.event_recordings``;
+each mechanism's gains are fitted per recording by ``identify``'s fit (``fit_feedforward``), the
+battery and the drivetrain's service figures by ``trend.figures``; the change-point test and the
+sentences are ``trend.event``; the plots ``adapters.reports.trend_report``. A recording that cannot
+be used is listed with the reason and the run goes on.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from physics_core.adapters.recordings.errors import RecordingError
+from physics_core.adapters.recordings.event_recordings import (
+    BATTERY_VOLTAGE_ENTRIES,
+    DISAGREEMENT_ENTRY,
+    SLIP_ENTRY,
+    SPEED_ENTRY,
+    TOTAL_CURRENT_ENTRIES,
+    TRACTION_ENTRY,
+    EventRecording,
+    find_recordings,
+    order_key,
+    read_event_recording,
+)
+from physics_core.adapters.recordings.mechanism_log import ANGLE_UNITS, MechanismRecording, with_kind_units
+from physics_core.identification.offline import fit_feedforward
+from physics_core.trend.event import (
+    BATTERY,
+    EFFECT_OF_FIGURE,
+    Figure,
+    MechanismTrend,
+    RecordingFigures,
+    describe_change,
+    trend_of,
+)
+from physics_core.trend.figures import battery_figures, drivetrain_figures
+
+__all__ = ["add_arguments", "analyse_event", "run"]
+
+#: The pseudo-mechanism of the service's drivetrain figures.
+DRIVETRAIN = "Drivetrain"
+#: A recording shorter than this is listed as too short.
+MINIMUM_DURATION_S = 5.0
+_GAINS = ("kS", "kV", "kA", "kG")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("paths", nargs="+", metavar="PATH", help="recordings (.wpilog, SysId .json, .csv) or folders of them")
+    parser.add_argument("--mechanism", metavar="NAME", help="only this mechanism (a swerve module by its label: Module2)")
+    parser.add_argument("--json", metavar="OUT", help="write the per-recording figures and the changes as JSON")
+    parser.add_argument("--report", metavar="DIR", help="write report.html with one plot per mechanism")
+    parser.add_argument("--progress", action="store_true", help="show a progress bar even when stderr is not a terminal")
+
+
+def _kind_of(name: str, rec: MechanismRecording) -> str:
+    lowered = name.lower()
+    test = (rec.sysid_test or "").lower()
+    for kind in ("elevator", "arm"):
+        if kind in lowered or test.startswith(kind):
+            return kind
+    return "simple"
+
+
+def _gain_figures(name: str, rec: MechanismRecording, path: Path) -> tuple[dict[str, Figure], str | None]:
+    """The mechanism's gains with their uncertainties, or the reason there are none."""
+    kind = _kind_of(name, rec)
+    rec, _note = with_kind_units(rec, kind, "deg" if path.suffix.lower() == ".wpilog" else "rad")
+    if rec.position is None:
+        if kind == "arm":
+            return {}, "an arm needs its logged angle for gravity, and this recording has no position"
+        rec = rec.with_position_from_velocity()
+    fit = fit_feedforward([rec], kind, angle_scale_to_rad=ANGLE_UNITS.get(rec.units, 1.0), name=name)
+    if not fit.fitted:
+        return {}, fit.warnings[0] if fit.warnings else "the fit refused this recording"
+    figures = {}
+    for gain in _GAINS:
+        value, sigma = fit.gains.get(gain), fit.sigmas.get(gain)
+        if value is not None and sigma is not None and math.isfinite(value) and math.isfinite(sigma) and sigma > 0:
+            figures[gain] = Figure(float(value), float(sigma))
+    return figures, None
+
+
+def _hold_on(series: tuple[np.ndarray, np.ndarray], at_t_s: np.ndarray) -> np.ndarray:
+    """``series``' latest value at or before each time (NaN before its first)."""
+    t, v = series
+    idx = np.searchsorted(t, at_t_s, side="right") - 1
+    out = np.full(at_t_s.shape, np.nan)
+    ok = idx >= 0
+    out[ok] = v[idx[ok]]
+    return out
+
+
+def _first_series(rec: EventRecording, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray] | None:
+    return next((rec.series[n] for n in names if n in rec.series), None)
+
+
+def figures_of(rec: EventRecording, mechanism: str | None) -> tuple[RecordingFigures, list[tuple[str, str]]]:
+    """Every figure one recording gives, and ``(what, reason)`` for each part it could not give."""
+    figures: dict[str, dict[str, Figure]] = {}
+    skipped: list[tuple[str, str]] = [(name, reason) for name, reason in rec.unusable.items()
+                                      if mechanism in (None, name)]
+    for name, mrec in sorted(rec.mechanisms.items()):
+        if mechanism is not None and name != mechanism:
+            continue
+        gains, reason = _gain_figures(name, mrec, rec.path)
+        if gains:
+            figures[name] = gains
+        else:
+            skipped.append((name, reason or "no gains"))
+    if mechanism in (None, BATTERY):
+        volts = _first_series(rec, BATTERY_VOLTAGE_ENTRIES)
+        amps = _first_series(rec, TOTAL_CURRENT_ENTRIES)
+        if volts is not None and amps is not None:
+            battery, reason = battery_figures(_hold_on(volts, amps[0]), amps[1])
+            if battery:
+                figures[BATTERY] = battery
+            else:
+                skipped.append((BATTERY, reason or "no fit"))
+    if mechanism in (None, DRIVETRAIN) and SPEED_ENTRY in rec.series:
+        t = rec.series[SPEED_ENTRY][0]
+        on = {n: _hold_on(rec.series[n], t) if n in rec.series else None for n in (DISAGREEMENT_ENTRY, SLIP_ENTRY, TRACTION_ENTRY)}
+        drive = drivetrain_figures(rec.series[SPEED_ENTRY][1], on[DISAGREEMENT_ENTRY], on[SLIP_ENTRY], on[TRACTION_ENTRY])
+        if drive:
+            figures[DRIVETRAIN] = drive
+        else:
+            skipped.append((DRIVETRAIN, f"never faster than the {1.0:g} m/s the wheel-versus-IMU figures need"))
+    return RecordingFigures(rec.label, figures), skipped
+
+
+def analyse_event(paths: list[str | Path], mechanism: str | None = None, progress=None) -> dict[str, Any]:
+    """Read, order and trend the recordings at ``paths``; the contract's JSON as a dict, plus the
+    trends themselves under ``"_trends"`` for the report and the table."""
+    from physics_core.tools.mismatch import _ProgressBar
+
+    files, unusable = find_recordings(list(paths))
+    unusable = [{"file": f, "reason": r} for f, r in unusable]
+    bar = _ProgressBar(len(files), bool(progress))
+    read: list[EventRecording] = []
+    for path in files:
+        bar.step(path.name[-20:])
+        try:
+            rec = read_event_recording(path)
+        except RecordingError as exc:
+            unusable.append({"file": str(path), "reason": exc.problem})
+            continue
+        except (OSError, ValueError, RuntimeError) as exc:  # a damaged file wpiutil cannot walk
+            unusable.append({"file": str(path), "reason": f"damaged: {type(exc).__name__}: {exc}"})
+            continue
+        if rec.duration_s < MINIMUM_DURATION_S:
+            unusable.append({"file": str(path), "reason": f"too short: {rec.duration_s:.1f} s, expected at least {MINIMUM_DURATION_S:g} s"})
+            continue
+        read.append(rec)
+    bar.finish()
+    read.sort(key=order_key)
+    seen: dict[str, int] = {}
+    per_recording: list[RecordingFigures] = []
+    kept: list[EventRecording] = []
+    for rec in read:
+        figures, skipped = figures_of(rec, mechanism)
+        count = seen.get(figures.label, 0) + 1
+        seen[figures.label] = count
+        label = figures.label if count == 1 else f"{figures.label}#{count}"
+        for what, reason in skipped:
+            unusable.append({"file": str(rec.path), "mechanism": what, "reason": reason})
+        if not figures.figures:
+            unusable.append({"file": str(rec.path), "reason": "no motion or figure to trend in it"})
+            continue
+        per_recording.append(RecordingFigures(label, figures.figures))
+        kept.append(rec)
+    names = sorted({m for r in per_recording for m in r.figures}, key=lambda m: (m in (BATTERY, DRIVETRAIN), m))
+    trends = [trend_of(per_recording, m) for m in names]
+    return {
+        "recordings": [
+            {"file": str(rec.path), "label": figs.label,
+             "match": f"{rec.match[0]}{rec.match[1]}" if rec.match else None,
+             "start_s": rec.started_utc.timestamp() if rec.started_utc else None,
+             "duration_s": round(rec.duration_s, 3),
+             "mechanisms": sorted(figs.figures)}
+            for rec, figs in zip(kept, per_recording)
+        ],
+        "mechanisms": [_trend_json(t) for t in trends],
+        "unusable": unusable,
+        "_trends": trends,
+    }
+
+
+def _num(x: float) -> float | None:
+    return float(f"{x:.6g}") if math.isfinite(x) else None
+
+
+def _trend_json(trend: MechanismTrend) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "name": trend.mechanism,
+        "series": {f.name: [{"recording": label, "value": _num(v), "std": _num(s)}
+                            for label, v, s in zip(f.labels, f.values, f.sigmas)] for f in trend.figures},
+        "changes": [],
+        "summary": trend.summary,
+    }
+    for f in trend.changes:
+        c = f.change
+        effect = EFFECT_OF_FIGURE.get(f.name, (f.name, ""))[0]
+        out["changes"].append({
+            "recording": f.labels[c.index] if c.kind == "step" else f.labels[0],
+            "index": c.index,
+            "kind": c.kind,
+            "figure": f.name,
+            "effect": effect,
+            "parameters": {"before": _num(c.before), "after": _num(c.after), "size": _num(c.size),
+                           "size_std": _num(c.size_sigma)},
+            "confidence": _num(c.confidence),
+            "description": describe_change(trend.mechanism, f),
+        })
+    if trend.batteries:
+        out["batteries"] = [{"resistance_ohm": _num(b.resistance_ohm), "resistance_std_ohm": _num(b.resistance_sigma_ohm),
+                             "recordings": list(b.labels)} for b in trend.batteries]
+    return out
+
+
+def _table(result: dict[str, Any]) -> list[str]:
+    lines = [f"{len(result['recordings'])} recordings, {result['recordings'][0]['label']} to "
+             f"{result['recordings'][-1]['label']}" if result["recordings"] else "no recording could be used"]
+    rows = [("mechanism", "figure", "n", "first", "last", "change")]
+    for trend in result["_trends"]:
+        for f in trend.figures:
+            change = "-"
+            if f.change is not None:
+                c = f.change
+                where = f"from {f.labels[c.index]}" if c.kind == "step" else "drift"
+                change = f"{c.size:+.3g} +/- {c.size_sigma:.2g} {where}"
+            rows.append((trend.mechanism, f.name, str(len(f.values)), f"{f.values[0]:.4g} +/- {f.sigmas[0]:.2g}",
+                         f"{f.values[-1]:.4g} +/- {f.sigmas[-1]:.2g}", change))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in rows]
+    lines.append("")
+    lines += [t.summary for t in result["_trends"]]
+    files = {u["file"] for u in result["unusable"] if "mechanism" not in u}
+    if files:
+        lines.append(f"not used: {len(files)} file(s)")
+        lines += [f"  {u['file']}: {u['reason']}" for u in result["unusable"] if "mechanism" not in u]
+    parts = [u for u in result["unusable"] if "mechanism" in u]
+    if parts:
+        lines.append(f"left out: {len(parts)} mechanism(s) of a recording (--json lists each with the reason)")
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    result = analyse_event(args.paths, args.mechanism, progress=args.progress or sys.stderr.isatty())
+    print("\n".join(_table(result)))
+    trends = result.pop("_trends")
+    if args.json:
+        try:
+            Path(args.json).write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+        except OSError as exc:
+            print(f"error: --json {args.json}: cannot write ({exc.strerror})", file=sys.stderr)
+            return 2
+    if args.report:
+        from physics_core.adapters.reports.trend_report import ReportError, write_report
+
+        try:
+            write_report(trends, result, Path(args.report))
+        except ReportError as exc:
+            print(f"error: --report {args.report}: {exc}", file=sys.stderr)
+            return 2
+        print(f"report: {Path(args.report) / 'report.html'}")
+    if not result["recordings"]:
+        print("error: no recording could be used (each is listed above with the reason)", file=sys.stderr)
+        return 1
+    return 0
