@@ -124,7 +124,7 @@ class IdentifierConfig:
     velocity_topic: str = ""
     position_topic: str = ""
     velocity_deadband: float = 0.05
-    form: str = "acceleration"  # SysId's fit (acceleration noise cannot bias kA), or "voltage" (the reference's)
+    form: str = "sysid"  # WPILib SysId's discrete-time fit (what identify runs), or "voltage" (the reference's)
 
 
 @dataclass(frozen=True)
@@ -611,7 +611,7 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
                 position_topic=rd.string(ident, "position_topic", path, f"/Catalyst/{name}/Position")
                 or f"/Catalyst/{name}/Position",
                 velocity_deadband=rd.non_negative(ident, "velocity_deadband", path, 0.05),
-                form=rd.string(ident, "form", path, "acceleration", choices=("acceleration", "voltage")),
+                form=rd.string(ident, "form", path, "sysid", choices=("sysid", "voltage")),
             )
         )
 

@@ -1,11 +1,12 @@
 """The identifiers on the daemon's loop: ``[[identifier]]`` entries fed from their mechanism topics.
 
 Each frame takes the latest voltage and velocity of each configured mechanism (and, for an arm, its
-position in degrees, as Catalyst publishes it), estimates the acceleration by a central difference
-over the neighbouring measurements (so the sample fed is one frame old), and feeds a
-``FeedforwardIdentifier`` (``form = "voltage"``, the reference's fit) or an
-``AccelerationFormIdentifier`` (``form = "acceleration"``, SysId's, unbiased by acceleration noise). A frame whose values all equal the previous ones is a held value, not a
-new measurement, and is skipped. The battery identifier is fed from the core's power inputs
+position in degrees, as Catalyst publishes it) and feeds a ``SysIdIdentifier`` (``form = "sysid"``,
+the default: WPILib SysId's discrete-time fit over consecutive frames, what ``identify`` runs) or a
+``FeedforwardIdentifier`` (``form = "voltage"``, the reference's fit, with the acceleration by a
+central difference over the neighbouring frames, so the sample fed is one frame old). A frame whose
+values all equal the previous ones is a held value, not a new measurement, and is skipped; a gap
+(a missing or non-finite value, the clock going back) is never bridged. The battery identifier is fed from the core's power inputs
 (``battery_voltage``, ``total_current``) when both are configured and ``[power] identify_battery``
 is on. Published under the output root:
 
@@ -28,7 +29,7 @@ from physics_core.core.telemetry import TelemetryValue
 from physics_core.extensions import FrameContext, InputTopic
 from physics_core.identification.battery import BatteryResistanceIdentifier
 from physics_core.identification.feedforward import FeedforwardIdentifier, GravityType
-from physics_core.identification.sysid_online import AccelerationFormIdentifier
+from physics_core.identification.sysid_online import SysIdIdentifier
 
 __all__ = ["BatteryChannel", "IdentificationExtension", "MechanismChannel", "extensions_from_config"]
 
@@ -42,12 +43,13 @@ def _number(value: Any) -> float | None:
 
 
 class MechanismChannel:
-    """One identifier and the three frames of history its central difference needs."""
+    """One identifier and the frames of history it needs (three for a central difference)."""
 
     def __init__(self, config: IdentifierConfig) -> None:
         self.config = config
         self.name = config.name
-        form = AccelerationFormIdentifier if config.form == "acceleration" else FeedforwardIdentifier
+        self.discrete = config.form == "sysid"
+        form = SysIdIdentifier if self.discrete else FeedforwardIdentifier
         self.identifier = form(
             config.name,
             _GRAVITY[config.kind],
@@ -81,16 +83,21 @@ class MechanismChannel:
             degrees = _number(inputs.get(self.angle_key))
             angle_rad = math.nan if degrees is None else math.radians(degrees)
         if volts is None or velocity is None or math.isnan(angle_rad) or not math.isfinite(t_s):
-            self._history.clear()  # a gap: never difference across it
+            self._break()  # a gap: never difference across it
             return
         if self._history and t_s <= self._history[-1][0]:
-            self._history.clear()  # the robot clock went back, or a repeated frame
+            self._break()  # the robot clock went back, or a repeated frame
         if self._history and self._history[-1][1:] == (volts, velocity, angle_rad):
             # Exactly the previous values: NT dropped a repeat or the publisher stopped and its
             # last value is held. Not a new measurement, so it is not fed (a held mid-spin-up
             # value with zero acceleration would bias the fit).
             return
         self._history.append((t_s, volts, velocity, angle_rad))
+        if self.discrete:
+            angle = angle_rad if self.angle_key is not None else None
+            if self.identifier.add_measurement(t_s, volts, velocity, angle):
+                self._telemetry = None
+            return
         if len(self._history) < 3:
             return
         (t0, _, v0, _), (_, volts1, v1, angle1), (t2, _, v2, _) = self._history
@@ -99,6 +106,11 @@ class MechanismChannel:
             volts1, v1, acceleration, angle1 if self.angle_key is not None else None
         )
         self._telemetry = None
+
+    def _break(self) -> None:
+        self._history.clear()
+        if self.discrete:
+            self.identifier.break_sequence()
 
     def telemetry(self) -> list[TelemetryValue]:
         """The fit's values; the same as last frame's unless a sample went in since (or the

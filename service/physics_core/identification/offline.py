@@ -1,30 +1,41 @@
-"""The offline feedforward fit behind ``physics-core identify``: SysId's OLS, plus honest refusals.
+"""The offline feedforward fit behind ``physics-core identify``: WPILib SysId's OLS, plus honest refusals.
 
-The fit is WPILib SysId's (since sysid PR #305): ordinary least squares with the acceleration as
-the dependent variable,
+The fit is WPILib SysId's discrete-time ordinary least squares (sysid 2022, the algorithm of
+``file.tavsys.net/control/sysid-ols.pdf``): over consecutive rows ``k, k+1`` of one test,
 
-    a = alpha v + beta V + gamma sign(v)  [+ delta]                 (elevator)
-                                          [+ delta cos(q) + eps sin(q)]   (arm)
+    v[k+1] = alpha v[k] + beta V[k] + gamma sgn(v[k])  [+ delta]                       (elevator)
+                                                        [+ delta cos(q[k]) + eps sin(q[k])]  (arm)
 
-giving ``kS = -gamma/beta``, ``kV = -alpha/beta``, ``kA = 1/beta``, elevator ``kG = -delta/beta``
-and arm ``kG = hypot(delta, eps)/beta`` with the gravity term ``kG cos(q - offset)``,
-``offset = atan2(-eps, -delta)``. The acceleration is the central difference of the velocity inside
-each test segment; rows slower than the motion floor are left out (sign(v) means nothing there).
+which is the exact zero-order-hold solution of ``V = kS sgn v + kV v + kA a [+ gravity]`` over one
+sample period ``T``, so no differentiated velocity enters it. The gains follow from
+``alpha = exp(-T kV/kA)`` and ``beta = (1 - alpha)/kV``:
+
+    kS = -gamma/beta,  kV = (1 - alpha)/beta,  kA = T (alpha - 1) / (beta ln alpha),
+    elevator kG = -delta/beta,  arm kG = hypot(delta, eps)/beta with gravity kG cos(q - offset),
+    offset = atan2(-eps, -delta).
+
+``T`` is the mean time step of the pairs used. Like SysId, a pair is used only when its time step
+is close to the recording's period (within 20% of the running mean of the even steps before it:
+SysId's 1 ms at its 5 ms rows), so a gap (between tests, a dropped row) is never bridged, and only when ``|v[k]|`` is above the
+motion floor (sgn(v) means nothing below it). Pairs never cross a segment (a SysId test).
+
 Gains are in volts per the recording's own units: V/(rad/s) and V/(rad/s^2) for a SysId file in
 radians (``per_rotation`` gives the V per rotation/s figures too).
 
-Uncertainties are the OLS standard errors carried through to the gains (delta method), combined in
-quadrature with half the spread of the gains when the motion floor is halved and doubled: the
-OLS error assumes independent noise, and on real data the floor moves kS more than that. A gain is
-*pinned down* when that uncertainty is at most 10% of it (for kS and kG: or at most 0.01 V).
+Uncertainties: the OLS covariance ``s^2 (X'X)^-1`` carried through the conversion above by its
+gradient (delta method; ``ols_sigmas``), combined in quadrature with half the spread of the gains
+when the motion floor is halved and doubled (``sigmas``): the OLS error assumes independent noise,
+and on real data the floor moves kS more than that. A gain is *pinned down* when that combined
+uncertainty is at most 10% of it (for kS and kG: or at most 0.01 V).
 
-Fit quality is what SysId users read: the acceleration R^2 (mean-centred; SysId's own is not
-centred, and it "rarely goes above 0.5"), and the R^2 and RMSE of a noise-free simulation of the
-velocity with the fitted gains, started from each segment's first measured velocity.
+Fit quality: ``r2_accel``, the mean-centred R^2 of the one-step velocity change per second
+``(v[k+1] - v[k])/T`` the model predicts; ``rmse_one_step``, SysId's RMSE of the predicted
+``v[k+1]``; and the R^2 and RMSE of a noise-free simulation of the velocity with the fitted gains,
+started from each segment's first measured velocity.
 
 When the data cannot be fitted, no gains are returned, only ``warnings``: one sentence per problem
 (an encoder that reads nothing or reads backwards, too little motion, no step test to pin kA, two
-gains the data cannot tell apart).
+gains the data cannot tell apart, a sample period too long for the mechanism).
 """
 
 from __future__ import annotations
@@ -60,13 +71,17 @@ __all__ = [
     "BatteryFit",
     "FeedforwardFit",
     "KINDS",
+    "PERIOD_TOLERANCE",
+    "SysIdPairs",
     "default_motion_floor",
+    "even_steps",
     "fit_battery",
     "fit_drivetrain",
     "fit_feedforward",
     "gains_from_coefficients",
-    "prepare_rows",
-    "regression_rows",
+    "sysid_design",
+    "sysid_ols",
+    "sysid_pairs",
 ]
 
 KINDS = ("simple", "elevator", "arm")
@@ -75,6 +90,8 @@ KINDS = ("simple", "elevator", "arm")
 _DEFAULT_FLOOR = {"rad": 0.5, "rot": 0.08, "deg": 3.0, "m": 0.02, "ft": 0.07, "in": 0.8}
 _FALLBACK_FLOOR = 0.05
 MINIMUM_MOVING_SAMPLES = 100
+#: A pair is used when its time step is within this share of the median step (SysId: 1 ms at 5 ms).
+PERIOD_TOLERANCE = 0.2
 _PINNED_RELATIVE = 0.10
 _PINNED_ABSOLUTE_V = 0.01
 _KA_UNUSABLE_RELATIVE = 0.5
@@ -102,6 +119,9 @@ class FeedforwardFit:
     warnings: tuple[str, ...]
     fitted: bool
     sides: dict[str, FeedforwardFit] = field(default_factory=dict)
+    ols_sigmas: dict[str, float] = field(default_factory=dict)
+    rmse_one_step: float | None = None
+    period_s: float | None = None
 
     def per_rotation(self) -> dict[str, float]:
         """kV and kA in V per rotation/s (and /s^2) when the units are radians, else empty."""
@@ -123,131 +143,161 @@ class BatteryFit:
 
 
 @dataclass(frozen=True)
-class _Rows:
-    velocity: np.ndarray
-    voltage_v: np.ndarray
-    acceleration: np.ndarray
-    angle_rad: np.ndarray
-    moving: np.ndarray  # mask over the rows: fast enough and with a finite acceleration
+class SysIdPairs:
+    """Every consecutive pair ``(k, k+1)`` inside a segment, pooled over the recordings.
+
+    ``used`` marks the pairs the fit takes: ``|v[k]|`` above the motion floor and an even time
+    step (``even_steps``). ``period_s`` is the mean step of the used pairs.
+    """
+
+    velocity: np.ndarray  # v[k]
+    next_velocity: np.ndarray  # v[k+1]
+    voltage_v: np.ndarray  # V[k]
+    angle_rad: np.ndarray  # q[k]
+    dt_s: np.ndarray
+    used: np.ndarray
+    period_s: float
 
 
 def default_motion_floor(units: str) -> float:
     return _DEFAULT_FLOOR.get(units, _FALLBACK_FLOOR)
 
 
-def prepare_rows(
+def sysid_pairs(
     recordings: Sequence[MechanismRecording], motion_floor: float, angle_scale_to_rad: float = 1.0
-) -> _Rows:
-    """Central-difference accelerations inside each segment, pooled over the recordings."""
+) -> SysIdPairs:
+    """The consecutive-row pairs SysId's fit regresses, and which of them it uses."""
     parts = []
     for rec in recordings:
         for _, start, stop in rec.segments:
-            t = rec.time_s[start:stop]
+            if stop - start < 2:
+                continue
             v = rec.velocity[start:stop]
-            a = np.full(v.shape, np.nan)
-            if v.size >= 3:
-                dt = t[2:] - t[:-2]
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    a[1:-1] = np.where(dt > 0.0, (v[2:] - v[:-2]) / dt, np.nan)
-            parts.append((v, rec.voltage_v[start:stop], a, rec.position[start:stop] * angle_scale_to_rad))
-    velocity = np.concatenate([p[0] for p in parts]) if parts else np.empty(0)
-    voltage = np.concatenate([p[1] for p in parts]) if parts else np.empty(0)
-    accel = np.concatenate([p[2] for p in parts]) if parts else np.empty(0)
-    angle = np.concatenate([p[3] for p in parts]) if parts else np.empty(0)
-    moving = (np.abs(velocity) > motion_floor) & np.isfinite(accel)
-    return _Rows(velocity, voltage, accel, angle, moving)
+            parts.append(
+                (
+                    v[:-1],
+                    v[1:],
+                    rec.voltage_v[start : stop - 1],
+                    rec.position[start : stop - 1] * angle_scale_to_rad,
+                    np.diff(rec.time_s[start:stop]),
+                )
+            )
+    if not parts:
+        empty = np.empty(0)
+        return SysIdPairs(empty, empty, empty, empty, empty, np.zeros(0, dtype=bool), math.nan)
+    velocity, next_velocity, voltage, angle, dt = (np.concatenate(column) for column in zip(*parts))
+    even = even_steps(dt)
+    used = even & (np.abs(velocity) > motion_floor)
+    period = float(dt[used].mean()) if used.any() else math.nan
+    return SysIdPairs(velocity, next_velocity, voltage, angle, dt, used, period)
 
 
-def regression_rows(
-    recordings: Sequence[MechanismRecording],
-    kind: str = "simple",
-    motion_floor: float | None = None,
-    angle_scale_to_rad: float = 1.0,
-) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """The exact rows the fit uses: regressor matrix, accelerations and the column names."""
-    floor = default_motion_floor(recordings[0].units) if motion_floor is None else float(motion_floor)
-    rows = prepare_rows(recordings, floor, angle_scale_to_rad)
-    x, names = _design(rows, kind, rows.moving)
-    return x, rows.acceleration[rows.moving], names
+def even_steps(dt_s: np.ndarray) -> np.ndarray:
+    """Which time steps are the recording's period: within ``PERIOD_TOLERANCE`` of the mean of the
+    even steps before them (the first positive step starts the mean), taken in order, as the
+    online identifier must; a gap, a dropped row or a repeated time stamp is not."""
+    even = np.zeros(dt_s.size, dtype=bool)
+    count, total = 0, 0.0
+    for i, dt in enumerate(dt_s.tolist()):
+        if not dt > 0.0:
+            continue
+        period = total / count if count else dt
+        if abs(dt - period) <= PERIOD_TOLERANCE * period:
+            even[i] = True
+            count += 1
+            total += dt
+    return even
 
 
-def gains_from_coefficients(theta: Sequence[float], kind: str = "simple") -> dict[str, float]:
-    """kS, kV, kA (and kG) from the SysId regression's coefficients (alpha, beta, gamma, ...)."""
-    theta_arr = np.asarray(theta, dtype=float)
-    return _gains_from(theta_arr, np.zeros((theta_arr.size, theta_arr.size)), kind)[0]
-
-
-def _design(rows: _Rows, kind: str, mask: np.ndarray) -> tuple[np.ndarray, list[str]]:
-    v = rows.velocity[mask]
-    columns = [v, rows.voltage_v[mask], np.sign(v)]
+def sysid_design(pairs: SysIdPairs, kind: str) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """The regressor matrix, the dependent ``v[k+1]`` and the column names over the used pairs."""
+    mask = pairs.used
+    v = pairs.velocity[mask]
+    columns = [v, pairs.voltage_v[mask], np.sign(v)]
     names = ["velocity", "voltage", "sign"]
     if kind == "elevator":
         columns.append(np.ones_like(v))
         names.append("gravity")
     elif kind == "arm":
-        columns += [np.cos(rows.angle_rad[mask]), np.sin(rows.angle_rad[mask])]
+        columns += [np.cos(pairs.angle_rad[mask]), np.sin(pairs.angle_rad[mask])]
         names += ["gravity cos", "gravity sin"]
-    return np.column_stack(columns), names
+    return np.column_stack(columns), pairs.next_velocity[mask], names
+
+
+def gains_from_coefficients(theta: Sequence[float], period_s: float, kind: str = "simple") -> dict[str, float]:
+    """kS, kV, kA (and kG, offset) from the discrete fit's coefficients (alpha, beta, gamma, ...)."""
+    theta_arr = np.asarray(theta, dtype=float)
+    return _gains_from(theta_arr, np.zeros((theta_arr.size, theta_arr.size)), period_s, kind)[0]
 
 
 _GAIN_OF_COLUMN = {"velocity": "kV", "voltage": "kA", "sign": "kS", "gravity": "kG", "gravity cos": "kG", "gravity sin": "kG"}
 
 
-def _gains_from(theta: np.ndarray, cov: np.ndarray, kind: str) -> tuple[dict[str, float], dict[str, float]]:
-    alpha, beta, gamma = theta[0], theta[1], theta[2]
-    gains = {"kS": -gamma / beta, "kV": -alpha / beta, "kA": 1.0 / beta}
-    grads = {
-        "kS": np.array([0.0, gamma / beta**2, -1.0 / beta]),
-        "kV": np.array([-1.0 / beta, alpha / beta**2, 0.0]),
-        "kA": np.array([0.0, -1.0 / beta**2, 0.0]),
-    }
+def _gains_from(
+    theta: np.ndarray, cov: np.ndarray, period_s: float, kind: str
+) -> tuple[dict[str, float], dict[str, float]]:
+    """The gains and their delta-method sigmas; needs 0 < alpha < 1 and beta != 0."""
+    alpha, beta, gamma = float(theta[0]), float(theta[1]), float(theta[2])
+    log_alpha = math.log(alpha)
+    ka = period_s * (alpha - 1.0) / (beta * log_alpha)
+    gains = {"kS": -gamma / beta, "kV": (1.0 - alpha) / beta, "kA": ka}
+    # d/d alpha of (alpha - 1)/ln(alpha) is (ln(alpha) - (alpha - 1)/alpha) / ln(alpha)^2.
+    dka_dalpha = period_s / beta * (log_alpha - (alpha - 1.0) / alpha) / log_alpha**2
     p = theta.size
-    full = {k: np.concatenate([g, np.zeros(p - 3)]) for k, g in grads.items()}
+    full = {
+        "kS": np.zeros(p),
+        "kV": np.zeros(p),
+        "kA": np.zeros(p),
+    }
+    full["kS"][1], full["kS"][2] = gamma / beta**2, -1.0 / beta
+    full["kV"][0], full["kV"][1] = -1.0 / beta, -(1.0 - alpha) / beta**2
+    full["kA"][0], full["kA"][1] = dka_dalpha, -ka / beta
     if kind == "elevator":
-        delta = theta[3]
+        delta = float(theta[3])
         gains["kG"] = -delta / beta
         g = np.zeros(p)
         g[1], g[3] = delta / beta**2, -1.0 / beta
         full["kG"] = g
     elif kind == "arm":
-        delta, eps = theta[3], theta[4]
+        delta, eps = float(theta[3]), float(theta[4])
         h = math.hypot(delta, eps)
         gains["kG"] = h / beta
         gains["offset_rad"] = math.atan2(-eps, -delta)
         g = np.zeros(p)
-        if h > 0.0:
-            g[1], g[3], g[4] = -h / beta**2, delta / (h * beta), eps / (h * beta)
-        full["kG"] = g
         o = np.zeros(p)
         if h > 0.0:
+            g[1], g[3], g[4] = -h / beta**2, delta / (h * beta), eps / (h * beta)
             o[3], o[4] = eps / h**2, -delta / h**2
+        full["kG"] = g
         full["offset_rad"] = o
     sigmas = {k: float(math.sqrt(max(0.0, g @ cov @ g))) for k, g in full.items()}
     return {k: float(v) for k, v in gains.items()}, sigmas
 
 
-def _ols(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+def sysid_ols(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """OLS ``y = x theta``: theta, its covariance ``s^2 (X'X)^-1`` and the residuals."""
     theta, *_ = np.linalg.lstsq(x, y, rcond=None)
     residual = y - x @ theta
     dof = max(1, x.shape[0] - x.shape[1])
     s2 = float(residual @ residual) / dof
     cov = s2 * np.linalg.pinv(x.T @ x)
-    centred = y - y.mean()
-    sst = float(centred @ centred)
-    r2 = 1.0 - float(residual @ residual) / sst if sst > 0.0 else float("nan")
-    return theta, cov, r2
+    return theta, cov, residual
+
+
+def _valid_coefficients(theta: np.ndarray) -> bool:
+    return bool(0.0 < theta[0] < 1.0 and theta[1] > 0.0)
 
 
 def _data_problems(
-    recordings: Sequence[MechanismRecording], rows: _Rows, kind: str, floor: float, units: str
+    recordings: Sequence[MechanismRecording], pairs: SysIdPairs, kind: str, floor: float, units: str
 ) -> list[str]:
     """The one-sentence reasons these data cannot be fitted, found before any fit."""
     problems: list[str] = []
     unit_text = f"{units}/s"
-    velocity_span = float(np.ptp(rows.velocity)) if rows.velocity.size else 0.0
+    velocity_span = float(np.ptp(pairs.velocity)) if pairs.velocity.size else 0.0
     position_span = max((float(np.ptp(r.position)) for r in recordings if r.time_s.size), default=0.0)
-    peak_volts = float(np.max(np.abs(rows.voltage_v))) if rows.voltage_v.size else 0.0
-    moving_count = int(rows.moving.sum())
+    peak_volts = float(np.max(np.abs(pairs.voltage_v))) if pairs.voltage_v.size else 0.0
+    moving_count = int(pairs.used.sum())
     if velocity_span == 0.0 and position_span == 0.0 and peak_volts >= _DEAD_ENCODER_VOLTS:
         problems.append(
             f"The encoder reads nothing: velocity and position never change while up to "
@@ -255,15 +305,15 @@ def _data_problems(
         )
         return problems
     if moving_count < MINIMUM_MOVING_SAMPLES:
-        peak_speed = float(np.max(np.abs(rows.velocity))) if rows.velocity.size else 0.0
+        peak_speed = float(np.max(np.abs(pairs.velocity))) if pairs.velocity.size else 0.0
         problems.append(
-            f"Too little motion: only {moving_count} samples move faster than {floor:g} {unit_text} "
+            f"Too little motion: only {moving_count} samples (with an even time step) move faster than {floor:g} {unit_text} "
             f"(peak {peak_speed:.3g} {unit_text}, at least {MINIMUM_MOVING_SAMPLES} needed); "
             "apply more voltage or record for longer."
         )
         return problems
-    v = rows.velocity[rows.moving]
-    volts = rows.voltage_v[rows.moving]
+    v = pairs.velocity[pairs.used]
+    volts = pairs.voltage_v[pairs.used]
     driven = np.abs(volts) >= 0.5
     if driven.sum() >= MINIMUM_MOVING_SAMPLES // 2:
         opposite = float(np.mean(np.sign(v[driven]) != np.sign(volts[driven])))
@@ -363,17 +413,16 @@ def fit_feedforward(
     units = recordings[0].units
     floor = default_motion_floor(units) if motion_floor is None else float(motion_floor)
     label = name or recordings[0].name
-    rows = prepare_rows(recordings, floor, angle_scale_to_rad)
+    pairs = sysid_pairs(recordings, floor, angle_scale_to_rad)
 
     def refused(problems: list[str], count: int) -> FeedforwardFit:
         return FeedforwardFit(label, kind, units, {}, {}, {}, None, None, None, count, floor, tuple(problems), False)
 
-    problems = _data_problems(recordings, rows, kind, floor, units)
+    problems = _data_problems(recordings, pairs, kind, floor, units)
     if problems:
-        return refused(problems, int(rows.moving.sum()))
+        return refused(problems, int(pairs.used.sum()))
 
-    x, names = _design(rows, kind, rows.moving)
-    y = rows.acceleration[rows.moving]
+    x, y, names = sysid_design(pairs, kind)
     normalised = x / np.maximum(np.linalg.norm(x, axis=0), 1e-300)
     _, singular, vt = np.linalg.svd(normalised, full_matrices=False)
     if singular[-1] < _INSEPARABLE_SINGULAR_VALUE:
@@ -387,7 +436,7 @@ def fit_feedforward(
             ],
             int(y.size),
         )
-    theta, cov, r2_accel = _ols(x, y)
+    theta, cov, residual = sysid_ols(x, y)
     if not theta[1] > 0.0:
         return refused(
             [
@@ -396,26 +445,36 @@ def fit_feedforward(
             ],
             int(y.size),
         )
-    gains, sigmas = _gains_from(theta, cov, kind)
-    if gains["kV"] <= 0.0:
+    if not theta[0] < 1.0:
         return refused(
             [
-                f"The fit gives a negative kV ({gains['kV']:.3g}), which no real mechanism has: the "
-                "voltage and the velocity do not rise together (check the encoder sign and units)."
+                f"The fit gives a negative kV ({(1.0 - theta[0]) / theta[1]:.3g}), which no real mechanism "
+                "has: the voltage and the velocity do not rise together (check the encoder sign and units)."
             ],
             int(y.size),
         )
+    period = pairs.period_s
+    if not theta[0] > 0.0:
+        return refused(
+            [
+                f"The sample period ({period * 1000:.3g} ms) is too long for this mechanism: it settles "
+                "within one sample, so kA cannot be measured (record faster, e.g. every 5-10 ms)."
+            ],
+            int(y.size),
+        )
+    gains, ols_sigmas = _gains_from(theta, cov, period, kind)
+    sigmas = dict(ols_sigmas)
 
     # How much the gains move with the motion floor: half the spread over floor/2 and 2*floor.
     spread: dict[str, list[float]] = {k: [v] for k, v in gains.items()}
     for scale in (0.5, 2.0):
-        other = prepare_rows(recordings, floor * scale, angle_scale_to_rad)
-        if other.moving.sum() < MINIMUM_MOVING_SAMPLES:
+        other = sysid_pairs(recordings, floor * scale, angle_scale_to_rad)
+        if other.used.sum() < MINIMUM_MOVING_SAMPLES:
             continue
-        xo, _ = _design(other, kind, other.moving)
-        theta_o, cov_o, _ = _ols(xo, other.acceleration[other.moving])
-        if theta_o[1] > 0.0:
-            for k, v in _gains_from(theta_o, cov_o, kind)[0].items():
+        xo, yo, _ = sysid_design(other, kind)
+        theta_o, cov_o, _ = sysid_ols(xo, yo)
+        if _valid_coefficients(theta_o):
+            for k, v in _gains_from(theta_o, cov_o, other.period_s, kind)[0].items():
                 spread[k].append(v)
     for k in sigmas:
         sigmas[k] = math.hypot(sigmas[k], 0.5 * (max(spread[k]) - min(spread[k])))
@@ -443,6 +502,11 @@ def fit_feedforward(
                 f"{k} is not pinned down: {gains[k]:.4g} +/- {sigmas[k]:.2g} "
                 "(it moves with the motion floor or the noise; treat it as a rough value)."
             )
+    # The one-step change per second, measured and predicted: residual / T is its error.
+    change = (y - x[:, 0]) / period
+    centred = change - change.mean()
+    sst = float(centred @ centred)
+    r2_accel = 1.0 - float(residual @ residual) / period**2 / sst if sst > 0.0 else None
     r2_velocity, rmse_velocity = _simulate_velocity(recordings, gains, kind, floor, angle_scale_to_rad)
     return FeedforwardFit(
         mechanism=label,
@@ -458,6 +522,9 @@ def fit_feedforward(
         motion_floor=floor,
         warnings=tuple(warnings),
         fitted=True,
+        ols_sigmas=ols_sigmas,
+        rmse_one_step=float(math.sqrt(float(residual @ residual) / residual.size)),
+        period_s=period,
     )
 
 
@@ -516,4 +583,7 @@ def fit_drivetrain(
         warnings=tuple(warnings),
         fitted=pooled.fitted,
         sides=per_side,
+        ols_sigmas=pooled.ols_sigmas,
+        rmse_one_step=pooled.rmse_one_step,
+        period_s=pooled.period_s,
     )

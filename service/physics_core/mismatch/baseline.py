@@ -17,6 +17,7 @@ import numpy as np
 
 from dataclasses import replace
 
+from physics_core.identification.offline import gains_from_coefficients, sysid_design, sysid_ols, sysid_pairs
 from physics_core.mismatch.simulate import (
     MechanismData,
     MechanismModel,
@@ -81,68 +82,56 @@ class BaselineFit:
 
 
 def identify_baseline(sim: MechanismData) -> BaselineFit:
-    """Fit the simulation's feedforward on its own recording; terms it cannot pin are left out."""
+    """Fit the simulation's feedforward on its own recording with ``identify``'s fit (WPILib
+    SysId's discrete-time OLS); terms it cannot pin are left out and the rest refitted."""
     prep = prepare(sim)
-    rows = prep.fit_rows
-    if int(rows.sum()) < 10:
+    kind = sim.kind if sim.kind in ("elevator", "arm") else "simple"
+    pairs = sysid_pairs([sim], prep.motion_floor, sim.angle_rad_per_unit)
+    if int(pairs.used.sum()) < 10:
         raise ValueError(
-            f"simulation {sim.name}: only {int(rows.sum())} moving rows, expected at least 10 to identify its gains"
+            f"simulation {sim.name}: only {int(pairs.used.sum())} moving rows, expected at least 10 to identify its gains"
         )
-    v = prep.velocity_s[rows]
-    a = prep.accel_s[rows]
-    volts = prep.voltage_s[rows]
-    # SysId's form, acceleration (the noisiest signal) as the dependent variable:
-    # a = alpha v + beta V + gamma sgn v [+ delta | + delta cos + epsilon sin].
-    names = ["v", "V", "sgn"]
-    columns = [v, volts, np.sign(v)]
-    if sim.kind == "elevator":
-        names.append("one")
-        columns.append(np.ones_like(v))
-    elif sim.kind == "arm":
-        theta = sim.position[rows] * sim.angle_rad_per_unit
-        names += ["cos", "sin"]
-        columns += [np.cos(theta), np.sin(theta)]
-    x = np.column_stack(columns)
-    coef, *_ = np.linalg.lstsq(x, a, rcond=None)
-    resid = a - x @ coef
-    dof = max(1, x.shape[0] - x.shape[1])
-    sigma2 = float(resid @ resid) / dof
-    try:
-        se = np.sqrt(np.clip(np.diag(sigma2 * np.linalg.inv(x.T @ x)), 0.0, None))
-    except np.linalg.LinAlgError:
-        se = np.full(len(names), math.inf)
-    fitted = dict(zip(names, (float(c) for c in coef)))
-    beta = fitted["V"]
-    if not beta > 0.0:
+    x, y, names = sysid_design(pairs, kind)
+    period = pairs.period_s
+    theta, cov, _ = sysid_ols(x, y)
+    if not theta[1] > 0.0:
         raise ValueError(
-            f"simulation {sim.name}: acceleration does not rise with voltage (fit gives 1/kA = {beta:.4g}); "
+            f"simulation {sim.name}: speed does not rise with voltage (fit gives beta = {theta[1]:.4g}); "
             "expected positive voltage to move the position positive"
         )
-    rms_a = float(np.sqrt(np.mean(a * a))) or 1.0
+    # A term the simulation does not have: under four standard errors, or under 1 % of the
+    # one-step change in velocity per second.
+    change = (y - x[:, 0]) / period
+    rms_change = float(np.sqrt(np.mean(change * change))) or 1.0
+    se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    keep = [True, True, True] + [True] * (len(names) - 3)
     dropped: list[str] = []
-    for i, name in enumerate(names):
-        if name in ("v", "V"):
-            continue
-        contribution = float(np.sqrt(np.mean((x[:, i] * coef[i]) ** 2)))
-        if abs(coef[i]) < 4.0 * se[i] or contribution < 0.01 * rms_a:
-            fitted[name] = 0.0
-            dropped.append({"sgn": "kS", "one": "kG", "cos": "kG", "sin": "kG"}[name])
-    values = {"kS": -fitted["sgn"] / beta, "kV": -fitted["v"] / beta, "kA": 1.0 / beta}
-    if values["kV"] <= 0.0:
+    for i in range(2, len(names)):
+        contribution = float(np.sqrt(np.mean((x[:, i] * theta[i]) ** 2))) / period
+        if abs(theta[i]) < 4.0 * se[i] or contribution < 0.01 * rms_change:
+            keep[i] = False
+            dropped.append("kS" if names[i] == "sign" else "kG")
+    if sim.kind == "arm" and not (keep[3] and keep[4]) and (keep[3] or keep[4]):
+        keep[3] = keep[4] = True  # a gravity term is cos and sin together, or neither
+        dropped = [d for d in dropped if d != "kG"]
+    full = np.zeros(len(names))
+    if not all(keep):
+        reduced, *_ = sysid_ols(x[:, keep], y)
+        full[np.asarray(keep)] = reduced
+    else:
+        full = theta
+    if not (0.0 < full[0] < 1.0 and full[1] > 0.0):
         raise ValueError(
-            f"simulation {sim.name}: identified kV = {values['kV']:.4g}; expected it positive "
+            f"simulation {sim.name}: identified kV = {(1.0 - full[0]) / full[1]:.4g} from alpha = {full[0]:.4g}; "
+            "expected it positive and the simulation to take more than one row to settle "
             "(does positive voltage move the position positive?)"
         )
-    kg, offset = 0.0, 0.0
-    if sim.kind == "elevator":
-        kg = -fitted["one"] / beta
-    elif sim.kind == "arm":
-        # kG cos(theta + offset) = kG cos(offset) cos(theta) - kG sin(offset) sin(theta).
-        c, s = -fitted["cos"] / beta, fitted["sin"] / beta
-        kg = math.hypot(c, s)
-        offset = math.atan2(s, c) if kg > 0 else 0.0
+    gains = gains_from_coefficients(full, period, kind)
+    kg = gains.get("kG", 0.0)
+    # identify's arm gravity is kG cos(theta - offset); the model's is kG cos(theta + offset).
+    offset = -gains.get("offset_rad", 0.0) if kg > 0.0 else 0.0
     model = MechanismModel(
-        kind=sim.kind, kS=max(0.0, values["kS"]), kV=values["kV"], kA=values["kA"], kG=kg, offset_rad=offset
+        kind=sim.kind, kS=max(0.0, gains["kS"]), kV=gains["kV"], kA=gains["kA"], kG=kg, offset_rad=offset
     )
     free = ["kV", "kA"] + [name for name in ("kS", "kG") if name not in dropped and (name != "kG" or kg != 0.0)]
     if sim.kind == "arm" and kg != 0.0:
@@ -150,7 +139,7 @@ def identify_baseline(sim: MechanismData) -> BaselineFit:
     model = refine_output_error(model, prep, tuple(free))
     return BaselineFit(
         model=model,
-        source="identified from the simulation recording",
+        source="identified from the simulation recording (WPILib SysId's discrete-time fit)",
         sim=prep,
         dropped_terms=tuple(sorted(set(dropped))),
     )

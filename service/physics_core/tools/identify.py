@@ -1,7 +1,7 @@
 """``physics-core identify LOG``: feedforward gains (and battery resistance) from a recording.
 
-Reads a ``.wpilog``, a WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) the way
-SysId does, and prints them with their uncertainty, whether each is pinned down, and the fit
+Reads a ``.wpilog``, a WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) with WPILib
+SysId's discrete-time OLS, and prints them with their uncertainty, whether each is pinned down, and the fit
 quality SysId users know. Gains are in volts per the recording's units; for a SysId file in radians
 that is V/(rad/s) and V/(rad/s^2), and the V per rotation/s figures are printed beside them. A
 drivetrain file is fitted with both sides together, and each side beside it.
@@ -99,6 +99,8 @@ def _fit_as_json(fit: FeedforwardFit) -> dict[str, Any]:
     out["r2_accel"] = fit.r2_accel
     out["r2_velocity"] = fit.r2_velocity
     out["rmse_velocity"] = fit.rmse_velocity
+    out["rmse_one_step"] = fit.rmse_one_step
+    out["period_s"] = fit.period_s
     out["samples"] = fit.sample_count
     out["motion_floor"] = fit.motion_floor
     out["warnings"] = list(fit.warnings)
@@ -133,9 +135,11 @@ def _quality_line(fit: FeedforwardFit, indent: str = "  ") -> str:
     def show(value: float | None, digits: int = 3) -> str:
         return "n/a" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
 
+    period = "n/a" if fit.period_s is None else f"{fit.period_s * 1000:.3g} ms"
     return (
-        f"{indent}fit: acceleration R^2 {show(fit.r2_accel)}, simulated velocity R^2 "
-        f"{show(fit.r2_velocity)}, RMSE {show(fit.rmse_velocity)} {fit.units}/s"
+        f"{indent}fit: one-step RMSE {show(fit.rmse_one_step)} {fit.units}/s, acceleration R^2 "
+        f"{show(fit.r2_accel)}, simulated velocity R^2 {show(fit.r2_velocity)}, RMSE "
+        f"{show(fit.rmse_velocity)} {fit.units}/s (period {period})"
     )
 
 
@@ -177,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
     scope = "both sides together" if fit.sides else fit.kind
     print(f"{fit.mechanism} ({scope}, {fit.sample_count} samples faster than {floor_text}), from {path}")
     if fit.fitted:
-        print(f"  gains in volts per {fit.units}, {fit.units}/s, {fit.units}/s^2 (SysId OLS, acceleration as the dependent variable):")
+        print(f"  gains in volts per {fit.units}, {fit.units}/s, {fit.units}/s^2 (WPILib SysId's discrete-time OLS):")
         for line in _gain_lines(fit):
             print(line)
         print(_quality_line(fit))
