@@ -129,18 +129,20 @@ def test_a_held_value_is_not_fed_again():
     assert out[-1]["Identify/Flywheel/Samples"] == out[len(frames) - 1]["Identify/Flywheel/Samples"]
 
 
-def test_the_acceleration_form_is_chosen_by_config_and_recovers_ka_through_velocity_noise():
+def test_the_sysid_form_is_chosen_by_config_and_recovers_ka_through_velocity_noise():
     rng = np.random.default_rng(21)
     frames = [(t, volts, v + 0.1 * rng.standard_normal()) for t, volts, v in simulate(flywheel_volts, 40.0)]
     results = {}
-    for form in ("voltage", "acceleration"):
+    for form in ("voltage", "sysid"):
         ext = IdentificationExtension.from_config(config([{"name": "Flywheel", "form": form}], battery=False))
         results[form] = run_frames(ext, frames)[-1]
-    sysid, reference = results["acceleration"], results["voltage"]
-    assert sysid["Identify/Flywheel/kA"] == pytest.approx(0.2, rel=0.1)
+    sysid, reference = results["sysid"], results["voltage"]
+    # 0.177: SysId's fit has the noisy v[k] as a regressor too, and reads kA 12% low at this
+    # noise (0.1 rad/s on 50 Hz frames); docs/identification.md gives the figures.
+    assert sysid["Identify/Flywheel/kA"] == pytest.approx(0.2, rel=0.15)
     assert sysid["Identify/Flywheel/kV"] == pytest.approx(1.0, rel=0.05)
     # The reference's form takes the noisy acceleration as a regressor: it calls itself pinned
-    # down on a kA 40% low. That is why the daemon's default form is "acceleration".
+    # down on a kA 40% low. That is why the daemon's default form is "sysid".
     assert reference["Identify/Flywheel/PinnedDown"] and reference["Identify/Flywheel/kA"] < 0.7 * 0.2
     default = IdentificationExtension.from_config(config([{"name": "Flywheel"}], battery=False))
-    assert type(default.channels[0].identifier).__name__ == "AccelerationFormIdentifier"
+    assert type(default.channels[0].identifier).__name__ == "SysIdIdentifier"

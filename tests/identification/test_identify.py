@@ -11,10 +11,12 @@ import pytest
 
 from physics_core.adapters.recordings.mechanism_log import load_mechanism_recordings
 from physics_core.identification.offline import (
+    default_motion_floor,
     fit_drivetrain,
     fit_feedforward,
     gains_from_coefficients,
-    regression_rows,
+    sysid_design,
+    sysid_pairs,
 )
 from physics_core.identification.rls import RecursiveLeastSquares
 from physics_core.tools.cli import main
@@ -39,10 +41,12 @@ def test_the_real_drivetrain_recording_gives_the_known_gains(tmp_path, capsys):
     assert result["kV"] == pytest.approx(0.225, rel=0.03)  # V/(rad/s) at the wheel
     assert result["per_rotation"]["kV"] == pytest.approx(1.41, rel=0.03)  # V per rotation/s
     assert 0.0 < result["kS"] < 0.1
-    assert result["kA"] == pytest.approx(0.015, abs=0.002)
+    assert result["kA"] == pytest.approx(0.0117, rel=0.01)  # V/(rad/s^2): SysId's discrete-time kA
+    assert result["per_rotation"]["kA"] == pytest.approx(0.0736, rel=0.01)
     assert result["pinned_down"]["kV"] and result["pinned_down"]["kA"]
     assert 0.1 < result["r2_accel"] < 0.5  # SysId's docs: it rarely goes above 0.5
     assert result["r2_velocity"] > 0.9 and result["rmse_velocity"] > 0.0
+    assert result["period_s"] == pytest.approx(0.005, rel=1e-3) and 0.0 < result["rmse_one_step"] < 1.0
     for side in ("left", "right"):
         assert result[side]["kV"] == pytest.approx(0.225, rel=0.03)
     assert "V/(rad/s)" in printed and "V per rotation/s" in printed and "left side" in printed
@@ -51,12 +55,13 @@ def test_the_real_drivetrain_recording_gives_the_known_gains(tmp_path, capsys):
 def test_online_rls_fed_the_same_rows_one_at_a_time_agrees_with_the_batch_fit():
     sides = load_mechanism_recordings(REAL_SYSID)
     batch = fit_drivetrain(sides)
-    x, y, names = regression_rows(sides)
+    pairs = sysid_pairs(sides, default_motion_floor("rad"))
+    x, y, names = sysid_design(pairs, "simple")
     assert names == ["velocity", "voltage", "sign"] and x.shape[0] == batch.sample_count
     rls = RecursiveLeastSquares(3, 1.0, 1e6, 0.01)
     for row, target in zip(x.tolist(), y.tolist()):
         rls.add(row, target)
-    online = gains_from_coefficients(rls.parameters())
+    online = gains_from_coefficients(rls.parameters(), pairs.period_s)
     for k in ("kS", "kV", "kA"):
         assert online[k] == pytest.approx(batch.gains[k], abs=1e-6)
 
@@ -66,18 +71,30 @@ def test_online_rls_fed_the_same_rows_one_at_a_time_agrees_with_the_batch_fit():
     [("simple", "Simple", 0.0), ("elevator", "Elevator", 0.6), ("arm", "Arm", 0.8)],
 )
 def test_synthetic_recordings_with_known_gains_and_noise_are_recovered(tmp_path, kind, test, kg):
-    path = write_sysid_json(tmp_path / "rec.json", sysid_tests(0.3, 1.2, 0.08, kg, kind, noise=0.05, seed=3), test)
+    path = write_sysid_json(tmp_path / "rec.json", sysid_tests(0.3, 1.2, 0.08, kg, kind, noise=0.01, seed=3), test)
     code, result = _identify(tmp_path, str(path))
     assert code == 0, result["warnings"]
-    assert result["kind"] == kind
+    assert result["kind"] == kind and result["fit"] == "sysid"
     assert result["kS"] == pytest.approx(0.3, abs=0.02)
     assert result["kV"] == pytest.approx(1.2, rel=0.01)
-    assert result["kA"] == pytest.approx(0.08, rel=0.06)
+    assert result["kA"] == pytest.approx(0.08, rel=0.04)
     if kg:
         assert result["kG"] == pytest.approx(kg, abs=0.02)
     else:
         assert "kG" not in result
     assert result["r2_velocity"] > 0.99
+
+
+def test_with_white_velocity_noise_at_5_ms_the_acceleration_form_pins_ka_and_sysids_does_not(tmp_path):
+    # 0.05 rad/s of white noise (1% of top speed) on 5 ms rows: SysId's v[k] regressor sits next to
+    # v[k+1] with alpha = 0.93, so errors in variables pull kA 36% low; the acceleration form's
+    # coefficient is (alpha - 1)/T and moves little (docs/identification.md gives the figures).
+    path = write_sysid_json(tmp_path / "rec.json", sysid_tests(0.3, 1.2, 0.08, noise=0.05, seed=3))
+    _, sysid = _identify(tmp_path, str(path))
+    code, accel = _identify(tmp_path, str(path), "--fit", "accel")
+    assert code == 0 and accel["fit"] == "accel"
+    assert accel["kA"] == pytest.approx(0.08, rel=0.06) and accel["kV"] == pytest.approx(1.2, rel=0.01)
+    assert sysid["kA"] < 0.7 * 0.08
 
 
 def test_a_wpilog_elevator_is_fitted_through_the_log_reader(tmp_path):

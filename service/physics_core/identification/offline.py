@@ -69,6 +69,7 @@ class MechanismRecording(Protocol):
 
 __all__ = [
     "BatteryFit",
+    "FITS",
     "FeedforwardFit",
     "KINDS",
     "PERIOD_TOLERANCE",
@@ -85,6 +86,9 @@ __all__ = [
 ]
 
 KINDS = ("simple", "elevator", "arm")
+#: "sysid": SysId's discrete-time OLS (the default); "accel": a = alpha v + beta V + gamma sgn v
+#: with a central-difference acceleration (better under white velocity noise at fast rates).
+FITS = ("sysid", "accel")
 
 #: Motion floor (velocity units/s) by unit when none is given; rad/s follows the real-data check.
 _DEFAULT_FLOOR = {"rad": 0.5, "rot": 0.08, "deg": 3.0, "m": 0.02, "ft": 0.07, "in": 0.8}
@@ -122,6 +126,7 @@ class FeedforwardFit:
     ols_sigmas: dict[str, float] = field(default_factory=dict)
     rmse_one_step: float | None = None
     period_s: float | None = None
+    fit: str = "sysid"
 
     def per_rotation(self) -> dict[str, float]:
         """kV and kA in V per rotation/s (and /s^2) when the units are radians, else empty."""
@@ -157,6 +162,8 @@ class SysIdPairs:
     dt_s: np.ndarray
     used: np.ndarray
     period_s: float
+    acceleration: np.ndarray  # central difference at k (NaN at a segment's first row): fit="accel"
+    used_accel: np.ndarray  # |v[k]| above the motion floor and a finite acceleration
 
 
 def default_motion_floor(units: str) -> float:
@@ -172,24 +179,33 @@ def sysid_pairs(
         for _, start, stop in rec.segments:
             if stop - start < 2:
                 continue
+            t = rec.time_s[start:stop]
             v = rec.velocity[start:stop]
+            accel = np.full(v.size - 1, np.nan)
+            if v.size >= 3:
+                span = t[2:] - t[:-2]
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    accel[1:] = np.where(span > 0.0, (v[2:] - v[:-2]) / span, np.nan)
             parts.append(
                 (
                     v[:-1],
                     v[1:],
                     rec.voltage_v[start : stop - 1],
                     rec.position[start : stop - 1] * angle_scale_to_rad,
-                    np.diff(rec.time_s[start:stop]),
+                    np.diff(t),
+                    accel,
                 )
             )
     if not parts:
         empty = np.empty(0)
-        return SysIdPairs(empty, empty, empty, empty, empty, np.zeros(0, dtype=bool), math.nan)
-    velocity, next_velocity, voltage, angle, dt = (np.concatenate(column) for column in zip(*parts))
+        none = np.zeros(0, dtype=bool)
+        return SysIdPairs(empty, empty, empty, empty, empty, none, math.nan, empty, none)
+    velocity, next_velocity, voltage, angle, dt, accel = (np.concatenate(column) for column in zip(*parts))
     even = even_steps(dt)
-    used = even & (np.abs(velocity) > motion_floor)
+    moving = np.abs(velocity) > motion_floor
+    used = even & moving
     period = float(dt[used].mean()) if used.any() else math.nan
-    return SysIdPairs(velocity, next_velocity, voltage, angle, dt, used, period)
+    return SysIdPairs(velocity, next_velocity, voltage, angle, dt, used, period, accel, moving & np.isfinite(accel))
 
 
 def even_steps(dt_s: np.ndarray) -> np.ndarray:
@@ -209,9 +225,10 @@ def even_steps(dt_s: np.ndarray) -> np.ndarray:
     return even
 
 
-def sysid_design(pairs: SysIdPairs, kind: str) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """The regressor matrix, the dependent ``v[k+1]`` and the column names over the used pairs."""
-    mask = pairs.used
+def sysid_design(pairs: SysIdPairs, kind: str, fit: str = "sysid") -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """The regressor matrix, the dependent variable (``v[k+1]``; the acceleration for ``fit =
+    "accel"``) and the column names over the rows that fit uses."""
+    mask = pairs.used if fit == "sysid" else pairs.used_accel
     v = pairs.velocity[mask]
     columns = [v, pairs.voltage_v[mask], np.sign(v)]
     names = ["velocity", "voltage", "sign"]
@@ -221,37 +238,41 @@ def sysid_design(pairs: SysIdPairs, kind: str) -> tuple[np.ndarray, np.ndarray, 
     elif kind == "arm":
         columns += [np.cos(pairs.angle_rad[mask]), np.sin(pairs.angle_rad[mask])]
         names += ["gravity cos", "gravity sin"]
-    return np.column_stack(columns), pairs.next_velocity[mask], names
+    target = pairs.next_velocity if fit == "sysid" else pairs.acceleration
+    return np.column_stack(columns), target[mask], names
 
 
-def gains_from_coefficients(theta: Sequence[float], period_s: float, kind: str = "simple") -> dict[str, float]:
-    """kS, kV, kA (and kG, offset) from the discrete fit's coefficients (alpha, beta, gamma, ...)."""
+def gains_from_coefficients(
+    theta: Sequence[float], period_s: float, kind: str = "simple", fit: str = "sysid"
+) -> dict[str, float]:
+    """kS, kV, kA (and kG, offset) from the fit's coefficients (alpha, beta, gamma, ...)."""
     theta_arr = np.asarray(theta, dtype=float)
-    return _gains_from(theta_arr, np.zeros((theta_arr.size, theta_arr.size)), period_s, kind)[0]
+    return _gains_from(theta_arr, np.zeros((theta_arr.size, theta_arr.size)), period_s, kind, fit)[0]
 
 
 _GAIN_OF_COLUMN = {"velocity": "kV", "voltage": "kA", "sign": "kS", "gravity": "kG", "gravity cos": "kG", "gravity sin": "kG"}
 
 
 def _gains_from(
-    theta: np.ndarray, cov: np.ndarray, period_s: float, kind: str
+    theta: np.ndarray, cov: np.ndarray, period_s: float, kind: str, fit: str = "sysid"
 ) -> tuple[dict[str, float], dict[str, float]]:
-    """The gains and their delta-method sigmas; needs 0 < alpha < 1 and beta != 0."""
+    """The gains and their delta-method sigmas; needs ``_valid_coefficients``."""
     alpha, beta, gamma = float(theta[0]), float(theta[1]), float(theta[2])
-    log_alpha = math.log(alpha)
-    ka = period_s * (alpha - 1.0) / (beta * log_alpha)
-    gains = {"kS": -gamma / beta, "kV": (1.0 - alpha) / beta, "kA": ka}
-    # d/d alpha of (alpha - 1)/ln(alpha) is (ln(alpha) - (alpha - 1)/alpha) / ln(alpha)^2.
-    dka_dalpha = period_s / beta * (log_alpha - (alpha - 1.0) / alpha) / log_alpha**2
     p = theta.size
-    full = {
-        "kS": np.zeros(p),
-        "kV": np.zeros(p),
-        "kA": np.zeros(p),
-    }
+    full = {"kS": np.zeros(p), "kV": np.zeros(p), "kA": np.zeros(p)}
     full["kS"][1], full["kS"][2] = gamma / beta**2, -1.0 / beta
-    full["kV"][0], full["kV"][1] = -1.0 / beta, -(1.0 - alpha) / beta**2
-    full["kA"][0], full["kA"][1] = dka_dalpha, -ka / beta
+    if fit == "sysid":
+        log_alpha = math.log(alpha)
+        ka = period_s * (alpha - 1.0) / (beta * log_alpha)
+        gains = {"kS": -gamma / beta, "kV": (1.0 - alpha) / beta, "kA": ka}
+        # d/d alpha of (alpha - 1)/ln(alpha) is (ln(alpha) - (alpha - 1)/alpha) / ln(alpha)^2.
+        dka_dalpha = period_s / beta * (log_alpha - (alpha - 1.0) / alpha) / log_alpha**2
+        full["kV"][0], full["kV"][1] = -1.0 / beta, -(1.0 - alpha) / beta**2
+        full["kA"][0], full["kA"][1] = dka_dalpha, -ka / beta
+    else:  # a = alpha v + beta V + gamma sgn v: kV = -alpha/beta, kA = 1/beta
+        gains = {"kS": -gamma / beta, "kV": -alpha / beta, "kA": 1.0 / beta}
+        full["kV"][0], full["kV"][1] = -1.0 / beta, alpha / beta**2
+        full["kA"][1] = -1.0 / beta**2
     if kind == "elevator":
         delta = float(theta[3])
         gains["kG"] = -delta / beta
@@ -284,8 +305,10 @@ def sysid_ols(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.
     return theta, cov, residual
 
 
-def _valid_coefficients(theta: np.ndarray) -> bool:
-    return bool(0.0 < theta[0] < 1.0 and theta[1] > 0.0)
+def _valid_coefficients(theta: np.ndarray, fit: str = "sysid") -> bool:
+    if fit == "sysid":
+        return bool(0.0 < theta[0] < 1.0 and theta[1] > 0.0)
+    return bool(theta[0] < 0.0 and theta[1] > 0.0)
 
 
 def _data_problems(
@@ -401,13 +424,17 @@ def fit_feedforward(
     motion_floor: float | None = None,
     angle_scale_to_rad: float = 1.0,
     name: str | None = None,
+    fit: str = "sysid",
 ) -> FeedforwardFit:
     """Fit kS, kV, kA (and kG) over the pooled rows of ``recordings`` (both drivetrain sides together).
 
-    ``angle_scale_to_rad`` converts an arm's position to radians (pi/180 for degrees).
+    ``angle_scale_to_rad`` converts an arm's position to radians (pi/180 for degrees). ``fit`` is
+    ``"sysid"`` (SysId's discrete-time OLS, the default) or ``"accel"`` (the acceleration form).
     """
     if kind not in KINDS:
         raise ValueError(f"fit_feedforward.kind: must be one of {', '.join(KINDS)}, got {kind!r}")
+    if fit not in FITS:
+        raise ValueError(f"fit_feedforward.fit: must be one of {', '.join(FITS)}, got {fit!r}")
     if not recordings:
         raise ValueError("fit_feedforward.recordings: at least one recording is required")
     units = recordings[0].units
@@ -416,13 +443,15 @@ def fit_feedforward(
     pairs = sysid_pairs(recordings, floor, angle_scale_to_rad)
 
     def refused(problems: list[str], count: int) -> FeedforwardFit:
-        return FeedforwardFit(label, kind, units, {}, {}, {}, None, None, None, count, floor, tuple(problems), False)
+        return FeedforwardFit(
+            label, kind, units, {}, {}, {}, None, None, None, count, floor, tuple(problems), False, fit=fit
+        )
 
     problems = _data_problems(recordings, pairs, kind, floor, units)
     if problems:
         return refused(problems, int(pairs.used.sum()))
 
-    x, y, names = sysid_design(pairs, kind)
+    x, y, names = sysid_design(pairs, kind, fit)
     normalised = x / np.maximum(np.linalg.norm(x, axis=0), 1e-300)
     _, singular, vt = np.linalg.svd(normalised, full_matrices=False)
     if singular[-1] < _INSEPARABLE_SINGULAR_VALUE:
@@ -445,16 +474,17 @@ def fit_feedforward(
             ],
             int(y.size),
         )
-    if not theta[0] < 1.0:
+    if not (theta[0] < 1.0 if fit == "sysid" else theta[0] < 0.0):
+        kv = (1.0 - theta[0]) / theta[1] if fit == "sysid" else -theta[0] / theta[1]
         return refused(
             [
-                f"The fit gives a negative kV ({(1.0 - theta[0]) / theta[1]:.3g}), which no real mechanism "
+                f"The fit gives a negative kV ({kv:.3g}), which no real mechanism "
                 "has: the voltage and the velocity do not rise together (check the encoder sign and units)."
             ],
             int(y.size),
         )
     period = pairs.period_s
-    if not theta[0] > 0.0:
+    if fit == "sysid" and not theta[0] > 0.0:
         return refused(
             [
                 f"The sample period ({period * 1000:.3g} ms) is too long for this mechanism: it settles "
@@ -462,7 +492,7 @@ def fit_feedforward(
             ],
             int(y.size),
         )
-    gains, ols_sigmas = _gains_from(theta, cov, period, kind)
+    gains, ols_sigmas = _gains_from(theta, cov, period, kind, fit)
     sigmas = dict(ols_sigmas)
 
     # How much the gains move with the motion floor: half the spread over floor/2 and 2*floor.
@@ -471,10 +501,10 @@ def fit_feedforward(
         other = sysid_pairs(recordings, floor * scale, angle_scale_to_rad)
         if other.used.sum() < MINIMUM_MOVING_SAMPLES:
             continue
-        xo, yo, _ = sysid_design(other, kind)
+        xo, yo, _ = sysid_design(other, kind, fit)
         theta_o, cov_o, _ = sysid_ols(xo, yo)
-        if _valid_coefficients(theta_o):
-            for k, v in _gains_from(theta_o, cov_o, other.period_s, kind)[0].items():
+        if _valid_coefficients(theta_o, fit):
+            for k, v in _gains_from(theta_o, cov_o, other.period_s, kind, fit)[0].items():
                 spread[k].append(v)
     for k in sigmas:
         sigmas[k] = math.hypot(sigmas[k], 0.5 * (max(spread[k]) - min(spread[k])))
@@ -502,11 +532,13 @@ def fit_feedforward(
                 f"{k} is not pinned down: {gains[k]:.4g} +/- {sigmas[k]:.2g} "
                 "(it moves with the motion floor or the noise; treat it as a rough value)."
             )
-    # The one-step change per second, measured and predicted: residual / T is its error.
-    change = (y - x[:, 0]) / period
+    # The one-step change per second, measured and predicted: residual / T is its error (for the
+    # acceleration form, the acceleration itself).
+    scale = period if fit == "sysid" else 1.0
+    change = (y - x[:, 0]) / period if fit == "sysid" else y
     centred = change - change.mean()
     sst = float(centred @ centred)
-    r2_accel = 1.0 - float(residual @ residual) / period**2 / sst if sst > 0.0 else None
+    r2_accel = 1.0 - float(residual @ residual) / scale**2 / sst if sst > 0.0 else None
     r2_velocity, rmse_velocity = _simulate_velocity(recordings, gains, kind, floor, angle_scale_to_rad)
     return FeedforwardFit(
         mechanism=label,
@@ -523,8 +555,9 @@ def fit_feedforward(
         warnings=tuple(warnings),
         fitted=True,
         ols_sigmas=ols_sigmas,
-        rmse_one_step=float(math.sqrt(float(residual @ residual) / residual.size)),
+        rmse_one_step=float(math.sqrt(float(residual @ residual) / residual.size)) if fit == "sysid" else None,
         period_s=period,
+        fit=fit,
     )
 
 
@@ -560,14 +593,17 @@ def fit_battery(recording: MechanismRecording) -> BatteryFit | None:
 
 
 def fit_drivetrain(
-    sides: Sequence[MechanismRecording], motion_floor: float | None = None, name: str | None = None
+    sides: Sequence[MechanismRecording],
+    motion_floor: float | None = None,
+    name: str | None = None,
+    fit: str = "sysid",
 ) -> FeedforwardFit:
     """Both drivetrain sides pooled into one fit, with each side's own fit in ``sides``."""
-    pooled = fit_feedforward(sides, "simple", motion_floor, name=name or sides[0].name.rsplit(" ", 1)[0])
-    per_side = {(rec.side or rec.name): fit_feedforward([rec], "simple", motion_floor) for rec in sides}
+    pooled = fit_feedforward(sides, "simple", motion_floor, name=name or sides[0].name.rsplit(" ", 1)[0], fit=fit)
+    per_side = {(rec.side or rec.name): fit_feedforward([rec], "simple", motion_floor, fit=fit) for rec in sides}
     warnings = list(pooled.warnings)
-    for side, fit in per_side.items():
-        warnings += [f"{side} side: {w[0].lower()}{w[1:]}" for w in fit.warnings]
+    for side, side_fit in per_side.items():
+        warnings += [f"{side} side: {w[0].lower()}{w[1:]}" for w in side_fit.warnings]
     return FeedforwardFit(
         mechanism=pooled.mechanism,
         kind="drivetrain",
@@ -586,4 +622,5 @@ def fit_drivetrain(
         ols_sigmas=pooled.ols_sigmas,
         rmse_one_step=pooled.rmse_one_step,
         period_s=pooled.period_s,
+        fit=fit,
     )

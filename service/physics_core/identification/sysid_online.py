@@ -192,6 +192,8 @@ class SysIdIdentifier:
         if valid:
             ka = period * (alpha - 1.0) / (beta * math.log(alpha))
             gains = (-gamma / beta, (1.0 - alpha) / beta, ka, -theta[3] / beta if n == 4 else 0.0)
+        elif count == 0 and self._seed is not None:
+            gains = (self._seed[0], self._seed[1], self._seed[2], self._seed[3] if n == 4 else 0.0)
         else:
             gains = (0.0, 0.0, 0.0, 0.0)  # no sign of a mechanism yet: nothing to report
         sigmas = self._compute_sigmas(theta, period) if valid else {k: math.inf for k in list(_GAIN_INDEX)[:n]}

@@ -1,8 +1,8 @@
 """``physics-core identify LOG``: feedforward gains (and battery resistance) from a recording.
 
-Reads a ``.wpilog``, a WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) with WPILib
-SysId's discrete-time OLS, and prints them with their uncertainty, whether each is pinned down, and the fit
-quality SysId users know. Gains are in volts per the recording's units; for a SysId file in radians
+Reads a ``.wpilog``, a WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) with
+WPILib SysId's discrete-time OLS (``--fit accel``: the acceleration form), and prints them with
+their uncertainty, whether each is pinned down, and the fit quality SysId users know. Gains are in volts per the recording's units; for a SysId file in radians
 that is V/(rad/s) and V/(rad/s^2), and the V per rotation/s figures are printed beside them. A
 drivetrain file is fitted with both sides together, and each side beside it.
 
@@ -23,6 +23,7 @@ from physics_core.adapters.recordings.mechanism_log import (
     load_mechanism_recordings,
 )
 from physics_core.identification.offline import (
+    FITS,
     KINDS,
     FeedforwardFit,
     fit_battery,
@@ -50,6 +51,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         metavar="SPEED",
         help="leave out rows slower than this (velocity units/s); default by unit, 0.5 rad/s for radians",
+    )
+    parser.add_argument(
+        "--fit",
+        choices=FITS,
+        default="sysid",
+        help="sysid: WPILib SysId's discrete-time OLS (the default); accel: the acceleration form with "
+        "a central-difference acceleration, better when the velocity carries white noise at 5-10 ms rows",
     )
     parser.add_argument(
         "--angle-units",
@@ -89,6 +97,7 @@ def _fit_as_json(fit: FeedforwardFit) -> dict[str, Any]:
         "kind": fit.kind,
         "units": fit.units,
         "gain_units": _gain_units(fit.units),
+        "fit": fit.fit,
     }
     if fit.fitted:
         out.update({k: v for k, v in fit.gains.items()})
@@ -155,11 +164,12 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
 
     if len(records) == 2 and all(r.side for r in records):
-        fit = fit_drivetrain(records, args.motion_floor, name=args.mechanism)
+        fit = fit_drivetrain(records, args.motion_floor, name=args.mechanism, fit=args.fit)
     else:
         kind = _kind_of(records, args.kind)
         fit = fit_feedforward(
-            records, kind, args.motion_floor, _angle_scale(records, path, args.angle_units), name=args.mechanism
+            records, kind, args.motion_floor, _angle_scale(records, path, args.angle_units), name=args.mechanism,
+            fit=args.fit,
         )
 
     result = _fit_as_json(fit)
@@ -181,7 +191,8 @@ def run(args: argparse.Namespace) -> int:
     scope = "both sides together" if fit.sides else fit.kind
     print(f"{fit.mechanism} ({scope}, {fit.sample_count} samples faster than {floor_text}), from {path}")
     if fit.fitted:
-        print(f"  gains in volts per {fit.units}, {fit.units}/s, {fit.units}/s^2 (WPILib SysId's discrete-time OLS):")
+        method = "WPILib SysId's discrete-time OLS" if fit.fit == "sysid" else "acceleration form, --fit accel"
+        print(f"  gains in volts per {fit.units}, {fit.units}/s, {fit.units}/s^2 ({method}):")
         for line in _gain_lines(fit):
             print(line)
         print(_quality_line(fit))
