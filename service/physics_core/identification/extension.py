@@ -5,15 +5,16 @@ position in degrees, as Catalyst publishes it) and feeds a ``SysIdIdentifier`` (
 the default: WPILib SysId's discrete-time fit over consecutive frames, what ``identify`` runs) or a
 ``FeedforwardIdentifier`` (``form = "voltage"``, the reference's fit, with the acceleration by a
 central difference over the neighbouring frames, so the sample fed is one frame old). A frame whose
-values all equal the previous ones is a held value, not a new measurement, and is skipped; a gap
-(a missing or non-finite value, the clock going back) is never bridged. The battery identifier is fed from the core's power inputs
-(``battery_voltage``, ``total_current``) when both are configured and ``[power] identify_battery``
-is on. Published under the output root:
+values all equal the previous ones is a held value, not a new measurement, and is skipped; a gap (a
+missing or non-finite value, the clock going back) is never bridged. The battery identifier is fed
+from the core's power inputs (``battery_voltage``, ``total_current``) when both are configured and
+``[power] identify_battery`` is on. Published under the output root:
 
 ``Identify/<Name>/kS``, ``kV``, ``kA`` (double; ``kG`` too for an elevator or arm),
 ``Identify/<Name>/PinnedDown`` (boolean: the covariance says the fit has converged),
 ``Identify/<Name>/Describe`` (string), ``Identify/<Name>/Samples`` (int), and for the battery
-``Identify/Battery/ResistanceOhms``, ``OpenCircuitVolts``, ``PinnedDown``, ``Describe``, ``Samples``.
+``Identify/Battery/ResistanceOhms``, ``OpenCircuitVolts``, ``PinnedDown``, ``Describe``,
+``Samples``.
 
 Nothing here applies a gain: these are readings for a person to review.
 """

@@ -15,9 +15,15 @@ sample period ``T``, so no differentiated velocity enters it. The gains follow f
     offset = atan2(-eps, -delta).
 
 ``T`` is the mean time step of the pairs used. Like SysId, a pair is used only when its time step
-is close to the recording's period (within 20% of the running mean of the even steps before it:
-SysId's 1 ms at its 5 ms rows), so a gap (between tests, a dropped row) is never bridged, and only when ``|v[k]|`` is above the
-motion floor (sgn(v) means nothing below it). Pairs never cross a segment (a SysId test).
+is the recording's period (within 20% of the running mean of the even steps before it: SysId's
+1 ms at its 5 ms rows), so a gap (between tests, a dropped row) is never bridged, and only when
+``|v[k]|`` is above the motion floor (sgn(v) means nothing below it). Pairs never cross a segment.
+
+``fit="accel"`` keeps the acceleration form ``identify`` ran before (and today's SysId runs):
+``a = alpha v + beta V + gamma sgn(v) [+ gravity]`` with ``a`` the central difference of the
+velocity, ``kS = -gamma/beta``, ``kV = -alpha/beta``, ``kA = 1/beta``. It is better where the
+velocity carries white noise on fast rows (``docs/identification.md`` gives the figures): there
+the noisy ``v[k]`` beside ``v[k+1]``, with ``alpha`` near 1, pulls SysId's kA low.
 
 Gains are in volts per the recording's own units: V/(rad/s) and V/(rad/s^2) for a SysId file in
 radians (``per_rotation`` gives the V per rotation/s figures too).
@@ -250,7 +256,9 @@ def gains_from_coefficients(
     return _gains_from(theta_arr, np.zeros((theta_arr.size, theta_arr.size)), period_s, kind, fit)[0]
 
 
-_GAIN_OF_COLUMN = {"velocity": "kV", "voltage": "kA", "sign": "kS", "gravity": "kG", "gravity cos": "kG", "gravity sin": "kG"}
+_GAIN_OF_COLUMN = {
+    "velocity": "kV", "voltage": "kA", "sign": "kS", "gravity": "kG", "gravity cos": "kG", "gravity sin": "kG"
+}
 
 
 def _gains_from(
@@ -330,7 +338,8 @@ def _data_problems(
     if moving_count < MINIMUM_MOVING_SAMPLES:
         peak_speed = float(np.max(np.abs(pairs.velocity))) if pairs.velocity.size else 0.0
         problems.append(
-            f"Too little motion: only {moving_count} samples (with an even time step) move faster than {floor:g} {unit_text} "
+            f"Too little motion: only {moving_count} samples (with an even time step) move faster "
+            f"than {floor:g} {unit_text} "
             f"(peak {peak_speed:.3g} {unit_text}, at least {MINIMUM_MOVING_SAMPLES} needed); "
             "apply more voltage or record for longer."
         )

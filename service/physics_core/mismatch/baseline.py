@@ -1,11 +1,13 @@
 """What the simulation models: its gains and structure, from its recording, a list, or a spec sheet.
 
 From a simulation recording the baseline is the feedforward ``V = kS sgn v + kV v + kA a [+ kG |
-+ kG cos(theta + offset)]`` fitted by least squares on the simulation's own motion, with every term
-the fit cannot tell from zero (under four standard errors, or under 1 % of the acceleration) left
-out, so the comparison is the simulation's physics against reality and never a fit to the real data.
-The least-squares gains are then polished on the simulation's forward-simulated velocity (output
-error), because on smooth motion a noisy velocity biases an equation-error kA badly.
++ kG cos(theta + offset)]`` fitted with ``identify``'s fit (WPILib SysId's discrete-time OLS,
+``identification.offline``) on the simulation's own motion, with every term the fit cannot tell from
+zero (under four standard errors, or under 1 % of the one-step change in velocity per second) left
+out and the rest refitted, so the comparison is the simulation's physics against reality and never
+a fit to the real data. The gains are then polished on the simulation's forward-simulated velocity
+(output error), because on a noisy velocity any equation-error fit with the velocity as a regressor
+biases kA (on the benchmark without the polish: one effect misnamed and a delay 30% off).
 """
 
 from __future__ import annotations
@@ -89,7 +91,8 @@ def identify_baseline(sim: MechanismData) -> BaselineFit:
     pairs = sysid_pairs([sim], prep.motion_floor, sim.angle_rad_per_unit)
     if int(pairs.used.sum()) < 10:
         raise ValueError(
-            f"simulation {sim.name}: only {int(pairs.used.sum())} moving rows, expected at least 10 to identify its gains"
+            f"simulation {sim.name}: only {int(pairs.used.sum())} moving rows, expected at least 10 "
+            "to identify its gains"
         )
     x, y, names = sysid_design(pairs, kind)
     period = pairs.period_s

@@ -1,13 +1,14 @@
 """``physics-core identify LOG``: feedforward gains (and battery resistance) from a recording.
 
-Reads a ``.wpilog``, a WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) with
-WPILib SysId's discrete-time OLS (``--fit accel``: the acceleration form), and prints them with
-their uncertainty, whether each is pinned down, and the fit quality SysId users know. Gains are in volts per the recording's units; for a SysId file in radians
-that is V/(rad/s) and V/(rad/s^2), and the V per rotation/s figures are printed beside them. A
-drivetrain file is fitted with both sides together, and each side beside it.
+Reads a ``.wpilog``, a WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) with WPILib
+SysId's discrete-time OLS (``--fit accel``: the acceleration form), and prints them with their
+uncertainty, whether each is pinned down, and the fit quality SysId users know. Gains are in volts
+per the recording's units; for a SysId file in radians that is V/(rad/s) and V/(rad/s^2), and the V
+per rotation/s figures are printed beside them. A drivetrain file is fitted with both sides
+together, and each side beside it.
 
-Exit status: 0 fitted; 1 the data cannot be fitted (no gains, one sentence per problem); 2 bad
-usage or a file that cannot be read as a recording.
+Exit status: 0 fitted; 1 the data cannot be fitted (no gains, one sentence per problem); 2 bad usage
+or a file that cannot be read as a recording.
 """
 
 from __future__ import annotations
