@@ -120,13 +120,15 @@ def test_no_identifiers_and_no_power_inputs_means_no_extension():
     assert extensions_from_config(config([], battery=False)) == []
 
 
-def test_a_held_value_is_not_fed_again():
-    ext = IdentificationExtension.from_config(config([{"name": "Flywheel"}], battery=False))
+@pytest.mark.parametrize("form, fed", [("voltage", 0), ("sysid", 25)])
+def test_a_held_value_is_not_fed_for_long(form, fed):
+    ext = IdentificationExtension.from_config(config([{"name": "Flywheel", "form": form}], battery=False))
     frames = simulate(flywheel_volts, 2.0)
-    # The publisher stops mid-run: its last value is held for 200 frames.
+    # The publisher stops mid-run: its last value is held for 200 frames (4 s). The voltage form
+    # feeds none of them; SysId's form feeds 0.5 s of them (a slow sensor repeats) and then stops.
     held = frames + [(frames[-1][0] + 0.02 * (k + 1), frames[-1][1], frames[-1][2]) for k in range(200)]
     out = run_frames(ext, held)
-    assert out[-1]["Identify/Flywheel/Samples"] == out[len(frames) - 1]["Identify/Flywheel/Samples"]
+    assert out[-1]["Identify/Flywheel/Samples"] - out[len(frames) - 1]["Identify/Flywheel/Samples"] == fed
 
 
 def test_the_sysid_form_is_chosen_by_config_and_recovers_ka_through_velocity_noise():
@@ -146,3 +148,27 @@ def test_the_sysid_form_is_chosen_by_config_and_recovers_ka_through_velocity_noi
     assert reference["Identify/Flywheel/PinnedDown"] and reference["Identify/Flywheel/kA"] < 0.7 * 0.2
     default = IdentificationExtension.from_config(config([{"name": "Flywheel"}], battery=False))
     assert type(default.channels[0].identifier).__name__ == "SysIdIdentifier"
+
+
+def test_the_daemons_identifier_fed_a_real_recording_frame_by_frame_gives_identifys_gains():
+    from physics_core.adapters.recordings.mechanism_log import load_mechanism_recordings
+    from physics_core.identification.offline import fit_feedforward
+
+    from shared_data import REAL_DATA
+
+    # The shooter (5 ms rows, a velocity that changes every sixth row); a frame with no velocity
+    # between tests is a gap, as on the robot. Same pairs, same OLS: the gains to 1e-6.
+    rec = load_mechanism_recordings(REAL_DATA / "stma7028-2022-shooter-sysid.json")[0]
+    frames = []
+    for _, start, stop in rec.segments:
+        rows = zip(rec.time_s[start:stop].tolist(), rec.voltage_v[start:stop].tolist(), rec.velocity[start:stop].tolist())
+        frames += list(rows)
+        frames.append((float(rec.time_s[stop - 1]) + 1.0, None, None))
+    ext = IdentificationExtension.from_config(
+        config([{"name": "Shooter", "velocity_deadband": 0.08}], battery=False)
+    )
+    last = run_frames(ext, frames, name="Shooter")[-1]
+    batch = fit_feedforward([rec], motion_floor=0.08)
+    for k in ("kS", "kV", "kA"):
+        assert last[f"Identify/Shooter/{k}"] == pytest.approx(batch.gains[k], rel=1e-6), k
+    assert last["Identify/Shooter/Samples"] == batch.sample_count and last["Identify/Shooter/PinnedDown"]

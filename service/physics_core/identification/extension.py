@@ -5,7 +5,9 @@ position in degrees, as Catalyst publishes it) and feeds a ``SysIdIdentifier`` (
 the default: WPILib SysId's discrete-time fit over consecutive frames, what ``identify`` runs) or a
 ``FeedforwardIdentifier`` (``form = "voltage"``, the reference's fit, with the acceleration by a
 central difference over the neighbouring frames, so the sample fed is one frame old). A frame whose
-values all equal the previous ones is a held value, not a new measurement, and is skipped; a gap (a
+values all equal the previous ones is a held value: the voltage form skips it; SysId's form feeds it
+for up to ``HELD_VALUE_LIMIT_S`` (0.5 s: a sensor that updates every few frames repeats, and SysId
+fits such rows as they are), then takes it for a stopped publisher and breaks the sequence. A gap (a
 missing or non-finite value, the clock going back) is never bridged. The battery identifier is fed
 from the core's power inputs (``battery_voltage``, ``total_current``) when both are configured and
 ``[power] identify_battery`` is on. Published under the output root:
@@ -34,6 +36,9 @@ from physics_core.identification.sysid_online import SysIdIdentifier
 
 __all__ = ["BatteryChannel", "IdentificationExtension", "MechanismChannel", "extensions_from_config"]
 
+#: SysId's form feeds a repeated value (a slow-updating sensor) for at most this long.
+HELD_VALUE_LIMIT_S = 0.5
+
 _GRAVITY = {"simple": GravityType.NONE, "elevator": GravityType.ELEVATOR, "arm": GravityType.ARM}
 
 
@@ -61,6 +66,7 @@ class MechanismChannel:
         self.velocity_key = f"{config.name} velocity"
         self.angle_key = f"{config.name} angle" if config.kind == "arm" else None
         self._history: deque[tuple[float, float, float, float]] = deque(maxlen=3)
+        self._changed_t_s = -math.inf  # when the values last changed
         self._prefix = f"Identify/{config.name}/"
         #: this frame's values, rebuilt only after a sample changed the fit (the describe text
         #: formats a dozen numbers): (sample count it was built at, values)
@@ -89,10 +95,18 @@ class MechanismChannel:
         if self._history and t_s <= self._history[-1][0]:
             self._break()  # the robot clock went back, or a repeated frame
         if self._history and self._history[-1][1:] == (volts, velocity, angle_rad):
-            # Exactly the previous values: NT dropped a repeat or the publisher stopped and its
-            # last value is held. Not a new measurement, so it is not fed (a held mid-spin-up
-            # value with zero acceleration would bias the fit).
-            return
+            # Exactly the previous values. For the voltage form it is not a new measurement and is
+            # not fed (a held mid-spin-up value with zero acceleration would bias the fit). SysId's
+            # form fits the rows as the sensor gave them: a motor controller's velocity that
+            # updates every few frames repeats, and leaving the repeats out keeps only the pairs
+            # whose velocity changed (the shooter's kS came out 0.098 V for 0.50). A value held
+            # longer than HELD_VALUE_LIMIT_S is a publisher that stopped: the sequence breaks.
+            if not self.discrete or t_s - self._changed_t_s > HELD_VALUE_LIMIT_S:
+                if self.discrete:
+                    self.identifier.break_sequence()
+                return
+        else:
+            self._changed_t_s = t_s
         self._history.append((t_s, volts, velocity, angle_rad))
         if self.discrete:
             angle = angle_rad if self.angle_key is not None else None
