@@ -43,7 +43,10 @@ def test_the_real_drivetrain_recording_gives_the_known_gains(tmp_path, capsys):
     assert 0.0 < result["kS"] < 0.1
     assert result["kA"] == pytest.approx(0.0117, rel=0.01)  # V/(rad/s^2): SysId's discrete-time kA
     assert result["per_rotation"]["kA"] == pytest.approx(0.0736, rel=0.01)
-    assert result["pinned_down"]["kV"] and result["pinned_down"]["kA"]
+    # kV is pinned down; kA is not (0.0117 +/- 0.0024): the residuals are alike over neighbouring
+    # rows, and allowing for that widens kA's interval tenfold (the recording pins kA only loosely).
+    assert result["pinned_down"]["kV"] and not result["pinned_down"]["kA"]
+    assert result["uncertainty"]["kA"] == pytest.approx(0.0024, rel=0.15)
     assert 0.1 < result["r2_accel"] < 0.5  # SysId's docs: it rarely goes above 0.5
     assert result["r2_velocity"] > 0.9 and result["rmse_velocity"] > 0.0
     assert result["period_s"] == pytest.approx(0.005, rel=1e-3) and 0.0 < result["rmse_one_step"] < 1.0

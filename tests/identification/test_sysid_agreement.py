@@ -89,7 +89,10 @@ def test_the_shooter_recording_gives_sysids_figures():
     assert fit.gains["kS"] == pytest.approx(0.50, abs=0.01)
     assert fit.gains["kV"] == pytest.approx(0.107, abs=0.001)
     assert fit.gains["kA"] == pytest.approx(0.023, abs=0.0005)
-    assert fit.pinned["kS"] and fit.pinned["kV"] and fit.pinned["kA"]
+    # kS and kV are pinned down; kA is 0.0227 +/- 0.0054 once neighbouring residuals may be alike
+    # (the velocity is held for six rows): the plain OLS figure, 0.00046, is twelve times too small.
+    assert fit.pinned["kS"] and fit.pinned["kV"] and not fit.pinned["kA"]
+    assert fit.sigmas["kA"] == pytest.approx(0.0054, rel=0.15) and fit.ols_sigmas["kA"] < fit.sigmas["kA"] / 8
     assert fit.period_s == pytest.approx(0.005, rel=1e-3)
 
 
@@ -155,6 +158,23 @@ def test_a_seeded_50_hz_simulation_gives_its_gains_and_sysids_figures():
         assert abs(fit.gains[k] - true) < 3.0 * fit.sigmas[k], k
     # The old acceleration form reads this plant's kS 3% high (and kA 0.7% low).
     assert _central_difference_reference(tests, fit.motion_floor)["kS"] > 1.02 * 0.25
+
+
+def test_the_reported_uncertainty_matches_the_spread_over_seeds():
+    # Twenty seeded 5 ms runs of one plant with 0.01 rad/s of velocity noise: kA's spread over the
+    # seeds against the sigma each fit reports. Noise on v[k] and v[k+1] makes neighbouring
+    # residuals opposite, which the plain OLS figure ignores (5x the spread); allowing for it
+    # (plus the motion-floor spread) gives 1.4x.
+    estimates, reported, plain = [], [], []
+    for seed in range(20):
+        fit = fit_feedforward([_recording(_simulated_tests(0.25, 0.12, 0.015, 0.005, noise=0.01, seed=100 + seed), "rad")])
+        estimates.append(fit.gains["kA"])
+        reported.append(fit.sigmas["kA"])
+        plain.append(fit.ols_sigmas["kA"])
+    spread = float(np.std(estimates, ddof=1))
+    assert 1.0 < np.mean(reported) / spread < 2.0
+    assert np.mean(plain) / spread > 3.0
+    assert abs(np.mean(estimates) - 0.015) < 0.002 * 0.015 + 3 * spread / math.sqrt(20)
 
 
 def _feed_online(ident: SysIdIdentifier, recordings) -> None:

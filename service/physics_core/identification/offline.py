@@ -82,6 +82,7 @@ __all__ = [
     "SysIdPairs",
     "default_motion_floor",
     "even_steps",
+    "robust_covariance",
     "fit_battery",
     "fit_drivetrain",
     "fit_feedforward",
@@ -105,6 +106,9 @@ PERIOD_TOLERANCE = 0.2
 _PINNED_RELATIVE = 0.10
 _PINNED_ABSOLUTE_V = 0.01
 _KA_UNUSABLE_RELATIVE = 0.5
+#: Residuals may be alike over this long (a motor controller's velocity window is 10-100 ms).
+_RESIDUAL_MEMORY_S = 0.1
+_MINIMUM_LAG_ROWS = 5
 _INSEPARABLE_SINGULAR_VALUE = 0.01
 _BACKWARDS_FRACTION = 0.6
 _DEAD_ENCODER_VOLTS = 1.0
@@ -170,6 +174,7 @@ class SysIdPairs:
     period_s: float
     acceleration: np.ndarray  # central difference at k (NaN at a segment's first row): fit="accel"
     used_accel: np.ndarray  # |v[k]| above the motion floor and a finite acceleration
+    row: np.ndarray  # k's row number, counted so that rows of different segments are never adjacent
 
 
 def default_motion_floor(units: str) -> float:
@@ -181,10 +186,13 @@ def sysid_pairs(
 ) -> SysIdPairs:
     """The consecutive-row pairs SysId's fit regresses, and which of them it uses."""
     parts = []
+    first_row = 0
     for rec in recordings:
         for _, start, stop in rec.segments:
             if stop - start < 2:
                 continue
+            rows = np.arange(first_row, first_row + stop - start - 1)
+            first_row += stop - start + 1
             t = rec.time_s[start:stop]
             v = rec.velocity[start:stop]
             accel = np.full(v.size - 1, np.nan)
@@ -200,18 +208,21 @@ def sysid_pairs(
                     rec.position[start : stop - 1] * angle_scale_to_rad,
                     np.diff(t),
                     accel,
+                    rows,
                 )
             )
     if not parts:
         empty = np.empty(0)
         none = np.zeros(0, dtype=bool)
-        return SysIdPairs(empty, empty, empty, empty, empty, none, math.nan, empty, none)
-    velocity, next_velocity, voltage, angle, dt, accel = (np.concatenate(column) for column in zip(*parts))
+        return SysIdPairs(empty, empty, empty, empty, empty, none, math.nan, empty, none, np.zeros(0, dtype=int))
+    velocity, next_velocity, voltage, angle, dt, accel, row = (np.concatenate(column) for column in zip(*parts))
     even = even_steps(dt)
     moving = np.abs(velocity) > motion_floor
     used = even & moving
     period = float(dt[used].mean()) if used.any() else math.nan
-    return SysIdPairs(velocity, next_velocity, voltage, angle, dt, used, period, accel, moving & np.isfinite(accel))
+    return SysIdPairs(
+        velocity, next_velocity, voltage, angle, dt, used, period, accel, moving & np.isfinite(accel), row
+    )
 
 
 def even_steps(dt_s: np.ndarray) -> np.ndarray:
@@ -311,6 +322,22 @@ def sysid_ols(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.
     s2 = float(residual @ residual) / dof
     cov = s2 * np.linalg.pinv(x.T @ x)
     return theta, cov, residual
+
+
+def robust_covariance(x: np.ndarray, residual: np.ndarray, rows: np.ndarray, lag: int) -> np.ndarray:
+    """The OLS coefficients' covariance allowing for residuals correlated over up to ``lag`` rows
+    (Newey-West, Bartlett weights): ``(X'X)^-1 S (X'X)^-1`` with ``S`` the weighted sum of
+    ``x_i e_i e_j x_j'`` over pairs of adjacent rows of one run. ``s^2 (X'X)^-1`` assumes every
+    residual independent; a velocity held over several rows, or noise on ``v[k]`` and ``v[k+1]``,
+    makes neighbouring residuals alike or opposite."""
+    xe = x * residual[:, None]
+    meat = xe.T @ xe
+    for step in range(1, min(lag, rows.size - 1) + 1):
+        adjacent = (rows[step:] - rows[:-step]) == step
+        cross = xe[step:][adjacent].T @ xe[:-step][adjacent]
+        meat += (1.0 - step / (lag + 1.0)) * (cross + cross.T)
+    bread = np.linalg.pinv(x.T @ x)
+    return bread @ meat @ bread
 
 
 def _valid_coefficients(theta: np.ndarray, fit: str = "sysid") -> bool:
@@ -502,7 +529,9 @@ def fit_feedforward(
             int(y.size),
         )
     gains, ols_sigmas = _gains_from(theta, cov, period, kind, fit)
-    sigmas = dict(ols_sigmas)
+    rows = pairs.row[pairs.used if fit == "sysid" else pairs.used_accel]
+    lag = max(_MINIMUM_LAG_ROWS, int(round(_RESIDUAL_MEMORY_S / period)))
+    sigmas = _gains_from(theta, robust_covariance(x, residual, rows, lag), period, kind, fit)[1]
 
     # How much the gains move with the motion floor: half the spread over floor/2 and 2*floor.
     spread: dict[str, list[float]] = {k: [v] for k, v in gains.items()}
