@@ -28,11 +28,13 @@ the noisy ``v[k]`` beside ``v[k+1]``, with ``alpha`` near 1, pulls SysId's kA lo
 Gains are in volts per the recording's own units: V/(rad/s) and V/(rad/s^2) for a SysId file in
 radians (``per_rotation`` gives the V per rotation/s figures too).
 
-Uncertainties: the OLS covariance ``s^2 (X'X)^-1`` carried through the conversion above by its
-gradient (delta method; ``ols_sigmas``), combined in quadrature with half the spread of the gains
-when the motion floor is halved and doubled (``sigmas``): the OLS error assumes independent noise,
-and on real data the floor moves kS more than that. A gain is *pinned down* when that combined
-uncertainty is at most 10% of it (for kS and kG: or at most 0.01 V).
+Uncertainties: the OLS coefficients' covariance carried through the conversion above by its
+gradient (delta method), combined in quadrature with half the spread of the gains when the motion
+floor is halved and doubled (``sigmas``). The covariance allows for residuals alike (or opposite)
+over neighbouring rows, up to 0.1 s apart (``robust_covariance``, Newey-West): a velocity held for
+several rows makes them so, and the plain ``s^2 (X'X)^-1`` (``ols_sigmas``, what the online
+identifier computes) was twelve times too small for a real shooter's kA. A gain is *pinned down*
+when its uncertainty is at most 10% of it (for kS and kG: or at most 0.01 V).
 
 Fit quality: ``r2_accel``, the mean-centred R^2 of the one-step velocity change per second
 ``(v[k+1] - v[k])/T`` the model predicts; ``rmse_one_step``, SysId's RMSE of the predicted
