@@ -32,6 +32,7 @@ from physics_core.mismatch.simulate import (
 __all__ = ["MOTORS", "MotorSpec", "BaselineFit", "identify_baseline", "parse_baseline_terms", "spec_sheet_baseline"]
 
 GRAVITY_MPS2 = 9.80665
+_SETTLES_IN_A_ROW_ALPHA = math.exp(-3.0)
 
 
 @dataclass(frozen=True)
@@ -136,7 +137,12 @@ def identify_baseline(sim: MechanismData) -> BaselineFit:
     model = MechanismModel(
         kind=sim.kind, kS=max(0.0, gains["kS"]), kV=gains["kV"], kA=gains["kA"], kG=kg, offset_rad=offset
     )
-    free = ["kV", "kA"] + [name for name in ("kS", "kG") if name not in dropped and (name != "kG" or kg != 0.0)]
+    # A simulation that settles within a third of a row (alpha under e^-3) shows kA only in the
+    # first row after each change: the velocity-error polish finds it flat there and wanders (a
+    # WPILib elevator at 50 Hz came out anywhere from 1e-72 to 0.04), so the fit's kA is kept.
+    settles_in_a_row = full[0] < _SETTLES_IN_A_ROW_ALPHA
+    free = ["kV"] + ([] if settles_in_a_row else ["kA"])
+    free += [name for name in ("kS", "kG") if name not in dropped and (name != "kG" or kg != 0.0)]
     if sim.kind == "arm" and kg != 0.0:
         free.append("offset_rad")
     model = refine_output_error(model, prep, tuple(free))
