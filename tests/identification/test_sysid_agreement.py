@@ -14,6 +14,8 @@ import pytest
 from physics_core.adapters.recordings.mechanism_log import MechanismRecording, load_mechanism_recordings
 from physics_core.identification.offline import fit_drivetrain, fit_feedforward
 from physics_core.identification.sysid_online import SysIdIdentifier
+from physics_core.mismatch.baseline import identify_baseline
+from physics_core.mismatch.simulate import MechanismData
 
 from shared_data import REAL_DATA, TEAM581_SYSID
 
@@ -200,3 +202,24 @@ def test_the_online_identifier_fed_the_same_recording_gives_identifys_figures(pa
     # The shooter's gains are all pinned down; the drivetrain's kS (0.047 +/- 0.011 V) is not.
     assert (online.recommendation() is not None) == (path == STMA_SHOOTER)
     assert online.pinned()["kS"] == (path == STMA_SHOOTER) and online.pinned()["kA"]
+
+
+def _simulation(tests: list[np.ndarray]) -> MechanismData:
+    rows = np.vstack(tests)
+    bounds = np.cumsum([0] + [len(r) for r in tests])
+    segments = tuple((TESTS[i], int(bounds[i]), int(bounds[i + 1])) for i in range(len(tests)))
+    return MechanismData("sim", "flywheel", "rad", rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3], segments=segments)
+
+
+@pytest.mark.parametrize("ka, rel", [(0.015, 1e-9), (0.0005, 1e-9)], ids=["slow", "settles-in-a-row"])
+def test_the_mismatch_baseline_from_a_simulation_agrees_with_sysid(ka, rel):
+    # A simulation recording at 50 Hz with 0.02 rad/s of noise: the baseline is SysId's fit (the
+    # velocity-error polish did not beat it on the simulation's held-out blocks). kA 0.0005
+    # settles in 4 ms, a fifth of a row (as WPILib's ElevatorSim does at 50 Hz), where the polish
+    # found kA flat and wandered: SysId's kA is kept, whatever the data say of it.
+    tests = _simulated_tests(0.2, 0.12, ka, 0.02, noise=0.02, seed=5)
+    baseline = identify_baseline(_simulation(tests))
+    reference = _sysid_reference(tests, baseline.sim.motion_floor)
+    assert baseline.model.kS == pytest.approx(reference["kS"], rel=rel)
+    assert baseline.model.kV == pytest.approx(reference["kV"], rel=rel)
+    assert baseline.model.kA == pytest.approx(reference["kA"], rel=rel)

@@ -6,8 +6,11 @@ From a simulation recording the baseline is the feedforward ``V = kS sgn v + kV 
 zero (under four standard errors, or under 1 % of the one-step change in velocity per second) left
 out and the rest refitted, so the comparison is the simulation's physics against reality and never
 a fit to the real data. The gains are then polished on the simulation's forward-simulated velocity
-(output error), because on a noisy velocity any equation-error fit with the velocity as a regressor
-biases kA (on the benchmark without the polish: one effect misnamed and a delay 30% off).
+(output error), and the polish is kept only where it predicts the simulation's own held-out
+velocity at least 2 % better: a noisy simulated velocity biases SysId's kA through ``v[k]`` (on the
+concealed benchmark without the polish, one effect misnamed and a delay 30 % off), while on a clean
+simulation SysId's fit is the exact one and the polish only wanders along a flat valley (a WPILib
+ElevatorSim at 50 Hz, which settles within a fifth of a row, came out anywhere from kA 1e-72 to 0.04).
 """
 
 from __future__ import annotations
@@ -32,7 +35,8 @@ from physics_core.mismatch.simulate import (
 __all__ = ["MOTORS", "MotorSpec", "BaselineFit", "identify_baseline", "parse_baseline_terms", "spec_sheet_baseline"]
 
 GRAVITY_MPS2 = 9.80665
-_SETTLES_IN_A_ROW_ALPHA = math.exp(-3.0)
+#: The velocity-error polish replaces SysId's fit only if it cuts the held-out RMSE by this share.
+_POLISH_GAIN = 0.02
 
 
 @dataclass(frozen=True)
@@ -137,21 +141,31 @@ def identify_baseline(sim: MechanismData) -> BaselineFit:
     model = MechanismModel(
         kind=sim.kind, kS=max(0.0, gains["kS"]), kV=gains["kV"], kA=gains["kA"], kG=kg, offset_rad=offset
     )
-    # A simulation that settles within a third of a row (alpha under e^-3) shows kA only in the
-    # first row after each change: the velocity-error polish finds it flat there and wanders (a
-    # WPILib elevator at 50 Hz came out anywhere from 1e-72 to 0.04), so the fit's kA is kept.
-    settles_in_a_row = full[0] < _SETTLES_IN_A_ROW_ALPHA
-    free = ["kV"] + ([] if settles_in_a_row else ["kA"])
-    free += [name for name in ("kS", "kG") if name not in dropped and (name != "kG" or kg != 0.0)]
+    free = ["kV", "kA"] + [name for name in ("kS", "kG") if name not in dropped and (name != "kG" or kg != 0.0)]
     if sim.kind == "arm" and kg != 0.0:
         free.append("offset_rad")
-    model = refine_output_error(model, prep, tuple(free))
+    polished = refine_output_error(model, prep, tuple(free))
+    # The polish stands only where the simulation's own held-out velocity says it is materially
+    # better than SysId's fit (a noisy simulated velocity biases kA through v[k]); on a clean
+    # simulation SysId's fit is the exact one and the polish only moves along a flat valley.
+    if _heldout_rmse(polished, prep) < (1.0 - _POLISH_GAIN) * _heldout_rmse(model, prep):
+        model = polished
     return BaselineFit(
         model=model,
         source="identified from the simulation recording (WPILib SysId's discrete-time fit)",
         sim=prep,
         dropped_terms=tuple(sorted(set(dropped))),
     )
+
+
+def _heldout_rmse(model: MechanismModel, prep: Prepared) -> float:
+    """RMSE of the forward-simulated velocity against the simulation's own held-out blocks."""
+    predicted = simulate_rows(model, prep, "heldout")
+    ok = np.isfinite(predicted)
+    if not ok.any():
+        return math.inf
+    error = prep.velocity_s[ok] - predicted[ok]
+    return float(np.sqrt(np.mean(error * error)))
 
 
 _TERM_KEYS = ("kS", "kV", "kA", "kG", "offset_deg")
