@@ -30,7 +30,8 @@ def _tests_from_json(path, columns=(1, 2, 3)) -> list[np.ndarray]:
     out = []
     for name in TESTS:
         rows = np.asarray(doc[name], dtype=float)
-        out.append(np.column_stack([rows[:, 0], rows[:, columns[0]], rows[:, columns[1]] * scale, rows[:, columns[2]] * scale]))
+        volts, position, velocity = rows[:, columns[0]], rows[:, columns[1]] * scale, rows[:, columns[2]] * scale
+        out.append(np.column_stack([rows[:, 0], volts, position, velocity]))
     return out
 
 
@@ -169,7 +170,8 @@ def test_the_reported_uncertainty_matches_the_spread_over_seeds():
     # (plus the motion-floor spread) gives 1.4x.
     estimates, reported, plain = [], [], []
     for seed in range(20):
-        fit = fit_feedforward([_recording(_simulated_tests(0.25, 0.12, 0.015, 0.005, noise=0.01, seed=100 + seed), "rad")])
+        tests = _simulated_tests(0.25, 0.12, 0.015, 0.005, noise=0.01, seed=100 + seed)
+        fit = fit_feedforward([_recording(tests, "rad")])
         estimates.append(fit.gains["kA"])
         reported.append(fit.sigmas["kA"])
         plain.append(fit.ols_sigmas["kA"])

@@ -122,7 +122,8 @@ def test_seed_reset_and_bad_configuration():
 def test_sigmas_asked_every_frame_follow_every_sample_and_a_reset():
     """The daemon asks for the sigmas several times a frame; the answer must still be this
     sample's, not the first one asked for."""
-    rows = np.vstack([sysid_tests(0.3, 1.2, 0.08, noise=0.01, seed=2)[k][:200] for k in ("slow-forward", "fast-forward")])
+    tests = sysid_tests(0.3, 1.2, 0.08, noise=0.01, seed=2)
+    rows = np.vstack([tests[k][:200] for k in ("slow-forward", "fast-forward")])
     rows[200:, 0] += rows[199, 0] + 0.005 - rows[200, 0]  # one run, no gap
     asked = SysIdIdentifier("Drive", velocity_deadband=0.0)
     for i, (t, volts, _, v) in enumerate(rows.tolist()):
