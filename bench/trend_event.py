@@ -9,7 +9,7 @@ friction that sticks at rest. The changes (``EventPlan``): the elevator's fricti
 match (a bearing), the wheels' radius wears linearly (a swerve module's kA goes as r^2 and kS as r,
 and the wheels read fast against the robot's true speed by r0/r - 1), the flywheel's motor is swapped
 for a weaker one (kA and kS up by the torque it lost), and two batteries of different internal
-resistance are used alternately. ``control=True`` changes nothing and uses one battery.
+resistance are used alternately (with a slower polarisation sag and the PDH's current noise). ``control=True`` changes nothing and uses one battery.
 
 The AdvantageKit log (``akit_<yy-MM-dd_HH-mm-ss>[_<event>_<q><n>].wpilog``) holds
 ``/Elevator/AppliedVolts``, ``VelocityMetersPerSec``, ``PositionMeters``, ``/Flywheel/AppliedVolts``,
@@ -274,10 +274,16 @@ def record_signals(plan: EventPlan, index: int, seconds: float, seed: int) -> di
 
     # The battery: every load's current through its internal resistance.
     total = 4.0 + out["elevator"][3] + out["flywheel"][3] + sum(mod[3] for mod in modules)
-    total = total + 0.5 * rng.standard_normal(n)
     open_v = float(rng.uniform(12.3, 12.9))
-    out["current_a"] = total
-    out["battery_v"] = open_v - total * plan.batteries_ohm[plan.battery_of(index)] + 0.02 * rng.standard_normal(n)
+    ohm = plan.batteries_ohm[plan.battery_of(index)]
+    # polarisation: a slower sag (a third of the resistance, 20 s) that a two-term fit cannot follow
+    slow = np.zeros(n)
+    decay = math.exp(-LOOP_S / 20.0)
+    tl = total.tolist()
+    for k in range(1, n):
+        slow[k] = slow[k - 1] * decay + (1.0 - decay) * tl[k]
+    out["battery_v"] = open_v - total * ohm - slow * ohm / 3.0 + 0.03 * rng.standard_normal(n)
+    out["current_a"] = total + 1.0 * rng.standard_normal(n)  # the PDH's current reading, 1 A of noise
     return out
 
 

@@ -63,3 +63,18 @@ def test_a_non_finite_figure_is_the_callers_error():
         find_change([1.0, float("nan"), 1.0, 1.0, 1.0], [0.1] * 5)
     with pytest.raises(ValueError, match="finite"):
         find_change([1.0] * 5, [0.1, 0.0, 0.1, 0.1, 0.1])
+
+
+def test_test_routines_reading_differently_from_matches_are_not_a_change():
+    rng = np.random.default_rng(11)
+    n = 44
+    groups = np.zeros(n, dtype=int)
+    groups[[8, 21, 40, 42, 43]] = 1  # pit tests: three of the last four
+    sigmas = np.full(n, 0.002)
+    values = np.where(groups == 1, 0.12, 0.10) + sigmas * rng.standard_normal(n)
+    assert find_change(values, sigmas) is not None  # the control: kinds ignored, it looks like a change
+    assert find_change(values, sigmas, groups=groups) is None
+    stepped = values + np.where(np.arange(n) >= 20, 0.01, 0.0)
+    change = find_change(stepped, sigmas, groups=groups)
+    assert change is not None and change.kind == "step" and abs(change.index - 20) <= 1
+    assert change.before == pytest.approx(0.10, abs=0.002) and change.size == pytest.approx(0.01, abs=0.003)

@@ -51,6 +51,9 @@ DRIVETRAIN = "Drivetrain"
 #: A recording shorter than this is listed as too short.
 MINIMUM_DURATION_S = 5.0
 _GAINS = ("kS", "kV", "kA", "kG")
+#: The kinds of recording the change-point test lets differ by a constant: a match (the FMS or the
+#: file name says which) and anything else (a pit test routine, a practice stint, a SysId file).
+MATCH, TEST_ROUTINE = 0, 1
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -70,23 +73,23 @@ def _kind_of(name: str, rec: MechanismRecording) -> str:
     return "simple"
 
 
-def _gain_figures(name: str, rec: MechanismRecording, path: Path) -> tuple[dict[str, Figure], str | None]:
+def _gain_figures(name: str, rec: MechanismRecording, path: Path) -> tuple[dict[str, Figure], str, str | None]:
     """The mechanism's gains with their uncertainties, or the reason there are none."""
     kind = _kind_of(name, rec)
     rec, _note = with_kind_units(rec, kind, "deg" if path.suffix.lower() == ".wpilog" else "rad")
     if rec.position is None:
         if kind == "arm":
-            return {}, "an arm needs its logged angle for gravity, and this recording has no position"
+            return {}, rec.units, "an arm needs its logged angle for gravity, and this recording has no position"
         rec = rec.with_position_from_velocity()
     fit = fit_feedforward([rec], kind, angle_scale_to_rad=ANGLE_UNITS.get(rec.units, 1.0), name=name)
     if not fit.fitted:
-        return {}, fit.warnings[0] if fit.warnings else "the fit refused this recording"
+        return {}, rec.units, fit.warnings[0] if fit.warnings else "the fit refused this recording"
     figures = {}
     for gain in _GAINS:
         value, sigma = fit.gains.get(gain), fit.sigmas.get(gain)
         if value is not None and sigma is not None and math.isfinite(value) and math.isfinite(sigma) and sigma > 0:
             figures[gain] = Figure(float(value), float(sigma))
-    return figures, None
+    return figures, rec.units, None
 
 
 def _hold_on(series: tuple[np.ndarray, np.ndarray], at_t_s: np.ndarray) -> np.ndarray:
@@ -106,14 +109,16 @@ def _first_series(rec: EventRecording, names: tuple[str, ...]) -> tuple[np.ndarr
 def figures_of(rec: EventRecording, mechanism: str | None) -> tuple[RecordingFigures, list[tuple[str, str]]]:
     """Every figure one recording gives, and ``(what, reason)`` for each part it could not give."""
     figures: dict[str, dict[str, Figure]] = {}
+    units: dict[str, str] = {}
     skipped: list[tuple[str, str]] = [(name, reason) for name, reason in rec.unusable.items()
                                       if mechanism in (None, name)]
     for name, mrec in sorted(rec.mechanisms.items()):
         if mechanism is not None and name != mechanism:
             continue
-        gains, reason = _gain_figures(name, mrec, rec.path)
+        gains, unit, reason = _gain_figures(name, mrec, rec.path)
         if gains:
             figures[name] = gains
+            units[name] = unit
         else:
             skipped.append((name, reason or "no gains"))
     if mechanism in (None, BATTERY):
@@ -133,7 +138,7 @@ def figures_of(rec: EventRecording, mechanism: str | None) -> tuple[RecordingFig
             figures[DRIVETRAIN] = drive
         else:
             skipped.append((DRIVETRAIN, f"never faster than the {1.0:g} m/s the wheel-versus-IMU figures need"))
-    return RecordingFigures(rec.label, figures), skipped
+    return RecordingFigures(rec.label, figures, TEST_ROUTINE if rec.match is None else MATCH, units), skipped
 
 
 def analyse_event(paths: list[str | Path], mechanism: str | None = None, progress=None) -> dict[str, Any]:
@@ -174,7 +179,7 @@ def analyse_event(paths: list[str | Path], mechanism: str | None = None, progres
         if not figures.figures:
             unusable.append({"file": str(rec.path), "reason": "no motion or figure to trend in it"})
             continue
-        per_recording.append(RecordingFigures(label, figures.figures))
+        per_recording.append(RecordingFigures(label, figures.figures, figures.kind, figures.units))
         kept.append(rec)
     names = sorted({m for r in per_recording for m in r.figures}, key=lambda m: (m in (BATTERY, DRIVETRAIN), m))
     trends = [trend_of(per_recording, m) for m in names]
@@ -217,7 +222,7 @@ def _trend_json(trend: MechanismTrend) -> dict[str, Any]:
             "parameters": {"before": _num(c.before), "after": _num(c.after), "size": _num(c.size),
                            "size_std": _num(c.size_sigma)},
             "confidence": _num(c.confidence),
-            "description": describe_change(trend.mechanism, f),
+            "description": describe_change(trend.mechanism, f, trend.units),
         })
     if trend.batteries:
         out["batteries"] = [{"resistance_ohm": _num(b.resistance_ohm), "resistance_std_ohm": _num(b.resistance_sigma_ohm),

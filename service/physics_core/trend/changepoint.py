@@ -8,6 +8,10 @@ Three weighted least-squares models of the sequence are compared by their chi-sq
   leaving at least ``MINIMUM_SIDE`` recordings each side;
 * **drift**: a straight line in the recording's position in the sequence.
 
+Each model also has one level per kind of recording (``groups``: match driving, a pit test routine):
+the figures a fit reads depend on how the robot was driven, so a test routine among matches is not
+a change, and only a change shared by both kinds is tested.
+
 The statistic is the chi-square the better alternative removes, ``chi2_none - chi2_alt``, which is
 chi-square with one degree of freedom when nothing changed. When the recordings scatter about the
 alternative more than their uncertainties say (``chi2_alt`` above its degrees of freedom: the
@@ -66,41 +70,34 @@ def _chi2_sf_1(x: float) -> float:
     return math.erfc(math.sqrt(max(0.0, x) / 2.0))
 
 
-def _weighted_mean(y: np.ndarray, w: np.ndarray) -> tuple[float, float, float]:
-    """(mean, chi-square about it, total weight)."""
-    total = float(w.sum())
-    mean = float(w @ y) / total
-    r = y - mean
-    return mean, float(w @ (r * r)), total
+def _wls(design: np.ndarray, y: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """(coefficients, their covariance for unit-scaled sigmas, chi-square) of a weighted fit."""
+    root = np.sqrt(w)
+    a = design * root[:, None]
+    normal = a.T @ a
+    cov = np.linalg.pinv(normal)
+    theta = cov @ (a.T @ (y * root))
+    r = (y - design @ theta) * root
+    return theta, cov, float(r @ r)
 
 
-def _best_step(y: np.ndarray, w: np.ndarray) -> tuple[int, float]:
-    """(first index after the step, chi-square) of the best single step, by cumulative sums."""
-    n = y.size
-    cw, cwy, cwyy = np.cumsum(w), np.cumsum(w * y), np.cumsum(w * y * y)
-    ks = np.arange(MINIMUM_SIDE, n - MINIMUM_SIDE + 1)
-    left_w, left_wy, left_wyy = cw[ks - 1], cwy[ks - 1], cwyy[ks - 1]
-    right_w, right_wy, right_wyy = cw[-1] - left_w, cwy[-1] - left_wy, cwyy[-1] - left_wyy
-    chi2 = (left_wyy - left_wy**2 / left_w) + (right_wyy - right_wy**2 / right_w)
-    best = int(np.argmin(chi2))
-    return int(ks[best]), float(max(0.0, chi2[best]))
+def _group_columns(groups: np.ndarray) -> np.ndarray:
+    """One indicator column per kind of recording (a constant when there is one kind)."""
+    kinds = sorted(set(groups.tolist()))
+    return np.column_stack([(groups == g).astype(float) for g in kinds])
 
 
-def _drift(y: np.ndarray, w: np.ndarray) -> tuple[float, float, float, float]:
-    """(intercept, slope per recording, chi-square, slope's variance) of the weighted line."""
-    x = np.arange(y.size, dtype=float)
-    design = np.column_stack([np.ones_like(x), x])
-    normal = design.T @ (design * w[:, None])
-    cov = np.linalg.inv(normal)
-    theta = cov @ (design.T @ (w * y))
-    r = y - design @ theta
-    return float(theta[0]), float(theta[1]), float(w @ (r * r)), float(cov[1, 1])
-
-
-def find_change(values: Sequence[float], sigmas: Sequence[float], alpha: float = ALPHA) -> Change | None:
+def find_change(
+    values: Sequence[float], sigmas: Sequence[float], alpha: float = ALPHA, groups: Sequence[int] | None = None
+) -> Change | None:
     """The step or drift in ``values`` (one per recording, in order) that their ``sigmas`` cannot
     explain at false-alarm rate ``alpha``, or ``None``. Non-finite values or sigmas are an error:
-    the caller leaves out the recordings with no figure."""
+    the caller leaves out the recordings with no figure.
+
+    ``groups`` marks the kind of each recording (a match, a pit test routine): a figure may differ
+    by a constant between kinds (the driving differs), so every model has one level per kind and
+    only a change common to them is tested. ``before``/``after`` are then the most frequent kind's.
+    """
     y = np.asarray(values, dtype=float)
     s = np.asarray(sigmas, dtype=float)
     if y.shape != s.shape or y.ndim != 1:
@@ -110,14 +107,27 @@ def find_change(values: Sequence[float], sigmas: Sequence[float], alpha: float =
     n = y.size
     if n < MINIMUM_RECORDINGS:
         return None
+    g = np.zeros(n, dtype=int) if groups is None else np.asarray(groups, dtype=int)
+    if g.shape != y.shape:
+        raise ValueError(f"find_change: groups must have one entry per value, got {g.shape} for {y.shape}")
+    base = _group_columns(g)
+    main = int(np.argmax(base.sum(axis=0)))
+    levels = base.shape[1]
     w = 1.0 / (s * s)
-    _, chi2_none, _ = _weighted_mean(y, w)
-    k, chi2_step = _best_step(y, w)
-    intercept, slope, chi2_drift, slope_var = _drift(y, w)
+    _, _, chi2_none = _wls(base, y, w)
+    position = np.arange(n, dtype=float)
+    best_step = None
+    for k in range(MINIMUM_SIDE, n - MINIMUM_SIDE + 1):
+        fit = _wls(np.column_stack([base, (position >= k).astype(float)]), y, w)
+        if best_step is None or fit[2] < best_step[1][2]:
+            best_step = (k, fit)
+    k, (step_theta, step_cov, chi2_step) = best_step
+    drift_theta, drift_cov, chi2_drift = _wls(np.column_stack([base, position]), y, w)
     positions = n - 2 * MINIMUM_SIDE + 1
     candidates = []
-    # the step: two means and a position; the drift: two coefficients
-    for kind, chi2_alt, dof, trials in (("step", chi2_step, n - 3, positions), ("drift", chi2_drift, n - 2, 1)):
+    # the step: the levels, its size and its position; the drift: the levels and a slope
+    for kind, chi2_alt, dof, trials in (("step", chi2_step, n - levels - 2, positions),
+                                        ("drift", chi2_drift, n - levels - 1, 1)):
         scale2 = max(1.0, chi2_alt / max(1, dof))
         stat = (chi2_none - chi2_alt) / scale2
         p = min(1.0, trials * _chi2_sf_1(stat))
@@ -127,9 +137,9 @@ def find_change(values: Sequence[float], sigmas: Sequence[float], alpha: float =
         return None
     scale = math.sqrt(scale2)
     if kind == "step":
-        before, _, w_before = _weighted_mean(y[:k], w[:k])
-        after, _, w_after = _weighted_mean(y[k:], w[k:])
-        sigma = scale * math.sqrt(1.0 / w_before + 1.0 / w_after)
-        return Change("step", k, before, after, after - before, sigma, p, scale)
-    first, last = intercept, intercept + slope * (n - 1)
-    return Change("drift", 0, first, last, last - first, scale * math.sqrt(slope_var) * (n - 1), p, scale)
+        before = float(step_theta[main])
+        size = float(step_theta[-1])
+        return Change("step", k, before, before + size, size, scale * math.sqrt(float(step_cov[-1, -1])), p, scale)
+    first = float(drift_theta[main])
+    size = float(drift_theta[-1]) * (n - 1)
+    return Change("drift", 0, first, first + size, size, scale * math.sqrt(float(drift_cov[-1, -1])) * (n - 1), p, scale)

@@ -16,7 +16,7 @@ from typing import Sequence
 
 import numpy as np
 
-from physics_core.trend.changepoint import ALPHA, Change, find_change
+from physics_core.trend.changepoint import ALPHA, MINIMUM_RECORDINGS, MINIMUM_SIDE, Change, find_change
 
 __all__ = [
     "BATTERY",
@@ -63,6 +63,8 @@ class RecordingFigures:
 
     label: str
     figures: dict[str, dict[str, Figure]]
+    kind: int = 0  # the kind of recording: 0 match driving, 1 a test routine (no match)
+    units: dict[str, str] = field(default_factory=dict)  # mechanism -> position unit (m, rad)
 
 
 @dataclass(frozen=True)
@@ -88,6 +90,7 @@ class MechanismTrend:
     figures: tuple[FigureTrend, ...]
     summary: str
     batteries: tuple[Battery, ...] = field(default_factory=tuple)
+    units: str = "unit"
 
     @property
     def changes(self) -> tuple[FigureTrend, ...]:
@@ -107,20 +110,23 @@ def _fmt(value: float) -> str:
     return f"{value:.3g}"
 
 
-def describe_change(mechanism: str, fig: FigureTrend) -> str:
-    """``Elevator: coulomb_friction +0.21 V from Q31 on (0.15 -> 0.36 V)``."""
+def describe_change(mechanism: str, fig: FigureTrend, units: str = "unit", prefix: bool = True) -> str:
+    """``Elevator: coulomb_friction +0.21 V from Q31 on (0.15 -> 0.36 V)``; ``units`` is the
+    mechanism's position unit (m, rad) for kV's and kA's."""
     change = fig.change
     assert change is not None
     effect, unit = EFFECT_OF_FIGURE.get(fig.name, (fig.name, ""))
+    unit = unit.replace("unit", units)
+    head = f"{mechanism}: " if prefix else ""
     unit_text = f" {unit}" if unit else ""
     relative = f", {change.size / change.before:+.0%}" if change.before != 0.0 else ""
     if change.kind == "step":
         return (
-            f"{mechanism}: {effect} {change.size:+.3g}{unit_text} from {fig.change_label} on "
+            f"{head}{effect} {change.size:+.3g}{unit_text} from {fig.change_label} on "
             f"({_fmt(change.before)} -> {_fmt(change.after)}{unit_text}{relative}; {fig.name})"
         )
     return (
-        f"{mechanism}: {effect} drifting {change.size:+.3g}{unit_text} from {fig.labels[0]} to {fig.labels[-1]} "
+        f"{head}{effect} drifting {change.size:+.3g}{unit_text} from {fig.labels[0]} to {fig.labels[-1]} "
         f"({_fmt(change.before)} -> {_fmt(change.after)}{unit_text}{relative}; {fig.name})"
     )
 
@@ -182,11 +188,15 @@ def trend_of(recordings: Sequence[RecordingFigures], mechanism: str, alpha: floa
     trends = []
     batteries: tuple[Battery, ...] = ()
     for name in names:
-        rows = [(rec.label, rec.figures[mechanism][name]) for rec in recordings if name in rec.figures.get(mechanism, {})]
-        labels = tuple(label for label, _ in rows)
-        values = tuple(f.value for _, f in rows)
-        sigmas = tuple(f.sigma for _, f in rows)
-        change = find_change(values, sigmas, per_figure_alpha) if name in tested else None
+        rows = [(rec.label, rec.figures[mechanism][name], rec.kind) for rec in recordings
+                if name in rec.figures.get(mechanism, {})]
+        labels = tuple(label for label, _, _ in rows)
+        values = tuple(f.value for _, f, _ in rows)
+        sigmas = tuple(f.sigma for _, f, _ in rows)
+        kinds = [kind for _, _, kind in rows]
+        # a kind of recording is its own level only with enough of it to say what its level is
+        kinds = [k if kinds.count(k) >= MINIMUM_SIDE else 0 for k in kinds]
+        change = find_change(values, sigmas, per_figure_alpha, kinds) if name in tested else None
         trends.append(FigureTrend(name, labels, values, sigmas, change))
         if mechanism == BATTERY and name == "resistance_ohm":
             batteries = group_batteries(labels, values, sigmas)
@@ -199,9 +209,16 @@ def trend_of(recordings: Sequence[RecordingFigures], mechanism: str, alpha: floa
         else:
             summary = f"{BATTERY}: no recording logs both the battery voltage and a current"
     elif not changed:
-        summary = f"{mechanism}: nothing changed over {max((len(t.labels) for t in trends), default=0)} recordings"
+        count = max((len(t.labels) for t in trends), default=0)
+        if count < MINIMUM_RECORDINGS:
+            summary = (f"{mechanism}: {count} recording{'s' if count != 1 else ''} with figures, too few to tell a "
+                       f"change from noise (at least {MINIMUM_RECORDINGS})")
+        else:
+            summary = f"{mechanism}: nothing changed over {count} recordings"
     else:
-        summary = "; ".join(describe_change(mechanism, t) for t in changed)
+        units = next((r.units[mechanism] for r in recordings if mechanism in r.units), "unit")
+        summary = f"{mechanism}: " + "; ".join(describe_change(mechanism, t, units, prefix=False) for t in changed)
         if len(changed) < len(trends):
             summary += "; nothing else changed"
-    return MechanismTrend(mechanism, tuple(trends), summary, batteries)
+    units = next((r.units[mechanism] for r in recordings if mechanism in r.units), "unit")
+    return MechanismTrend(mechanism, tuple(trends), summary, batteries, units)
