@@ -21,7 +21,7 @@ from pathlib import Path
 
 from physics_core.config import default_config, load_config
 from physics_core.simulation.validator import PhysicsValidator
-from physics_core.adapters.recordings.wpilog import read_inputs
+from physics_core.adapters.recordings.wpilog_reader import read_inputs
 from physics_core.tools.replay import core_factory, extension_topics, extensions_for, load_recording, one_shot_heap
 
 ROOT = Path(__file__).resolve().parent.parent

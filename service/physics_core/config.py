@@ -243,7 +243,7 @@ class PhysicsConfig:
     def _describe_module_state_topics(self) -> list[str]:
         """The per-module topics the daemon subscribes to in place of the array topic (which it
         then never reads, so it is not shown), one line per module in kinematics order."""
-        from physics_core.adapters.assembly import module_names
+        from physics_core.adapters.module_states import module_names
 
         names = module_names(len(self.module_state_topics))
         return ["    module_states: one topic per module (kinematics order)"] + [

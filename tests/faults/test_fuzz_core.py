@@ -11,7 +11,8 @@ import struct
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from physics_core.adapters.assembly import InputEvent, Invalid, decode_wire
+from physics_core.adapters.events import InputEvent, Invalid
+from physics_core.adapters.wire import decode_wire
 from physics_core.adapters.nt.outputs import is_finite_value
 from physics_core.config import parse_config
 from physics_core.tools.daemon import build_assembler, build_core

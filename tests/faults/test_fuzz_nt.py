@@ -16,7 +16,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from faults_helpers import Outputs, free_port, start_server, stop_server
-from physics_core.adapters.assembly import Invalid, decode_wire
+from physics_core.adapters.events import Invalid
+from physics_core.adapters.wire import decode_wire
 from physics_core.config import parse_config
 from physics_core.tools.daemon import Service
 

@@ -107,7 +107,8 @@ def test_switching_both_off_removes_the_extension_and_nothing_is_nan():
 
 
 def test_an_unasked_capability_request_is_never_a_degraded_input():
-    from physics_core.adapters.assembly import REQUEST_KEY_PREFIX, SampleAssembler
+    from physics_core.adapters.assembly import SampleAssembler
+    from physics_core.adapters.events import REQUEST_KEY_PREFIX
 
     assert CAPABILITY_REQUEST_KEY.startswith(REQUEST_KEY_PREFIX)
     assembler = SampleAssembler(module_count=4, extension_inputs={CAPABILITY_REQUEST_KEY: "double[]", "Elevator position": "double"})

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from physics_core.adapters.recordings.wpilog import WpilogRecorder, seconds_to_us
+from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder, seconds_to_us
 from physics_core.config import default_config
 from physics_core.simulation.robot import REALISTIC_SENSORS, SimulatedRobot
 

@@ -8,8 +8,9 @@ import pytest
 from wpiutil.log import DataLogReader
 
 from physics_core.adapters.recordings.errors import RecordingError
-from physics_core.adapters.recordings.wpilog import WpilogRecorder, read_entries, read_inputs
-from physics_core.adapters.assembly import Invalid
+from physics_core.adapters.recordings.wpilog_reader import read_entries, read_inputs
+from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
+from physics_core.adapters.events import Invalid
 from physics_core.config import default_config, load_config, parse_config
 from physics_core.core.telemetry import TelemetryValue
 from physics_core.core.types import ChassisSpeeds, Pose2, Vector2

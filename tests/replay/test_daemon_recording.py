@@ -18,7 +18,6 @@ from physics_core.tools.daemon import Service
 from physics_core.tools.replay import load_recording, run_like_the_daemon
 from physics_core.tools.sim_robot_publisher import DemoScenario, DemoScript, RobotPublisher, play, robot_clock_us
 from loopback import free_port, start_server  # noqa: E402
-from replay.fast_paths import assert_fast_paths_agree
 from replay_check import compare_with_recording
 
 @pytest.fixture(scope="module")
@@ -68,10 +67,3 @@ def test_replaying_a_daemon_recording_reproduces_every_published_output(daemon_r
     assert compared > 100 * 30
     assert result.collisions == 1  # the scripted hit, once
 
-
-def test_the_scanner_and_the_whole_assembly_agree_with_the_general_paths_on_a_daemon_recording(daemon_recording):
-    """The daemon's recording holds batch markers, outputs of every type and an extension input:
-    the scanner must read all of them as WPILib's reader does, and the whole-recording assembly
-    of its events must equal push_all + assemble (a replay of it still assembles per batch)."""
-    config, path, _ = daemon_recording
-    assert_fast_paths_agree(path, config)

@@ -109,7 +109,7 @@ def test_replay_cli_says_what_is_wrong_with_a_bad_file(tmp_path, capsys):
     assert cli.main(["replay", str(junk)]) == 2
     assert str(junk) in capsys.readouterr().err
     empty = tmp_path / "empty.wpilog"
-    from physics_core.adapters.recordings.wpilog import WpilogRecorder
+    from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
     with WpilogRecorder(empty) as log:
         log.append_double("NT:/Other", 1, 1.0)
@@ -122,7 +122,7 @@ def test_replay_cli_says_what_is_wrong_with_a_bad_file(tmp_path, capsys):
 
 
 def test_replay_cli_names_only_the_drivetrain_input_that_is_absent(tmp_path, capsys):
-    from physics_core.adapters.recordings.wpilog import WpilogRecorder
+    from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
     only_pose = tmp_path / "only_pose.wpilog"
     with WpilogRecorder(only_pose) as log:
@@ -136,7 +136,7 @@ def test_replay_cli_names_only_the_drivetrain_input_that_is_absent(tmp_path, cap
 
 
 def test_replay_cli_says_why_every_sample_was_dropped_when_both_entries_are_there(tmp_path, capsys):
-    from physics_core.adapters.recordings.wpilog import WpilogRecorder
+    from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
     wrong_type = tmp_path / "wrong_type.wpilog"
     with WpilogRecorder(wrong_type) as log:
@@ -152,7 +152,7 @@ def test_replay_cli_says_why_every_sample_was_dropped_when_both_entries_are_ther
 
 
 def test_bad_values_in_a_recording_are_dropped_and_named_never_replayed_as_nan(tmp_path, capsys):
-    from physics_core.adapters.recordings.wpilog import WpilogRecorder
+    from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
     path = tmp_path / "bad.wpilog"
     nan = float("nan")

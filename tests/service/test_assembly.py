@@ -5,13 +5,9 @@ import math
 import pytest
 
 from physics_core.adapters import structs
-from physics_core.adapters.assembly import (
-    InputEvent,
-    Invalid,
-    SampleAssembler,
-    decode_wire,
-    input_name,
-)
+from physics_core.adapters.assembly import SampleAssembler
+from physics_core.adapters.events import InputEvent, Invalid, input_name
+from physics_core.adapters.wire import decode_wire
 from physics_core.core.types import ChassisSpeeds, ModuleState, Pose2, Vector2
 
 MODULES = tuple(ModuleState(1.0, 0.0) for _ in range(4))

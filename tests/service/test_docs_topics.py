@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from physics_core.adapters.assembly import WIRE_TYPES
+from physics_core.adapters.wire import WIRE_TYPES
 from physics_core.config import DEFAULT_INPUT_TOPICS, parse_config
 from physics_core.core.types import Pose2
 from physics_core.tools.daemon import Service

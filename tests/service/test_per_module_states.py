@@ -13,15 +13,16 @@ from wpimath.kinematics import SwerveModuleState
 from wpimath.geometry import Rotation2d
 
 from physics_core.adapters import structs
-from physics_core.adapters.assembly import (
+from physics_core.adapters.assembly import SampleAssembler
+from physics_core.adapters.events import Invalid
+from physics_core.adapters.module_states import (
     MODULE_MISSING_GRACE_S,
     MODULE_MISSING_REPEAT_S,
-    Invalid,
     ModuleStateCombiner,
-    SampleAssembler,
 )
 from physics_core.adapters.nt.inputs import input_specs
-from physics_core.adapters.recordings.wpilog import WpilogRecorder, read_entries, read_inputs
+from physics_core.adapters.recordings.wpilog_reader import read_entries, read_inputs
+from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 from physics_core.config import parse_config
 from physics_core.core.types import ModuleState
 from physics_core.tools.daemon import Service
@@ -118,7 +119,7 @@ def test_the_assembler_names_the_missing_module_in_its_health_entry():
 
 
 def _event(key, t, value):
-    from physics_core.adapters.assembly import InputEvent
+    from physics_core.adapters.events import InputEvent
 
     return InputEvent(key, t, value)
 

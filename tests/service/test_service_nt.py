@@ -9,7 +9,8 @@ import time
 import pytest
 from wpiutil.log import DataLogReader
 
-from physics_core.adapters.assembly import BATCH_MARKER_ENTRY, decode_wire
+from physics_core.adapters.recordings.wpilog_writer import BATCH_MARKER_ENTRY
+from physics_core.adapters.wire import decode_wire
 from physics_core.adapters.nt.inputs import input_specs
 from physics_core.client import PhysicsClient
 from physics_core.config import parse_config

@@ -3,7 +3,8 @@ that comes every other or every fifth loop (it waited the whole settle time for 
 
 from __future__ import annotations
 
-from physics_core.adapters.assembly import InputEvent, SampleAssembler
+from physics_core.adapters.assembly import SampleAssembler
+from physics_core.adapters.events import InputEvent
 from physics_core.core.types import ChassisSpeeds, Pose2, Vector2
 
 LOOP_S = 0.02

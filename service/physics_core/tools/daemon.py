@@ -40,7 +40,7 @@ from typing import Any, Iterator, Sequence
 import ntcore
 import structlog
 
-from physics_core.adapters.assembly import BATCH_MARKER_ENTRY
+from physics_core.adapters.recordings.wpilog_writer import BATCH_MARKER_ENTRY
 from physics_core.adapters.nt.inputs import NtInputs, RawValue, input_specs
 from physics_core.adapters.nt.outputs import NtOutputs
 from physics_core.core.health import PhysicsHealth
@@ -674,7 +674,7 @@ class Service:
     def _open_recording(self) -> None:
         """Start the recording; a directory or file that cannot be made costs the recording only."""
         from physics_core.adapters.recordings.errors import RecordingError
-        from physics_core.adapters.recordings.wpilog import WpilogRecorder
+        from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
         stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
         path = self.record_dir / f"physics-core-{stamp}.wpilog"

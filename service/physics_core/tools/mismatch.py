@@ -213,7 +213,7 @@ def run(args: argparse.Namespace) -> int:
             files = write_report(result, args.report)
         except ReportError as exc:
             return _fail(str(exc))
-        from physics_core.adapters.recordings.wpilog import WpilogRecorder
+        from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
         try:
             events = sorted(

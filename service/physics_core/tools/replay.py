@@ -1,6 +1,6 @@
 """``physics-core replay LOG``: run a recording's inputs through a fresh core, offline.
 
-The recording's entries become input events (``adapters/recordings/wpilog.py``), the events go
+The recording's entries become input events (``adapters/recordings/wpilog_reader.py``), the events go
 through the same ``SampleAssembler`` the daemon uses (the one seam), and the frames through a
 fresh PhysicsCore built from the config. ``--vs OTHER`` replays the same frames with another
 config and prints the reference's comparison line; ``--without INPUT`` replays without one sensor
@@ -21,7 +21,7 @@ from physics_core.config import ConfigError, PhysicsConfig, default_config, load
 from physics_core.errors import ConfigurationError
 from physics_core.tools.wiring import build_assembler, build_core, expected_inputs
 from physics_core.gc_pause import one_shot_heap, without_gc_passes
-from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayFrame, ReplayResult, without
+from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayResult, without
 
 #: Frames above which a progress bar is drawn (when stderr is a terminal).
 PROGRESS_MIN_FRAMES = 2000
@@ -72,22 +72,16 @@ class LoadedRecording:
     outputs: dict
 
 
-def load_recording(path: str | Path, config: PhysicsConfig, *, whole: bool = True) -> LoadedRecording:
-    """Read, assemble and wrap a recording; ``replay`` is None when it holds no drivetrain sample.
-    ``whole=False`` assembles event by event even where ``assemble_events`` need not (tests)."""
-    with without_gc_passes():  # read + assemble: about a third less CPU time on a long recording
-        return _load_recording(path, config, whole)
+def load_recording(path: str | Path, config: PhysicsConfig) -> LoadedRecording:
+    """Read, assemble and wrap a recording; ``replay`` is None when it holds no drivetrain sample."""
+    with without_gc_passes():  # read + assemble make many objects and no cycles
+        return _load_recording(path, config)
 
 
-def assemble_events(assembler, events: list, batch_ends: list[int], *, whole: bool = True) -> tuple[list, list[str]]:
-    """The frames and the problems (as lines) of a recording's events: pushed and assembled at
-    each daemon batch marker, so a daemon recording assembles exactly where the daemon did, or
-    all at once for a recording without them, through ``SampleAssembler.assemble_recording``
-    when it covers the recording (the same frames, several times faster)."""
-    if not batch_ends and whole:
-        assembly = assembler.assemble_recording(events)
-        if assembly is not None:
-            return list(assembly.frames), [p.describe() for p in assembly.problems]
+def assemble_events(assembler, events: list, batch_ends: list[int]) -> tuple[list, list[str]]:
+    """The frames and the problems (as lines) of a recording's events, pushed and assembled at
+    each daemon batch marker, so a daemon recording assembles exactly where the daemon did (a
+    recording without them: all at once)."""
     frames: list = []
     problems: list[str] = []
     start = 0
@@ -103,26 +97,17 @@ def assemble_events(assembler, events: list, batch_ends: list[int], *, whole: bo
     return frames, problems
 
 
-def _load_recording(path: str | Path, config: PhysicsConfig, whole: bool = True) -> LoadedRecording:
-    from physics_core.adapters.assembly import input_name
-    from physics_core.adapters.recordings.wpilog import read_inputs
+def _load_recording(path: str | Path, config: PhysicsConfig) -> LoadedRecording:
+    from physics_core.adapters.events import input_name
+    from physics_core.adapters.recordings.wpilog_reader import read_inputs
 
     topics = extension_topics(extensions_for(config))
     recorded = read_inputs(path, config, extra_topics=topics)
     extension_inputs = {key: nt_type for key, nt_type in topics.values()}
     pending = 2000 if recorded.batch_ends else max(2000, recorded.event_count + 1)
     assembler = build_assembler(config, extension_inputs, max_pending=pending)
-    # the whole-recording assembly over the reader's columns, straight to replay frames: no event
-    # objects made at all, and no assembler frame or degraded-inputs dict per loop
-    assembly = None
-    if whole and not recorded.batch_ends:
-        assembly = assembler.assemble_columns(recorded.input_columns(), frame_type=ReplayFrame)
-    if assembly is not None:
-        frames, problems = list(assembly.frames), [p.describe() for p in assembly.problems]
-        degraded = dict(assembly.last_degraded or {})
-    else:  # (assemble_recording would refuse these events as assemble_columns did)
-        frames, problems = assemble_events(assembler, recorded.events, recorded.batch_ends, whole=False)
-        degraded = dict(frames[-1].degraded) if frames else {}
+    frames, problems = assemble_events(assembler, recorded.events, recorded.batch_ends)
+    degraded = dict(frames[-1].degraded) if frames else {}
     sources = {input_name(k): v for k, v in recorded.sources.items()}
     return LoadedRecording(
         str(path),
@@ -150,7 +135,7 @@ def run_like_the_daemon(replay: PhysicsReplay, config: PhysicsConfig, *, drop: t
 
 def write_outputs(path: str | Path, result: ReplayResult, replay: PhysicsReplay, output_root: str) -> None:
     """Every replayed frame's telemetry under ``NT:<output_root>/``, stamped with its sample time."""
-    from physics_core.adapters.recordings.wpilog import WpilogRecorder, seconds_to_us
+    from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder, seconds_to_us
 
     prefix = "NT:" + output_root
     with WpilogRecorder(path, extra_header="physics-core replay") as recorder:
@@ -179,7 +164,7 @@ class _ProgressBar:
 
 
 def _list_entries(path: str) -> int:
-    from physics_core.adapters.recordings.wpilog import read_entries
+    from physics_core.adapters.recordings.wpilog_reader import read_entries
 
     try:
         entries = read_entries(path)
@@ -196,7 +181,7 @@ def no_samples_line(log: str, config: PhysicsConfig, loaded: LoadedRecording) ->
     """The one line for a recording that gave no drivetrain sample: which of pose and chassis
     speeds had no entry (with the topic looked for), or, when both were there, why every sample
     was dropped; the other inputs are left out, as none of them can make a sample."""
-    from physics_core.adapters.assembly import DRIVETRAIN_KEYS, input_name
+    from physics_core.adapters.events import DRIVETRAIN_KEYS, input_name
 
     absent = [f"{input_name(key)} ({config.inputs[key]})" for key in DRIVETRAIN_KEYS
               if input_name(key) in loaded.missing]

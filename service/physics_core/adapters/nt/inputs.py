@@ -19,7 +19,9 @@ from typing import NamedTuple, Sequence
 import ntcore
 import wpiutil.sync as wpi_sync
 
-from physics_core.adapters.assembly import InputEvent, ModuleStateCombiner, decode_wire
+from physics_core.adapters.events import InputEvent
+from physics_core.adapters.module_states import ModuleStateCombiner
+from physics_core.adapters.wire import decode_wire
 
 __all__ = ["INPUT_OPTIONS", "InputSpec", "NtInputs", "RawValue", "input_specs"]
 
