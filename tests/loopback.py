@@ -10,14 +10,16 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
+from collections import defaultdict
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 
 import ntcore
 
-__all__ = ["SimRun", "free_port", "nt_client", "sim_process", "start_server", "stop_server", "wait_for"]
+__all__ = ["OutputRecorder", "SimRun", "free_port", "nt_client", "sim_process", "start_server", "stop_server", "wait_for"]
 
 
 def free_port() -> int:
@@ -87,3 +89,41 @@ def sim_process(port: int, *args: str) -> Iterator[SimRun]:
         process.send_signal(signal.SIGTERM)
         run.stdout, run.stderr = process.communicate(timeout=10)
         run.returncode = process.returncode
+
+
+class OutputRecorder:
+    """Robot-side: every value published under a prefix, with its server time, via a listener
+    (closed in ``close``; a live listener at exit aborts the process)."""
+
+    def __init__(self, inst: ntcore.NetworkTableInstance, prefix: str = "/Catalyst/Physics/") -> None:
+        self.inst = inst
+        self.prefix = prefix
+        self.values: dict[str, list[tuple[int, object]]] = defaultdict(list)
+        self.types: dict[str, str] = {}
+        self.lock = threading.Lock()
+        self._sub = ntcore.MultiSubscriber(
+            inst, [prefix], ntcore.PubSubOptions(sendAll=True, keepDuplicates=True, pollStorage=1000)
+        )
+        self._listener = ntcore.NetworkTableListener.createListener(
+            self._sub, ntcore.EventFlags.kValueAll, self._on_value
+        )
+
+    def _on_value(self, event: ntcore.Event) -> None:
+        data = event.data
+        value = data.value
+        name = data.topic.getName()
+        with self.lock:
+            self.values[name].append((value.server_time(), value.value()))
+            self.types[name] = data.topic.getTypeString()
+
+    def series(self, suffix: str) -> list[tuple[int, object]]:
+        with self.lock:
+            return list(self.values.get(self.prefix + suffix, []))
+
+    def last(self, suffix: str):
+        series = self.series(suffix)
+        return series[-1][1] if series else None
+
+    def close(self) -> None:
+        self._listener.close()
+        del self._sub

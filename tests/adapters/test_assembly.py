@@ -329,3 +329,21 @@ def test_vision_joins_the_first_loop_that_arrived_after_it_even_when_loops_bunch
     assert a.assemble().frames == ()  # waits for the next loop
     a.push_all(loop(1.04))
     assert len(a.assemble().frames[0].observations) == 1
+
+
+def test_the_assembler_rebuilds_values_as_their_input_kind_of_floats():
+    a = SampleAssembler(module_count=2, optional_keys=("module_states",))
+    for i in range(3):
+        t = 1.0 + 0.02 * i
+        a.push(InputEvent("pose", t, Pose2(1.0, -0.0, 3.0)))
+        a.push(InputEvent("chassis_speeds", t, [1, 2.0, 0]))  # a list of ints: rebuilt as floats
+        a.push(InputEvent("module_states", t, (ModuleState(1.0, 0.5), (2, 0.0))))
+    a.push(InputEvent("pose", 1.1, Pose2(math.nan, 0.0, 0.0)))
+    assembly = a.assemble()
+    sample = assembly.frames[0].sample
+    assert repr(sample.pose) == "Pose2(x_m=1.0, y_m=-0.0, heading_rad=3.0)"
+    assert type(sample.robot_speeds) is ChassisSpeeds and type(sample.robot_speeds[0]) is float
+    assert sample.robot_speeds == (1.0, 2.0, 0.0)
+    assert sample.module_states == (ModuleState(1.0, 0.5), ModuleState(2.0, 0.0))
+    assert all(type(m) is ModuleState for m in sample.module_states)
+    assert any("expected a finite pose" in p.reason for p in assembly.problems)

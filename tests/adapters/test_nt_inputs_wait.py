@@ -9,7 +9,7 @@ import time
 
 import ntcore
 import pytest
-from service_nt_helpers import free_port, start_server, stop_server, wait_for
+from loopback import free_port, start_server, stop_server, wait_for
 
 from physics_core.adapters.nt.inputs import INPUT_OPTIONS, InputSpec, NtInputs
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 import ntcore
-from service_nt_helpers import OutputRecorder, wait_for
+from loopback import OutputRecorder, wait_for
 
 from physics_core.adapters import structs
 from physics_core.adapters.nt.outputs import NtOutputs

@@ -5,7 +5,7 @@ another type and for a topic announced before the inputs subscribed. Real loopba
 from __future__ import annotations
 
 import ntcore
-from service_nt_helpers import free_port, start_server, stop_server, wait_for
+from loopback import free_port, start_server, stop_server, wait_for
 
 from physics_core.adapters.events import Invalid
 from physics_core.adapters.nt.inputs import INPUT_OPTIONS, InputSpec, NtInputs
