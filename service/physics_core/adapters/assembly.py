@@ -125,16 +125,11 @@ class _Loop:
     first_order: int = 1 << 62  # arrival order of its first drivetrain value
 
 
-def _as_tuple(value: Any, length: int) -> tuple | None:
-    if isinstance(value, (tuple, list)) and len(value) == length and finite(*value):
-        return tuple(float(v) for v in value)
-    return None
-
-
 def _as_kind(value: Any, kind: type, length: int) -> Any:
-    """``kind(*floats)`` for ``length`` finite numbers, else None."""
-    numbers = _as_tuple(value, length)
-    return kind(*numbers) if numbers else None
+    """``kind(*floats)`` of a tuple or list of ``length`` finite numbers, else None."""
+    if isinstance(value, (tuple, list)) and len(value) == length and finite(*value):
+        return kind(*map(float, value))
+    return None
 
 
 class SampleAssembler:
@@ -536,7 +531,7 @@ def _validate_declared(nt_type: str, value: Any) -> Any:
         return float(value) if finite(value) else Invalid(f"expected a finite number, got {show(value)}")
     if nt_type in ("double[]", "float[]", "int[]"):
         if isinstance(value, (tuple, list)) and finite(*value):
-            return tuple(float(v) for v in value)
+            return tuple(map(float, value))
         return Invalid(f"expected a list of finite numbers, got {show(value)}")
     if nt_type == "boolean":
         return value if isinstance(value, bool) else Invalid(f"expected true or false, got {show(value)}")

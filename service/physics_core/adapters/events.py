@@ -82,4 +82,7 @@ def show(value: Any) -> str:
 
 def finite(*values: Any) -> bool:
     """Every value a finite int or float (a bool is not a number here)."""
-    return all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values)
+    for v in values:
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+            return False
+    return True

@@ -3,7 +3,7 @@
 Each input is a generic subscriber (any type), so a value published under the wrong type still
 arrives and is named, instead of silently returning a default as a typed subscriber does.
 Struct values arrive as raw bytes and are decoded by ``adapters/structs.py`` through
-``assembly.decode_wire``, which rejects a wrong size with its reason. Server timestamps
+``adapters/wire.py``'s ``decode_wire``, which rejects a wrong size with its reason. Server timestamps
 (microseconds on the robot's clock) become seconds here, once.
 
 Per-module state topics (``[inputs] module_state_topics``) replace the ``SwerveModuleState[]``
@@ -109,10 +109,10 @@ class NtInputs:
         self.combiner = ModuleStateCombiner([spec.topic for spec in modules]) if modules else None
         self._wake_handle: int | None = None
         self._wait_handles: list[int] = []
-        # Each topic's type string, read once and again only when a topic is (re)announced: a
-        # lookup per queue read cost ~2.4 us a subscriber. ntcore queues an announcement's event
-        # here before that topic's next value, so a drain that reads this poller after the value
-        # queues labels every value with the type current after its read, as a lookup there did.
+        # Each topic's type string, read once and again only when a topic is (re)announced, not
+        # looked up at every queue read. ntcore queues an announcement's event here before that
+        # topic's next value, so a drain that reads this poller after the value queues labels
+        # every value with the type current after its read, as a lookup there would.
         self._topics = [sub.getTopic() for _, sub in self._subs]
         self._module_topics = [sub.getTopic() for _, sub in self._module_subs]
         self._type_strings = [topic.getTypeString() for topic in self._topics]

@@ -215,7 +215,7 @@ class NtOutputs:
         self._publishers.clear()
 
     def flush(self) -> None:
-        """Send this frame now (one flush per frame: ~0.3 ms to the robot instead of a tick)."""
+        """Send this frame now (one flush per frame: the robot gets it now, not at the next NT tick)."""
         self.inst.flush()
 
     def close(self) -> None:
