@@ -78,6 +78,20 @@ def _type_now(type_strings: list[str], topics: list, index: int) -> str:
     return type_strings[index]
 
 
+def _values(queues: list, subs: list, type_strings: list[str], topics: list):
+    """(spec, type string, server time us, payload) of every value in the drained ``queues``,
+    queue by queue in arrival order; a topic's announcement (no value) is left out."""
+    for index, queue in enumerate(queues):
+        if not queue:
+            continue
+        spec = subs[index][0]
+        type_string = type_strings[index] or _type_now(type_strings, topics, index)
+        for value in queue:
+            payload = value.value()
+            if payload is not None:
+                yield spec, type_string, value.server_time(), payload
+
+
 class NtInputs:
     """Generic subscribers for every input; ``drain()`` returns what arrived since the last call.
 
@@ -162,29 +176,19 @@ class NtInputs:
         poller = self._topic_poller
         if poller is not None and poller.readQueue():  # after the queues: see the comment above
             self._refresh_types()
-        type_strings = self._type_strings
-        for index, queue in enumerate(queues):
-            if not queue:
-                continue
-            spec = self._subs[index][0]
-            type_string = type_strings[index] or _type_now(type_strings, self._topics, index)
-            for value in queue:
-                payload = value.value()
-                if payload is None:
-                    continue  # the announcement of a topic (an unassigned value), not a value
-                server_us = value.server_time()
-                if keep_raw:
-                    raw.append(RawValue(spec.topic, type_string, server_us, payload))
-                event = decode_wire(
-                    spec.key,
-                    server_us / 1e6,
-                    type_string,
-                    payload,
-                    camera_kind=spec.camera_kind,
-                    extension_type=spec.extension_type,
-                )
-                if event is not None:
-                    events.append(event)
+        for spec, type_string, server_us, payload in _values(queues, self._subs, self._type_strings, self._topics):
+            if keep_raw:
+                raw.append(RawValue(spec.topic, type_string, server_us, payload))
+            event = decode_wire(
+                spec.key,
+                server_us / 1e6,
+                type_string,
+                payload,
+                camera_kind=spec.camera_kind,
+                extension_type=spec.extension_type,
+            )
+            if event is not None:
+                events.append(event)
         if module_queues is not None:
             self._drain_modules(module_queues, events, raw if keep_raw else None)
         return events, raw
@@ -193,24 +197,15 @@ class NtInputs:
         """The per-module values of this drain in time order (module order at one time), each
         through the combiner: a drain holds each topic's values in a row, and combining them
         topic by topic would pair one module's newest value with another's oldest."""
-        arrived = []
-        type_strings = self._module_type_strings
-        for position, queue in enumerate(queues):
-            if not queue:
-                continue
-            spec = self._module_subs[position][0]
-            type_string = type_strings[position] or _type_now(type_strings, self._module_topics, position)
-            for value in queue:
-                payload = value.value()
-                if payload is None:
-                    continue
-                arrived.append((value.server_time(), spec.module_index, spec.topic, type_string, payload))
-        arrived.sort(key=lambda item: (item[0], item[1]))
+        arrived = sorted(
+            _values(queues, self._module_subs, self._module_type_strings, self._module_topics),
+            key=lambda item: (item[2], item[0].module_index),
+        )
         combiner = self.combiner
-        for server_us, index, topic, type_string, payload in arrived:
+        for spec, type_string, server_us, payload in arrived:
             if raw is not None:
-                raw.append(RawValue(topic, type_string, server_us, payload))
-            events.extend(combiner.push(index, server_us / 1e6, type_string, payload))
+                raw.append(RawValue(spec.topic, type_string, server_us, payload))
+            events.extend(combiner.push(spec.module_index, server_us / 1e6, type_string, payload))
 
     def close(self) -> None:
         """Close the type poller and the wake event (a live poller at exit aborts the process) and
