@@ -32,6 +32,17 @@ _INT64 = struct.Struct("<q")
 _UINT32 = struct.Struct("<I")
 
 
+#: NT type of a ``TelemetryValue`` -> the typed append that records it (structs: ``append_struct``).
+_APPEND_BY_NT_TYPE = {
+    "double": "append_double",
+    "int": "append_int",
+    "boolean": "append_boolean",
+    "string": "append_string",
+    "double[]": "append_double_array",
+    "string[]": "append_string_array",
+}
+
+
 def seconds_to_us(t_s: float) -> int:
     """Robot-clock seconds to the integer microseconds a DataLog stores."""
     return int(round(t_s * 1e6))
@@ -167,18 +178,9 @@ class WpilogRecorder:
         """One ``TelemetryValue`` under ``prefix`` (``NT:/Catalyst/Physics``), by its NT type."""
         name = f"{prefix}/{value.suffix}"
         nt_type = value.nt_type
-        if nt_type == "double":
-            self.append_double(name, timestamp_us, value.value)
-        elif nt_type == "int":
-            self.append_int(name, timestamp_us, value.value)
-        elif nt_type == "boolean":
-            self.append_boolean(name, timestamp_us, value.value)
-        elif nt_type == "string":
-            self.append_string(name, timestamp_us, value.value)
-        elif nt_type == "double[]":
-            self.append_double_array(name, timestamp_us, value.value)
-        elif nt_type == "string[]":
-            self.append_string_array(name, timestamp_us, value.value)
+        method = _APPEND_BY_NT_TYPE.get(nt_type)
+        if method is not None:
+            getattr(self, method)(name, timestamp_us, value.value)
         elif nt_type.startswith("struct:"):
             self.append_struct(name, timestamp_us, nt_type, value.value)
         else:
