@@ -1,10 +1,9 @@
 """What the seam takes: one input value as an ``InputEvent``, the input keys and their names.
 
 The NT adapter (``adapters/nt/inputs.py``) and the recording reader
-(``adapters/recordings/wpilog_reader.py``) make these events, through ``adapters/wire.py`` and
-``adapters/module_states.py``; ``adapters/assembly.py`` groups them into samples. Nothing here
-imports any of those, so the dependencies run one way: events <- wire, module states <- the
-readers, and events <- the assembler.
+(``adapters/recordings/wpilog_reader.py``) make these events through ``adapters/wire.py`` and
+``adapters/module_states.py``; ``adapters/assembly.py`` groups them into samples. This module
+imports none of them: every one of them imports it, and the readers never import the assembler.
 """
 
 from __future__ import annotations

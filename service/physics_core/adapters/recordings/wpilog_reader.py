@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from wpiutil.log import DataLogReader
+
 from physics_core.adapters.events import InputEvent, Invalid, input_name
 from physics_core.adapters.module_states import ModuleStateCombiner, module_names
 from physics_core.adapters.recordings.errors import RecordingError
@@ -55,9 +57,7 @@ class RecordedEntry:
     count: int
 
 
-def _open_reader(path: str | Path):
-    from wpiutil.log import DataLogReader
-
+def _open_reader(path: str | Path) -> DataLogReader:
     source = str(path)
     if not Path(path).is_file():
         raise RecordingError(source, "no such file")
