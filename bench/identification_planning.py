@@ -113,7 +113,7 @@ def _demo_frames(loops: int, with_extensions: bool, gap_s: float = 0.0) -> tuple
     """``loops`` demo frames through the core and (``with_extensions``) the default extensions:
     each extension's wall time per frame (perf_counter, ns) and the whole loop's thread CPU (ns).
     ``gap_s`` sleeps between frames, as the daemon does between loops: the caches go cold."""
-    from physics_core.tools.daemon import build_extensions
+    from physics_core.tools.wiring import build_extensions
     from physics_core.tools.demo import demo_config
     from physics_core.tools.sim_robot_publisher import DemoScenario, battery_model
 

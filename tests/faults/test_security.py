@@ -107,7 +107,7 @@ def _source_files():
 
 def test_nothing_received_is_executed_or_evaluated():
     """No eval/exec/compile, pickle, marshal, yaml, shell or subprocess anywhere in the package;
-    the only dynamic import is of the daemon's own constant list of extension modules."""
+    the only dynamic import is of the wiring's own constant list of extension modules."""
     banned_calls = {"eval", "exec", "compile", "__import__", "input"}
     banned_modules = {"pickle", "marshal", "shelve", "yaml", "subprocess", "dill", "cloudpickle", "ctypes"}
     offences = []
@@ -132,10 +132,10 @@ def test_nothing_received_is_executed_or_evaluated():
                         offences.append(f"{path.name}:{node.lineno} import {module}")
     assert offences == []
     for path, node in dynamic_imports:  # every dynamic import names a module from a constant tuple
-        assert path.name in ("daemon.py", "cli.py"), f"{path}:{node.lineno}"
-    daemon = (PACKAGE / "tools" / "daemon.py").read_text()
-    assert re.search(r"importlib\.import_module\(module_name\)", daemon)
-    assert re.search(r"for module_name in EXTENSION_MODULES:", daemon)
+        assert path.name in ("wiring.py", "cli.py"), f"{path}:{node.lineno}"
+    wiring = (PACKAGE / "tools" / "wiring.py").read_text()
+    assert re.search(r"importlib\.import_module\(module_name\)", wiring)
+    assert re.search(r"for module_name in EXTENSION_MODULES:", wiring)
 
 
 def test_config_write_risk_names_an_own_or_world_writable_config(tmp_path):

@@ -12,8 +12,9 @@ from physics_core.tools import cli
 
 REPO = Path(__file__).resolve().parents[2]
 DAEMON = REPO / "service" / "physics_core" / "tools" / "daemon.py"
-#: the daemon's own code, and the piece that logs stop_requested for it (after the loop stops)
-DAEMON_LOGGING = (DAEMON, REPO / "service" / "physics_core" / "tools" / "stop_signals.py")
+#: the daemon's own code, the piece that logs stop_requested for it (after the loop stops) and
+#: the wiring that builds its extensions
+DAEMON_LOGGING = (DAEMON, *(REPO / "service" / "physics_core" / "tools" / name for name in ("stop_signals.py", "wiring.py")))
 DOCS = {name: REPO / "docs" / name for name in ("service.md", "install-coprocessor.md", "docker.md")}
 LOG_METHODS = {"debug", "info", "warning", "error"}
 

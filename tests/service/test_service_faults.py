@@ -19,7 +19,7 @@ from structlog.testing import capture_logs
 
 from physics_core.adapters import structs
 from physics_core.config import parse_config
-from physics_core.tools import daemon, sd_notify
+from physics_core.tools import daemon, sd_notify, wiring
 from physics_core.tools.daemon import Service, team_addresses, team_to_address
 from physics_core.tools.sim_robot_publisher import DemoScenario, DemoScript, RobotPublisher, play, robot_clock_us
 from service_nt_helpers import OutputRecorder, free_port, start_server, stop_server, wait_for
@@ -277,9 +277,9 @@ def test_team_addresses_and_bad_team_numbers():
 
 
 def test_a_missing_extension_module_is_skipped_with_a_log_line(monkeypatch):
-    monkeypatch.setattr(daemon, "EXTENSION_MODULES", ("physics_core.no_such_extension", "physics_core.planning.extension"))
+    monkeypatch.setattr(wiring, "EXTENSION_MODULES", ("physics_core.no_such_extension", "physics_core.planning.extension"))
     with capture_logs() as logs:
-        extensions = daemon.build_extensions(parse_config({}))
+        extensions = wiring.build_extensions(parse_config({}))
     assert [e["module"] for e in logs if e["event"] == "extension_unavailable"] == ["physics_core.no_such_extension"]
     assert extensions and all(hasattr(e, "step") for e in extensions)
 

@@ -8,7 +8,8 @@ import ntcore
 import pytest
 from loopback import nt_client, sim_process
 from physics_core.config import DEFAULT_INPUT_TOPICS, load_config, parse_config
-from physics_core.tools.daemon import Service, build_extensions
+from physics_core.tools.daemon import Service
+from physics_core.tools.wiring import build_extensions
 from physics_core.tools.sim_robot_publisher import (
     PerModuleStatePublisher,
     RobotPublisher,

@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from physics_core.core.numerics import java_format
-from physics_core.core.telemetry import TelemetryValue, launch_values
-from physics_core.extensions import FrameContext
+from physics_core.core.telemetry import TelemetryValue
+from physics_core.frame_step import FrameStep
 from physics_core.gc_pause import without_gc_passes
 from physics_core.core.types import (
     PhysicalRobotState,
@@ -203,10 +203,9 @@ class PhysicsReplay:
     ) -> ReplayResult:
         """Run every frame through ``factory()``'s fresh core, in the daemon's order.
 
-        Per frame: each extension's ``prepare`` (the mass tree's live tipping limit), the update,
-        the frame's observations, the analysis; with ``keep_telemetry``, the core's telemetry,
-        each extension's ``step`` and the launch values, exactly as the daemon publishes them.
-        ``extensions`` must be fresh for this run, as the core is.
+        Each frame goes through ``FrameStep``, the daemon's own step; with ``keep_telemetry`` its
+        telemetry is kept, exactly as the daemon publishes it. ``extensions`` must be fresh for
+        this run, as the core is.
         """
         core = factory()
         states: list[PhysicalRobotState] = []
@@ -216,32 +215,20 @@ class PhysicsReplay:
         last_collision_s = -math.inf
         total = len(self.frames)
         every = max(1, total // 200)
-        preparers = [e.prepare for e in extensions if hasattr(e, "prepare")]
+        step = FrameStep(core, extensions, flight_time_s=flight_time_s, publish=keep_telemetry)
         for index, frame in enumerate(self.frames):
             if transform is not None:
                 frame = transform(frame)
-            for prepare in preparers:
-                prepare(core, frame.inputs)
-            state = core.update(frame.sample)
-            for observation in frame.observations:
-                core.observe(observation)
-            analysis = core.analyze()
-            states.append(state)
+            result = step.run(frame.sample, frame.observations, frame.inputs)
+            analysis = result.analysis
+            states.append(result.state)
             analyses.append(analysis)
             event = analysis.last_collision
             if event is not None and event.timestamp_s > last_collision_s:
                 last_collision_s = event.timestamp_s
                 collisions += 1
-            if keep_telemetry or extensions:
-                values = core.telemetry()
-                if extensions:
-                    context = FrameContext(frame.sample, state, analysis, frame.inputs, core)
-                    for extension in extensions:
-                        values.extend(extension.step(context))
-                if keep_telemetry:
-                    if values:
-                        values.extend(launch_values(core.predict_launch_state(), flight_time_s))
-                    telemetry.append(tuple(values))
+            if keep_telemetry:
+                telemetry.append(tuple(result.telemetry))
             if progress is not None and index % every == 0:
                 progress(index, total)
         if progress is not None:

@@ -1,9 +1,10 @@
 """``physics-core run``: the coprocessor daemon, an NT4 client between robot code and the core.
 
 Per robot loop: drain every input queue, assemble one sample (``adapters/assembly.py``, the
-seam ``replay`` shares), run the frame extensions' ``prepare``, ``PhysicsCore.update`` and
-``observe``, the extensions' ``step``, then publish CONTRACT section 4.1 and 4.2 stamped with
-the sample's robot time, and flush once. With no sample the ``Health/*`` topics and
+seam ``replay`` shares), run the frame step replay also runs (``frame_step.py``: the extensions'
+``prepare``, ``PhysicsCore.update`` and ``observe``, the extensions' ``step``), then publish
+CONTRACT section 4.1 and 4.2 stamped with the sample's robot time, and flush once. This module
+keeps the NT loop, the recording and the systemd upkeep; what a config builds is ``wiring.py``. With no sample the ``Health/*`` topics and
 ``Heartbeat`` are refreshed at 10 Hz saying how stale the estimate is. The robot going away is
 normal: ntcore keeps retrying, the loop keeps running, and a robot clock that goes back resets
 the estimate.
@@ -24,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib
 import math
 import os
 import stat
@@ -44,17 +44,16 @@ from physics_core.adapters.assembly import BATCH_MARKER_ENTRY
 from physics_core.adapters.nt.inputs import NtInputs, RawValue, input_specs
 from physics_core.adapters.nt.outputs import NtOutputs
 from physics_core.core.health import PhysicsHealth
-from physics_core.core.telemetry import TelemetryValue, launch_values
+from physics_core.core.telemetry import TelemetryValue
 from physics_core.errors import ConfigurationError
-from physics_core.extensions import FrameContext
+from physics_core.frame_step import FrameStep
 from physics_core.tools import sd_notify
 from physics_core.tools.stop_signals import StopOnSignal
-from physics_core.tools.wiring import build_assembler, build_core  # noqa: F401 (build_* re-exported for tests)
+from physics_core.tools.wiring import build_assembler, build_core, build_extensions, extension_input_topics
 
 __all__ = [
     "Service",
     "add_arguments",
-    "build_extensions",
     "run",
     "team_addresses",
     "team_to_address",
@@ -74,16 +73,6 @@ LOOP_SETTLE_S = 0.005
 HEARTBEAT_FILE_PERIOD_S = 1.0
 #: A repeated problem with the same input is logged at most this often (s), with a count.
 PROBLEM_LOG_PERIOD_S = 5.0
-
-#: The extension modules the daemon runs when they are installed, in order.
-EXTENSION_MODULES = (
-    "physics_core.models.mass_extension",
-    "physics_core.identification.extension",
-    "physics_core.planning.extension",
-)
-#: The function names an extension module may expose: ``f(config) -> list[FrameExtension]``.
-EXTENSION_FACTORIES = ("extensions_from_config", "build_extensions", "from_config")
-
 
 def team_to_address(team: int) -> str:
     """The roboRIO's address for an FRC team number: 10.TE.AM.2 (team 1234 -> 10.12.34.2)."""
@@ -119,29 +108,6 @@ def config_write_risk(path: str | Path) -> str | None:
         if info.st_mode & stat.S_IWGRP and info.st_gid in groups:
             return f"{what} is writable by the service's group"
     return None
-
-
-def build_extensions(config, logger=None) -> list:
-    """The frame extensions this config asks for; a module that is not installed is skipped with
-    a log line naming it, never a crash."""
-    logger = logger or log
-    extensions: list = []
-    for module_name in EXTENSION_MODULES:
-        try:
-            module = importlib.import_module(module_name)
-        except ImportError as error:
-            logger.info("extension_unavailable", module=module_name, reason=str(error))
-            continue
-        factory = next((getattr(module, n) for n in EXTENSION_FACTORIES if hasattr(module, n)), None)
-        if factory is None:
-            logger.warning(
-                "extension_unusable", module=module_name,
-                reason=f"defines none of {', '.join(EXTENSION_FACTORIES)}",
-            )
-            continue
-        built = factory(config)
-        extensions.extend(built or ())
-    return extensions
 
 
 class _RateLimited:
@@ -205,20 +171,11 @@ class Service:
         self.heartbeat_file = Path(heartbeat_file if heartbeat_file is not None else config.service.heartbeat_file)
         self.strict = strict
         self.extensions = list(build_extensions(config) if extensions is None else extensions)
-        ext_inputs: dict[str, str] = {}
-        self._ext_topics = []
-        for extension in self.extensions:
-            for topic in extension.input_topics():
-                known = ext_inputs.get(topic.key)
-                if known is None:
-                    ext_inputs[topic.key] = topic.nt_type
-                    self._ext_topics.append(topic)
-                elif known != topic.nt_type:
-                    log.warning("extension_input_clash", extension=extension.name, key=topic.key,
-                                reason=f"declared as {topic.nt_type} here and {known} elsewhere")
+        self._ext_topics = extension_input_topics(self.extensions)
+        ext_inputs = {topic.key: topic.nt_type for topic in self._ext_topics}
         self.core = build_core(config)
         self.assembler = build_assembler(config, ext_inputs)
-        self.flight_time_s = config.launch.flight_time_s
+        self.frame_step = FrameStep(self.core, self.extensions, flight_time_s=config.launch.flight_time_s)
 
         self.inst: ntcore.NetworkTableInstance | None = None
         self.inputs: NtInputs | None = None
@@ -433,34 +390,19 @@ class Service:
         return max(1, int(round(robot_time_s * 1e6)) - self._offset_us)
 
     def _process(self, frame, arrival_us: int) -> None:
-        core = self.core
         sample = frame.sample
         if frame.clock_reset:
             self.clock_resets += 1
             self.outputs.renew()
             log.warning("robot_clock_reset", t_s=sample.timestamp_s, previous_t_s=self._last_sample_s,
                         reason="the robot clock went back (robot restarted): estimate reset")
-        for extension in self.extensions:
-            prepare = getattr(extension, "prepare", None)
-            if prepare is not None:
-                prepare(core, frame.inputs)
-        state = core.update(sample)
-        for observation in frame.observations:
-            core.observe(observation)
-        analysis = core.analyze()
-        telemetry = core.telemetry()
-        context = FrameContext(sample, state, analysis, frame.inputs, core)
-        extension_degraded: list[str] = []
-        for extension in self.extensions:
-            telemetry.extend(extension.step(context))
-            degraded = getattr(extension, "degraded_inputs", None)
-            if degraded is not None:
-                extension_degraded.extend(degraded())
+        result = self.frame_step.run(sample, frame.observations, frame.inputs)
+        telemetry = result.telemetry
+        extension_degraded = result.extension_degraded
+        core = self.core
         now_s = self.robot_now_s()
         health = core.health(now_s if now_s is not None else sample.timestamp_s)
         merged = self._merge_degraded(health, frame.degraded, extension_degraded)
-        if core.state().quality is not None and telemetry:
-            telemetry.extend(launch_values(core.predict_launch_state(), self.flight_time_s))
         self._last_sample_s = sample.timestamp_s
         latency_ms = (ntcore._now() - arrival_us) / 1000.0
         self._add_service_values(telemetry, sample.timestamp_s, health, merged, latency_ms)

@@ -19,7 +19,7 @@ from typing import Callable
 from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.config import ConfigError, PhysicsConfig, default_config, load_config
 from physics_core.errors import ConfigurationError
-from physics_core.tools.wiring import build_assembler, build_core, expected_inputs
+from physics_core.tools.wiring import build_assembler, build_core, build_extensions, expected_inputs
 from physics_core.gc_pause import one_shot_heap, without_gc_passes
 from physics_core.simulation.replay import WITHOUT_INPUTS, PhysicsReplay, ReplayFrame, ReplayResult, without
 
@@ -49,8 +49,6 @@ def core_factory(config: PhysicsConfig, drop: tuple[str, ...] = ()) -> Callable[
 
 def extensions_for(config: PhysicsConfig) -> list:
     """Fresh frame extensions for ``config`` (the mass tree, identifiers ...), as the daemon builds."""
-    from physics_core.tools.daemon import build_extensions
-
     return build_extensions(config)
 
 

@@ -1,4 +1,5 @@
-"""What a config builds: the core and the sample assembler, the same for the daemon and replay.
+"""What a config builds: the core, the sample assembler and the frame extensions, the same for
+the daemon and replay.
 
 One place decides which optional inputs a config says the robot sends (so health names the
 absent ones) and which the assembler accepts, so a recording replays through exactly the seam the
@@ -7,11 +8,37 @@ daemon ran.
 
 from __future__ import annotations
 
+import importlib
+
+import structlog
+
 from physics_core.adapters.assembly import SampleAssembler
 from physics_core.config import PhysicsConfig
 from physics_core.core.physics_core import PhysicsCore
+from physics_core.extensions import InputTopic
 
-__all__ = ["build_assembler", "build_core", "expected_inputs", "optional_input_keys"]
+__all__ = [
+    "EXTENSION_FACTORIES",
+    "EXTENSION_MODULES",
+    "build_assembler",
+    "build_core",
+    "build_extensions",
+    "expected_inputs",
+    "extension_input_topics",
+    "optional_input_keys",
+]
+
+log = structlog.get_logger(component="wiring")
+
+#: The extension modules the daemon runs when they are installed, in order.
+EXTENSION_MODULES = (
+    "physics_core.models.mass_extension",
+    "physics_core.identification.extension",
+    "physics_core.planning.extension",
+)
+#: The function names an extension module may expose: ``f(config) -> list[FrameExtension]``.
+EXTENSION_FACTORIES = ("extensions_from_config", "build_extensions", "from_config")
+
 
 _OPTIONAL_KEYS = ("module_states", "acceleration", "yaw_rate", "battery_voltage", "total_current")
 
@@ -68,3 +95,44 @@ def build_assembler(
         hold_s=config.service.stale_after_s,
         **options,
     )
+
+
+def build_extensions(config, logger=None) -> list:
+    """The frame extensions this config asks for; a module that is not installed is skipped with
+    a log line naming it, never a crash."""
+    logger = logger or log
+    extensions: list = []
+    for module_name in EXTENSION_MODULES:
+        try:
+            module = importlib.import_module(module_name)
+        except ImportError as error:
+            logger.info("extension_unavailable", module=module_name, reason=str(error))
+            continue
+        factory = next((getattr(module, n) for n in EXTENSION_FACTORIES if hasattr(module, n)), None)
+        if factory is None:
+            logger.warning(
+                "extension_unusable", module=module_name,
+                reason=f"defines none of {', '.join(EXTENSION_FACTORIES)}",
+            )
+            continue
+        built = factory(config)
+        extensions.extend(built or ())
+    return extensions
+
+
+def extension_input_topics(extensions, logger=None) -> list[InputTopic]:
+    """The extra input topics the extensions read, one per key (the first declaration wins; a key
+    declared again with another NT type is logged and ignored)."""
+    logger = logger or log
+    types: dict[str, str] = {}
+    topics: list[InputTopic] = []
+    for extension in extensions:
+        for topic in extension.input_topics():
+            known = types.get(topic.key)
+            if known is None:
+                types[topic.key] = topic.nt_type
+                topics.append(topic)
+            elif known != topic.nt_type:
+                logger.warning("extension_input_clash", extension=extension.name, key=topic.key,
+                               reason=f"declared as {topic.nt_type} here and {known} elsewhere")
+    return topics
