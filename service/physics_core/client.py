@@ -29,7 +29,7 @@ from typing import Callable
 import ntcore
 from wpimath.geometry import Pose2d, Translation2d
 
-from physics_core.core.health import PhysicsHealth
+from physics_core.core.health import DegradedInput, PhysicsHealth
 from physics_core.core.types import (
     ChassisSpeeds,
     CollisionEvent,
@@ -185,7 +185,7 @@ class PhysicsClient:
             running=not lost and self._status.getAtomic().time != 0,
             sample_age_s=self.sample_age_s(),
             profile=self._profile.get(),
-            degraded_inputs=tuple(self._degraded.get()),
+            degraded=tuple(DegradedInput.from_text(text) for text in self._degraded.get()),
         )
 
     def healthy(self) -> bool:

@@ -46,8 +46,8 @@ class FrameExtension(Protocol):
     - ``prepare(core, inputs)``: called each frame BEFORE ``core.update`` with the latest extension
       inputs (the same mapping ``FrameContext.inputs`` carries), so an extension can set live
       parameters on the core first (the mass tree sets ``core.set_tipping_limit_mps2``).
-    - ``degraded_inputs() -> tuple[str, ...]``: the extension's inputs that are configured but
-      absent or unusable, in the words ``Health/DegradedInputs`` shows ("Elevator position").
+    - ``degraded_inputs() -> tuple[DegradedInput, ...]``: the extension's inputs that are
+      configured but absent or unusable (``DegradedInput("Elevator position", "invalid", why)``).
     """
 
     name: str

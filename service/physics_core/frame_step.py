@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
+from physics_core.core.health import DegradedInput
 from physics_core.core.telemetry import TelemetryValue, launch_values
 from physics_core.core.types import PhysicalRobotState, PhysicsAnalysis, PhysicsSample
 from physics_core.extensions import FrameContext
@@ -27,7 +28,7 @@ class FrameResult:
     state: PhysicalRobotState
     analysis: PhysicsAnalysis
     telemetry: list[TelemetryValue]
-    extension_degraded: tuple[str, ...]
+    extension_degraded: tuple[DegradedInput, ...]
 
 
 class FrameStep:

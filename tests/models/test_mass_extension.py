@@ -157,16 +157,20 @@ def test_the_core_uses_the_live_limit_for_tipping_usage():
     assert ratio > 1.0  # the raised elevator makes the same acceleration use more of the margin
 
 
+def names(extension) -> tuple[str, ...]:
+    return tuple(entry.text for entry in extension.degraded_inputs())
+
+
 def test_a_missing_position_reads_zero_and_is_named_until_it_arrives():
     ext = MassTreeExtension(config())
-    assert ext.degraded_inputs() == ("Elevator position", "Arm position")
+    assert names(ext) == ("Elevator position", "Arm position")
     out = by_suffix(ext.step(frame({ELEVATOR_KEY: None, ARM_KEY: None})))
     zero = by_suffix(MassTreeExtension(config()).step(frame({ELEVATOR_KEY: 0.0, ARM_KEY: 0.0})))
     assert out["Mass/CenterOfMass"].value == zero["Mass/CenterOfMass"].value
     ext.step(frame({ELEVATOR_KEY: 0.5}))
-    assert ext.degraded_inputs() == ("Arm position",)
+    assert names(ext) == ("Arm position",)
     ext.step(frame({ELEVATOR_KEY: 0.5, ARM_KEY: 10.0}))
-    assert ext.degraded_inputs() == ()
+    assert names(ext) == ()
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, True, "1.2", [1.0]])
@@ -178,9 +182,9 @@ def test_a_bad_position_keeps_the_last_good_one_names_it_and_never_reaches_the_w
         numbers = value.value if isinstance(value.value, tuple) else (value.value,)
         assert all(math.isfinite(v) for v in numbers), value
     assert by_suffix(after)["Mass/CenterOfMass"].value == good["Mass/CenterOfMass"].value
-    assert ext.degraded_inputs() == ("Elevator position (invalid)",)
+    assert names(ext) == ("Elevator position (invalid)",)
     ext.step(frame({ELEVATOR_KEY: 0.7, ARM_KEY: 20.0}))
-    assert ext.degraded_inputs() == ()
+    assert names(ext) == ()
 
 
 def test_link_field_poses_follow_the_robot_pose():

@@ -32,7 +32,7 @@ def _frame(inputs, accel=(1.5, -0.5)):
 def _run(extension, core, inputs):
     extension.prepare(core, inputs)
     values = {v.suffix: v.value for v in extension.step(_frame(inputs))}
-    return values, extension.degraded_inputs(), core.tipping_limit_mps2
+    return values, tuple(entry.text for entry in extension.degraded_inputs()), core.tipping_limit_mps2
 
 
 def test_one_mapping_edited_in_place_gives_what_fresh_mappings_give():

@@ -111,6 +111,6 @@ def test_an_unasked_capability_request_is_never_a_degraded_input():
 
     assert CAPABILITY_REQUEST_KEY.startswith(REQUEST_KEY_PREFIX)
     assembler = SampleAssembler(module_count=4, extension_inputs={CAPABILITY_REQUEST_KEY: "double[]", "Elevator position": "double"})
-    degraded = assembler.degraded(1.0)
+    degraded = [entry.name for entry in assembler.degraded(1.0)]
     assert "Elevator position" in degraded
     assert not any("capability" in name for name in degraded)

@@ -22,6 +22,7 @@ from physics_core.adapters.assembly import (
     SampleAssembler,
     decode_wire,
 )
+from physics_core.core.health import DegradedInput
 from physics_core.adapters.recordings.wpilog import WpilogRecorder
 from physics_core.config import load_config, parse_config
 from physics_core.core.types import ModuleState, Pose2
@@ -271,7 +272,7 @@ def test_an_input_that_stops_is_named_at_the_end_by_both_paths(tmp_path):
                 log.append_struct("NT:/Catalyst/IMU/Acceleration", t + 200, "struct:Translation2d", (0.1, 0.0))
     assert_fast_paths_agree(path, CAMERA)
     degraded = load_recording(path, CAMERA).degraded
-    assert degraded["accelerometer (stopped)"] == "last value 1.0 s old"
+    assert DegradedInput("accelerometer", "stopped", "last value 1.0 s old") in degraded
 
 
 def test_two_cameras_keep_their_own_std_and_source(tmp_path):

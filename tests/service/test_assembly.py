@@ -12,9 +12,15 @@ from physics_core.adapters.assembly import (
     decode_wire,
     input_name,
 )
+from physics_core.core.health import DegradedInput
 from physics_core.core.types import ChassisSpeeds, ModuleState, Pose2, Vector2
 
 MODULES = tuple(ModuleState(1.0, 0.0) for _ in range(4))
+
+
+def texts(degraded) -> dict[str, str]:
+    """Degraded inputs as Health/DegradedInputs shows them -> the reason for the log."""
+    return {entry.text: entry.reason for entry in degraded}
 
 
 def assembler(**kwargs):
@@ -73,8 +79,8 @@ def test_an_input_with_no_new_value_keeps_its_last_one_then_goes_stale():
     frame = a.assemble().frames[0]
     assert frame.sample.yaw_rate_rad_per_s is None
     assert frame.sample.robot_acceleration_mps2 is None
-    assert frame.degraded["yaw rate (stopped)"] == "last value 0.7 s old"
-    assert "accelerometer (stopped)" in frame.degraded
+    assert DegradedInput("yaw rate", "stopped", "last value 0.7 s old") in frame.degraded
+    assert "accelerometer (stopped)" in texts(frame.degraded)
 
 
 def test_late_values_wait_for_the_next_loop():
@@ -96,7 +102,7 @@ def test_late_values_wait_for_the_next_loop():
         (InputEvent("module_states", 1.0015, MODULES[:3]), "module states", "module states (wrong count)", "expected 4 modules, got 3"),
         (InputEvent("module_states", 1.0015, (ModuleState(math.nan, 0),) * 4), "module states", "module states (invalid)", "module 0"),
         (InputEvent("yaw_rate", 1.0015, "fast"), "yaw rate", "yaw rate (invalid)", "finite number"),
-        (InputEvent("yaw_rate", 1.0015, Invalid("wrong NT type: expected double, got string")), "yaw rate", "yaw rate (wrong type)", "wrong NT type"),
+        (InputEvent("yaw_rate", 1.0015, Invalid("wrong NT type: expected double, got string", "wrong type")), "yaw rate", "yaw rate (wrong type)", "wrong NT type"),
     ],
 )
 def test_a_bad_optional_value_is_dropped_named_and_the_last_good_one_kept(event, name, entry, words):
@@ -110,15 +116,15 @@ def test_a_bad_optional_value_is_dropped_named_and_the_last_good_one_kept(event,
     frame = result.frames[0]
     assert [p.name for p in result.problems] == [name]
     assert words in result.problems[0].reason
-    assert words in frame.degraded[entry]
+    assert words in texts(frame.degraded)[entry]
     values = [v for v in (frame.sample.robot_acceleration_mps2 or ()) ] + [frame.sample.yaw_rate_rad_per_s]
     assert all(math.isfinite(v) for v in values)
     assert frame.sample.module_states == MODULES  # the last good states
     # still named just after, then a good value clears it once hold_s has passed
     a.push_all(loop(1.02))
-    assert entry in a.assemble().frames[0].degraded
+    assert entry in texts(a.assemble().frames[0].degraded)
     a.push_all(loop(1.6))
-    assert entry not in a.assemble().frames[0].degraded
+    assert entry not in texts(a.assemble().frames[0].degraded)
 
 
 def test_a_bad_drivetrain_value_drops_that_loop_and_the_estimate_carries_on():
@@ -132,9 +138,9 @@ def test_a_bad_drivetrain_value_drops_that_loop_and_the_estimate_carries_on():
     reasons = [p.describe() for p in result.problems]
     assert any(r.startswith("pose: expected a finite pose") for r in reasons)
     assert any("dropped" in r for r in reasons)
-    assert "pose (invalid)" in result.frames[-1].degraded  # named for hold_s after the bad value
+    assert "pose (invalid)" in texts(result.frames[-1].degraded)  # named for hold_s after the bad value
     a.push_all(loop(1.6))
-    assert not any(e.startswith("pose") for e in a.assemble().frames[-1].degraded)
+    assert not any(e.startswith("pose") for e in texts(a.assemble().frames[-1].degraded))
 
 
 def test_a_timestamp_that_repeats_or_goes_back_a_little_is_dropped_and_named():
@@ -221,7 +227,7 @@ def test_absent_inputs_are_named_and_unknown_keys_rejected():
     a.push(InputEvent("chassis_speeds", 1.0, ChassisSpeeds(0, 0, 0)))
     a.push(InputEvent("vision:rear", 1.0, Pose2(0, 0, 0)))
     result = a.assemble()
-    degraded = result.frames[0].degraded
+    degraded = texts(result.frames[0].degraded)
     assert degraded["accelerometer"] == "no value received"
     assert not any(e.startswith("vision") for e in degraded)  # a camera with no tag in view sends nothing
     assert result.problems[0].describe() == "vision rear: not a configured input"
@@ -244,7 +250,7 @@ def test_extension_inputs_are_validated_and_handed_over():
     a.push_all(loop(1.02))
     result = a.assemble()
     assert result.frames[0].inputs["Elevator/Position"] == 0.5
-    assert result.frames[0].degraded["Elevator/Position (invalid)"].startswith("expected a finite number")
+    assert texts(result.frames[0].degraded)["Elevator/Position (invalid)"].startswith("expected a finite number")
     with pytest.raises(ValueError, match="core inputs"):
         SampleAssembler(module_count=4, extension_inputs={"pose": "double"})
 
@@ -267,7 +273,7 @@ def test_decode_wire_structs_types_and_sizes():
     short = decode_wire("pose", 1.0, "struct:Pose2d", b"\0" * 16)
     assert short.value == Invalid("struct:Pose2d: expected 24 bytes, got 16")
     wrong = decode_wire("pose", 1.0, "double[]", [1.0, 2.0, 3.0])
-    assert wrong.value == Invalid("wrong NT type: expected struct:Pose2d, got double[]")
+    assert wrong.value == Invalid("wrong NT type: expected struct:Pose2d, got double[]", "wrong type")
     accel = decode_wire("acceleration", 1.0, "double[]", [0.5, -0.5])
     assert accel.value == Vector2(0.5, -0.5)
     assert isinstance(decode_wire("acceleration", 1.0, "double[]", [0.5]).value, Invalid)

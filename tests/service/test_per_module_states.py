@@ -113,8 +113,9 @@ def test_the_assembler_names_the_missing_module_in_its_health_entry():
             assembler.push_all(combiner.push(i, t, TYPE, state_bytes(1.0, 0.0)))
     frames = assembler.assemble().frames
     assert frames and all(frame.sample.module_states is None for frame in frames)
-    assert "module states (missing back-left module)" in frames[-1].degraded
-    assert "module states" not in frames[-1].degraded  # one entry, the qualified one
+    degraded = [entry.text for entry in frames[-1].degraded]
+    assert "module states (missing back-left module)" in degraded
+    assert "module states" not in degraded  # one entry, the qualified one
 
 
 def _event(key, t, value):

@@ -62,6 +62,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from physics_core.adapters import structs
+from physics_core.core.health import DegradedInput
 from physics_core.core.types import (
     ChassisSpeeds,
     ModuleState,
@@ -129,9 +130,11 @@ def input_name(key: str) -> str:
 
 @dataclass(frozen=True, slots=True)
 class Invalid:
-    """A value that arrived but cannot be used; ``reason`` says what was wrong with it."""
+    """A value that arrived but cannot be used; ``reason`` says what was wrong with it and
+    ``qualifier`` how health names it ("yaw rate (wrong type)")."""
 
     reason: str
+    qualifier: str = "invalid"
 
 
 @dataclass(frozen=True, slots=True)
@@ -167,8 +170,8 @@ class AssembledFrame:
     observations: tuple[PoseObservation, ...]
     #: latest good value of every non-core input (power, extension keys); None = not arrived.
     inputs: Mapping[str, Any]
-    #: degraded input entry (``accelerometer (invalid)``) -> why, at this loop's time.
-    degraded: Mapping[str, str]
+    #: the inputs absent, invalid or stale at this loop's time
+    degraded: tuple[DegradedInput, ...]
     #: True on the first frame after the robot's clock went back.
     clock_reset: bool = False
 
@@ -179,7 +182,7 @@ class Assembly:
     problems: tuple[InputProblem, ...]
     #: the degraded inputs at the last frame, when its frames do not hold them
     #: (``assemble_columns`` with a ``frame_type``); None otherwise
-    last_degraded: Mapping[str, str] | None = None
+    last_degraded: tuple[DegradedInput, ...] | None = None
 
 
 @dataclass
@@ -376,7 +379,7 @@ class SampleAssembler:
         if isinstance(value, Invalid):
             # Reported now; queued so its loop (a drivetrain loop gives no sample) and the
             # order of "invalid, then good again" follow the value times.
-            self._reject(key, t, value.reason)
+            self._reject(key, t, value.reason, value.qualifier)
         if len(self._pending) >= self.max_pending:
             _, dropped = self._pending.pop(0)
             self._problem(dropped.key, dropped.timestamp_s, "dropped: no drivetrain sample to attach it to")
@@ -441,27 +444,27 @@ class SampleAssembler:
         self._problems = []
         return Assembly(tuple(frames), problems)
 
-    def degraded(self, at_s: float | None = None) -> dict[str, str]:
+    def degraded(self, at_s: float | None = None) -> tuple[DegradedInput, ...]:
         """Every configured input absent, invalid or stale at ``at_s`` (default: the last loop's
-        time), as health entries in the core's style (``accelerometer``, ``yaw rate (stopped)``,
-        ``module states (wrong count)``) -> the reason, for the log."""
+        time), named as the core names its own (``accelerometer``, ``yaw rate (stopped)``,
+        ``module states (wrong count)``), each with the reason for the log."""
         at_s = self._last_loop_s if at_s is None else at_s
-        entries: dict[str, str] = {}
+        entries: list[DegradedInput] = []
         invalid, held_values = self._invalid, self._held
         for key, name, camera in self._health_keys:
             bad = invalid.get(key)
             # A bad value stays named for hold_s after it, so one that alternates with good
             # ones (every other loop dropped) is still seen in Health/DegradedInputs.
             if bad is not None and (bad[2] or (at_s is not None and at_s - bad[1] <= self.hold_s)):
-                entries[f"{name} ({_qualifier(bad[0])})"] = bad[0]
+                entries.append(DegradedInput(name, bad[0].qualifier, bad[0].reason))
                 continue
             held = held_values.get(key)
             if held is None:
                 if not camera:  # a camera seeing no tag sends nothing
-                    entries[name] = "no value received"
+                    entries.append(DegradedInput(name, None, "no value received"))
             elif at_s is not None and not camera and at_s - held.timestamp_s > self.hold_s:
-                entries[f"{name} (stopped)"] = f"last value {at_s - held.timestamp_s:.1f} s old"
-        return entries
+                entries.append(DegradedInput(name, "stopped", f"last value {at_s - held.timestamp_s:.1f} s old"))
+        return tuple(entries)
 
     # --- internals -----------------------------------------------------------------------
 
@@ -498,8 +501,8 @@ class SampleAssembler:
     def _problem(self, key: str, t: float, reason: str) -> None:
         self._problems.append(InputProblem(key, t, reason))
 
-    def _reject(self, key: str, t: float, reason: str) -> None:
-        self._invalid[key] = (reason, t, True)
+    def _reject(self, key: str, t: float, reason: str, qualifier: str = "invalid") -> None:
+        self._invalid[key] = (Invalid(reason, qualifier), t, True)
         self._problem(key, t, reason)
 
     def _validate(self, key: str, value: Any) -> Any:
@@ -513,7 +516,7 @@ class SampleAssembler:
             if not isinstance(value, (tuple, list)):
                 return Invalid(f"expected a list of module states, got {_show(value)}")
             if self.module_count is not None and len(value) != self.module_count:
-                return Invalid(f"expected {self.module_count} modules, got {len(value)}")
+                return Invalid(f"expected {self.module_count} modules, got {len(value)}", "wrong count")
             if type(value) is tuple:  # just decoded: a tuple of ModuleStates of finite floats
                 for state in value:
                     if type(state) is not ModuleState:
@@ -701,7 +704,7 @@ class SampleAssembler:
             return list(map([None, *values[key]].__getitem__, at.tolist()))
 
         # degraded inputs: a frame with nothing stale names exactly the inputs with no value yet,
-        # the same for every frame with the same such set (a copy of one dict per set)
+        # the same for every frame with the same such set (one tuple per set)
         health = [(key, name) for key, name, camera in self._health_keys if not camera]
         # (more than 62 inputs would overflow the mask: every frame then takes the full check)
         any_stale = np.full(n_loops, len(health) > 62, dtype=bool)
@@ -714,28 +717,29 @@ class SampleAssembler:
                 absent_mask |= np.where(np.asarray(at) == 0, 1 << bit, 0)
                 any_stale |= stale_at[key]
         absent_list, stale_list = absent_mask.tolist(), any_stale.tolist()
-        by_absent: dict[int, dict[str, str]] = {}
+        by_absent: dict[int, tuple[DegradedInput, ...]] = {}
 
-        def degraded_at(k: int) -> dict[str, str]:
+        def degraded_at(k: int) -> tuple[DegradedInput, ...]:
             """``degraded()`` at loop ``k`` (one made from the held times when something is stale)."""
             if not stale_list[k]:
                 template = by_absent.get(absent_list[k])
                 if template is None:
                     mask = absent_list[k]
-                    template = by_absent[mask] = {
-                        name: "no value received" for bit, (_, name) in enumerate(health) if mask >> bit & 1
-                    }
-                return template.copy()
+                    template = by_absent[mask] = tuple(
+                        DegradedInput(name, None, "no value received")
+                        for bit, (_, name) in enumerate(health) if mask >> bit & 1
+                    )
+                return template
             t = loop_times[k]
-            entries: dict[str, str] = {}
+            entries: list[DegradedInput] = []
             for key, name in health:
                 at = held_at.get(key)
                 index = 0 if at is None else at[k]
                 if not index:
-                    entries[name] = "no value received"
+                    entries.append(DegradedInput(name, None, "no value received"))
                 elif t - times[key][index - 1] > hold_s:
-                    entries[f"{name} (stopped)"] = f"last value {t - times[key][index - 1]:.1f} s old"
-            return entries
+                    entries.append(DegradedInput(name, "stopped", f"last value {t - times[key][index - 1]:.1f} s old"))
+            return tuple(entries)
 
         # camera poses: each joins the first loop whose first drivetrain value arrived after it
         # (the loops take them in arrival order: loop k takes those that arrived before its first
@@ -808,7 +812,7 @@ class SampleAssembler:
             setters = slot_setters(frame_type, "sample", "observations", "inputs")
             for setter, field_values in zip(setters, (samples, observations, inputs)):
                 _consume(map(setter, frames, field_values))
-            return Assembly(tuple(frames), tuple(problems), degraded_at(kept[-1]) if kept else {})
+            return Assembly(tuple(frames), tuple(problems), degraded_at(kept[-1]) if kept else ())
         frames = list(map(object.__new__, repeat(AssembledFrame, len(kept))))
         frame_columns = (samples, observations, inputs, [degraded_at(k) for k in kept], repeat(False))
         for setter, field_values in zip(_FRAME_SETTERS, frame_columns):
@@ -840,7 +844,7 @@ class SampleAssembler:
     def _apply(self, event: InputEvent, observations: list[PoseObservation]) -> None:
         key, value = event.key, event.value
         if isinstance(value, Invalid):
-            self._invalid[key] = (value.reason, event.timestamp_s, True)  # reported when pushed
+            self._invalid[key] = (value, event.timestamp_s, True)  # reported when pushed
             return
         bad = self._invalid.get(key)
         if bad is not None:
@@ -926,16 +930,6 @@ def _event_time(item: tuple[int, InputEvent]) -> float:
 
 def _arrival(item: tuple[int, InputEvent]) -> int:
     return item[0]
-
-
-def _qualifier(reason: str) -> str:
-    if reason.startswith("wrong NT type"):
-        return "wrong type"
-    if "modules, got" in reason:
-        return "wrong count"
-    if reason.startswith("missing "):  # a per-module topic silent: "missing back-left module"
-        return reason.split(":", 1)[0]
-    return "invalid"
 
 
 def _validate_declared(nt_type: str, value: Any) -> Any:
@@ -1065,7 +1059,7 @@ def decode_wire(
     accepted = wire_types(key, camera_kind=camera_kind, extension_type=extension_type)
     if type_string not in accepted:
         return InputEvent(
-            key, timestamp_s, Invalid(f"wrong NT type: expected {' or '.join(accepted)}, got {type_string}")
+            key, timestamp_s, Invalid(f"wrong NT type: expected {' or '.join(accepted)}, got {type_string}", "wrong type")
         )
     try:
         if type_string.startswith("struct:"):
@@ -1254,7 +1248,7 @@ class ModuleStateCombiner:
         self._latest: list[ModuleState | None] = [None] * len(self.topics)
         self._times_s: list[float | None] = [None] * len(self.topics)
         self._open_s: float | None = None  # the timestamp whose values are still being gathered
-        self._bad: str | None = None  # the first bad value at that timestamp, with its module
+        self._bad: Invalid | None = None  # the first bad value at that timestamp, with its module
         self._partial_since_s: float | None = None
         self._last_missing_s: float | None = None
 
@@ -1282,7 +1276,8 @@ class ModuleStateCombiner:
             open_s = t_s
             if isinstance(state, Invalid):
                 if bad is None:
-                    bad = f"{state.reason} ({self.names[indexes[number]]}, {self.topics[indexes[number]]})"
+                    where = f"{self.names[indexes[number]]}, {self.topics[indexes[number]]}"
+                    bad = Invalid(f"{state.reason} ({where})", state.qualifier)
                 continue
             index = indexes[number]
             latest[index] = state
@@ -1309,10 +1304,10 @@ class ModuleStateCombiner:
         """The modules that have sent no usable value yet."""
         return [i for i, state in enumerate(self._latest) if state is None]
 
-    def _close(self, t_s: float, bad: str | None) -> tuple[InputEvent, ...]:
-        """The event of the values gathered at ``t_s`` (``bad``: the first bad one's reason)."""
+    def _close(self, t_s: float, bad: Invalid | None) -> tuple[InputEvent, ...]:
+        """The event of the values gathered at ``t_s`` (``bad``: the first bad one)."""
         if bad is not None:
-            return (InputEvent("module_states", t_s, Invalid(bad)),)
+            return (InputEvent("module_states", t_s, bad),)
         latest = self._latest
         if None in latest:
             return self._missing(t_s) if self.name_missing else ()
@@ -1333,7 +1328,8 @@ class ModuleStateCombiner:
         which = ", ".join(self.names[i] for i in absent)
         topics = ", ".join(self.topics[i] for i in absent)
         return (InputEvent("module_states", t_s, Invalid(
-            f"missing {which}: {topics} sent no usable value; module states are not used rather than invented")),)
+            f"missing {which}: {topics} sent no usable value; module states are not used rather than invented",
+            f"missing {which}")),)
 
     @staticmethod
     def decode_states(type_strings: Sequence[str], payloads: Sequence[Any]) -> list[ModuleState | Invalid]:
@@ -1357,7 +1353,7 @@ class ModuleStateCombiner:
             if total - total == 0.0:  # both finite (nan for a nan, an infinity or an overflow)
                 return _tuple_new(ModuleState, pair)  # = decode_module_states(payload)[0]
         if type_string != MODULE_STATE_TYPE:
-            return Invalid(f"wrong NT type: expected {MODULE_STATE_TYPE}, got {type_string}")
+            return Invalid(f"wrong NT type: expected {MODULE_STATE_TYPE}, got {type_string}", "wrong type")
         if not isinstance(payload, (bytes, bytearray, memoryview)):
             return Invalid(f"{MODULE_STATE_TYPE}: expected raw bytes, got {type(payload).__name__} {_show(payload)}")
         if len(payload) != 16:

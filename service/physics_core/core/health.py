@@ -13,12 +13,17 @@ input comes back good:
 
 Vision is only ever reported as never arrived: a camera seeing no tag is normal, so silence from
 it is not a fault. Times are the robot clock of the samples, never a wall clock.
+
+A degraded input is data, a ``DegradedInput(name, qualifier, reason)``; the core's, the
+assembler's and the extensions' are merged by ``merge_degraded`` and become text
+(``"yaw rate (stopped)"``) only where they are published.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Iterable, NamedTuple
 
 from physics_core.core.numerics import java_format
 from physics_core.core.types import slot_twin
@@ -51,6 +56,39 @@ NOTICE_HOLD_S = 2.0
 CLOCK_WENT_BACK = "reset - robot clock went back"
 
 
+class DegradedInput(NamedTuple):
+    """One configured input that is absent or unusable: ``name`` as a person reads it
+    ("yaw rate"), ``qualifier`` what is wrong ("stopped", "invalid"; None when it never arrived)
+    and ``reason`` the detail for the log."""
+
+    name: str
+    qualifier: str | None = None
+    reason: str = ""
+
+    @property
+    def text(self) -> str:
+        """As ``Health/DegradedInputs`` shows it: ``yaw rate`` or ``yaw rate (stopped)``."""
+        return self.name if self.qualifier is None else f"{self.name} ({self.qualifier})"
+
+    @classmethod
+    def from_text(cls, text: str) -> DegradedInput:
+        """A published entry read back (the client's side of the wire); the reason is not published."""
+        name, paren, rest = text.partition(" (")
+        return cls(name, rest[:-1] if paren and rest.endswith(")") else None) if paren else cls(text)
+
+
+def merge_degraded(*sources: Iterable[DegradedInput]) -> tuple[DegradedInput, ...]:
+    """The degraded inputs of every source, in order, each (name, qualifier) once (the first
+    one's reason kept); a bare name is left out where the same input is also qualified, as
+    "yaw rate (wrong type)" says more than "yaw rate" (never arrived good)."""
+    entries: dict[tuple[str, str | None], DegradedInput] = {}
+    for source in sources:
+        for entry in source:
+            entries.setdefault((entry.name, entry.qualifier), entry)
+    qualified = {name for name, qualifier in entries if qualifier is not None}
+    return tuple(e for e in entries.values() if e.qualifier is not None or e.name not in qualified)
+
+
 @dataclass(frozen=True, slots=True)
 class PhysicsHealth:
     """A snapshot of the core's own health, for ``Health/*`` and the log."""
@@ -58,15 +96,31 @@ class PhysicsHealth:
     running: bool
     sample_age_s: float
     profile: str
-    degraded_inputs: tuple[str, ...] = ()
+    degraded: tuple[DegradedInput, ...] = ()
     notice: str | None = None
     dropped_samples: int = 0
     #: Appended inside ``healthy (...)`` after the profile, e.g. ", fell back to BALANCED for 0.4 s".
     profile_detail: str = ""
 
     @property
+    def degraded_inputs(self) -> tuple[str, ...]:
+        """The degraded inputs as ``Health/DegradedInputs`` publishes them."""
+        return tuple(entry.text for entry in self.degraded)
+
+    @property
     def is_healthy(self) -> bool:
-        return self.running and self.sample_age_s < STALE_AFTER_S and not self.degraded_inputs
+        return self.running and self.sample_age_s < STALE_AFTER_S and not self.degraded
+
+    @property
+    def kind(self) -> str:
+        """What ``describe()`` leads with: "not running", "stale", "notice", "degraded" or "healthy"."""
+        if not self.running:
+            return "not running"
+        if not (self.sample_age_s < STALE_AFTER_S):
+            return "stale"
+        if self.notice:
+            return "notice"
+        return "degraded" if self.degraded else "healthy"
 
     def describe(self) -> str:
         """One line, first match wins: not running, stale, a notice, degraded, healthy."""
@@ -76,9 +130,9 @@ class PhysicsHealth:
             return f"stale - last update {java_format(self.sample_age_s, 1)} s ago"
         if self.notice:
             return self.notice
-        if self.degraded_inputs:
-            missing = [name for name in self.degraded_inputs if "(" not in name]
-            other = [name for name in self.degraded_inputs if "(" in name]
+        if self.degraded:
+            missing = [entry.name for entry in self.degraded if entry.qualifier is None]
+            other = [entry.text for entry in self.degraded if entry.qualifier is not None]
             parts = []
             if missing:
                 parts.append("missing " + ", ".join(missing))
@@ -95,7 +149,7 @@ def new_health(
     running: bool,
     sample_age_s: float,
     profile: str,
-    degraded_inputs: tuple[str, ...],
+    degraded: tuple[DegradedInput, ...],
     notice: str | None,
     dropped_samples: int,
     profile_detail: str,
@@ -106,7 +160,7 @@ def new_health(
     h.running = running
     h.sample_age_s = sample_age_s
     h.profile = profile
-    h.degraded_inputs = degraded_inputs
+    h.degraded = degraded
     h.notice = notice
     h.dropped_samples = dropped_samples
     h.profile_detail = profile_detail
@@ -185,30 +239,36 @@ class InputWatch:
         for name in [n for n, q in self.problems.items() if q == "frozen"]:
             del self.problems[name]
 
-    def degraded(self, latest_sample_s: float | None) -> tuple[str, ...]:
+    def degraded(self, latest_sample_s: float | None) -> tuple[DegradedInput, ...]:
         """The degraded inputs, one entry each, in a fixed order."""
         problems = self.problems
-        if problems:
-            out = [f"{name} ({problems[name]})" for name in REQUIRED_PARTS if name in problems]
-        else:
-            out = []
+        out = [DegradedInput(name, problems[name], _PROBLEM_REASONS.get(problems[name], ""))
+               for name in REQUIRED_PARTS if name in problems] if problems else []
         seen = self.last_seen_s
         for name in OPTIONAL_INPUTS:
             problem = problems.get(name) if problems else None
             if problem is not None:
-                out.append(f"{name} ({problem})")
+                out.append(DegradedInput(name, problem, _PROBLEM_REASONS.get(problem, "")))
             else:
                 last = seen.get(name)
                 if last is None:
                     if name in self.expected:
-                        out.append(name)
+                        out.append(DegradedInput(name, None, "configured but no good value arrived"))
                 elif (
                     name != VISION
                     and latest_sample_s is not None
                     and latest_sample_s - last >= STOPPED_AFTER_S
                 ):
-                    out.append(f"{name} (stopped)")
+                    out.append(DegradedInput(name, "stopped", f"no good value for {latest_sample_s - last:.1f} s"))
         return tuple(out) if out else ()
+
+
+#: qualifier -> the reason the core gives for it in the log
+_PROBLEM_REASONS = {
+    "invalid": "the last value was not finite or implausible",
+    "frozen": "reads exactly zero while the wheels say the robot moves",
+    "wrong count": "the module count differs from the configured modules",
+}
 
 
 def sample_age_s(now_s: float, last_sample_s: float | None) -> float:

@@ -13,6 +13,7 @@ import math
 from typing import Any, Mapping, Sequence
 
 from physics_core.config import MechanismConfig, PhysicsConfig
+from physics_core.core.health import DegradedInput
 from physics_core.core.telemetry import TelemetryValue
 from physics_core.extensions import FrameContext, InputTopic
 from physics_core.models.mass_tree import ArticulatedRobotModel, MechanismModel, chassis_of
@@ -138,14 +139,15 @@ class MassTreeExtension:
         else:
             core.set_tipping_limit_mps2(max(limit, MIN_TIPPING_LIMIT_MPS2))
 
-    def degraded_inputs(self) -> tuple[str, ...]:
-        names = []
+    def degraded_inputs(self) -> tuple[DegradedInput, ...]:
+        """The mechanism positions configured but never arrived, or whose last value was unusable."""
+        entries = []
         for mech in self._mechanisms:
             if mech.name in self._invalid:
-                names.append(f"{input_key(mech.name)} (invalid)")
+                entries.append(DegradedInput(input_key(mech.name), "invalid", "the last position was not a finite number"))
             elif mech.name not in self._arrived:
-                names.append(input_key(mech.name))
-        return tuple(names)
+                entries.append(DegradedInput(input_key(mech.name), None, "no position received"))
+        return tuple(entries)
 
     def step(self, frame: FrameContext) -> Sequence[TelemetryValue]:
         self._absorb(frame.inputs)

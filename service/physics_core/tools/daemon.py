@@ -43,7 +43,7 @@ import structlog
 from physics_core.adapters.assembly import BATCH_MARKER_ENTRY
 from physics_core.adapters.nt.inputs import NtInputs, RawValue, input_specs
 from physics_core.adapters.nt.outputs import NtOutputs
-from physics_core.core.health import PhysicsHealth
+from physics_core.core.health import DegradedInput, PhysicsHealth, merge_degraded
 from physics_core.core.telemetry import TelemetryValue
 from physics_core.errors import ConfigurationError
 from physics_core.frame_step import FrameStep
@@ -201,10 +201,8 @@ class Service:
         self._last_frame_mono: float | None = None
         self._last_sample_s: float | None = None
         self._degraded: tuple[str, ...] = ()
-        #: the last (core, assembler, extension) degraded lists _merge_degraded saw, and its merge
-        self._merge_key: tuple | None = None
-        self._merge_value: tuple[str, ...] = ()
         self._last_status: str | None = None
+        self._last_kind: str | None = None
         self._latencies_ms: deque[float] = deque(maxlen=3000)
         #: CPU time of the loop thread per frame (ms), for the summary line and bench/nt_latency.py:
         #: the whole step that published it, its wait included (a blocked wait costs no CPU; its
@@ -411,40 +409,33 @@ class Service:
         self.frames_published += 1
         self._window["frames"] += 1
 
-    def _merge_degraded(self, health: PhysicsHealth, assembler: dict[str, str], extension: list[str]) -> PhysicsHealth:
-        """The core's health with the assembler's and the extensions' degraded inputs added (every
-        other field kept, ``profile_detail`` included); the same ``health`` when that adds nothing."""
-        key = (health.degraded_inputs, tuple(assembler), tuple(extension))
-        if key == self._merge_key:
-            merged = self._merge_value  # the same lists as the last frame: the same answer
-        else:
-            entries = list(health.degraded_inputs)
-            for entry in key[1] + key[2]:
-                if entry not in entries:
-                    entries.append(entry)
-            # "yaw rate (wrong type)" says more than the core's "yaw rate" (never arrived good): one line each
-            qualified = {entry.split(" (")[0] for entry in entries if " (" in entry}
-            merged = tuple(entry for entry in entries if " (" in entry or entry not in qualified)
-            self._merge_key, self._merge_value = key, merged
-        merged_health = health if merged == health.degraded_inputs else replace(health, degraded_inputs=merged)
-        if merged != self._degraded:
-            log.warning("degraded_inputs_changed", degraded=list(merged),
-                        reasons={k: v for k, v in assembler.items()}, previous=list(self._degraded))
-            self._degraded = merged
+    def _merge_degraded(self, health: PhysicsHealth, assembler: Sequence[DegradedInput],
+                        extension: Sequence[DegradedInput]) -> PhysicsHealth:
+        """The core's health with the assembler's and the extensions' degraded inputs merged in
+        (``merge_degraded``; every other field kept, ``profile_detail`` included); a change of the
+        published list is logged with each entry's reason."""
+        merged = merge_degraded(health.degraded, assembler, extension)
+        merged_health = health if merged == health.degraded else replace(health, degraded=merged)
+        texts = merged_health.degraded_inputs
+        if texts != self._degraded:
+            log.warning("degraded_inputs_changed", degraded=list(texts),
+                        reasons={entry.text: entry.reason for entry in merged if entry.reason},
+                        previous=list(self._degraded))
+            self._degraded = texts
         return merged_health
 
-    def _status(self, health: PhysicsHealth, stale_for_s: float | None) -> str:
+    def _status(self, health: PhysicsHealth, stale_for_s: float | None) -> tuple[str, str]:
+        """(kind, Health/Status line) of this health, or of no sample for ``stale_for_s``."""
         if stale_for_s is not None:
             text = f"stale - no drivetrain sample for {stale_for_s:.1f} s"
-            return text if self.connected else text + " (not connected to the robot)"
-        return health.describe()
+            return "stale", text if self.connected else text + " (not connected to the robot)"
+        return health.kind, health.describe()
 
     def _add_service_values(self, out: list, sample_s: float, health: PhysicsHealth, merged: PhysicsHealth,
                             latency_ms: float) -> None:
         """Append SampleTimestamp, Heartbeat and Health/* of this frame to ``out``."""
         self.heartbeat += 1
-        status = self._status(merged, None)
-        self._note_status(status)
+        status = self._note_status(*self._status(merged, None))
         tv = _tuple_new  # TelemetryValue(...) without the NamedTuple's Python-level __new__
         TV = TelemetryValue
         append = out.append
@@ -489,11 +480,11 @@ class Service:
             status = "not running - no drivetrain sample received yet"
             if not self.connected:
                 status += " (not connected to the robot)"
+            self._note_status("not running", status)
         else:
-            status = self._status(health, stale_for)
-        self._note_status(status)
+            status = self._note_status(*self._status(health, stale_for))
         self.heartbeat += 1
-        degraded = list(self._degraded) or list(self.assembler.degraded(None))
+        degraded = list(self._degraded) or [entry.text for entry in self.assembler.degraded(None)]
         values = [
             TelemetryValue("Heartbeat", "int", self.heartbeat),
             TelemetryValue("Health/Healthy", "boolean", False),
@@ -506,14 +497,14 @@ class Service:
         self.stale_refreshes += 1
         self._window["refreshes"] += 1
 
-    def _note_status(self, status: str) -> None:
-        if status == self._last_status:
-            return  # the same line as the last frame (most frames): nothing changed kind
-        kind = status.split(" - ")[0]
-        if self._last_status is None or kind != self._last_status.split(" - ")[0]:
-            log.info("health_changed", status=status, previous=self._last_status)
-            sd_notify.notify(f"STATUS={status}")
-        self._last_status = status
+    def _note_status(self, kind: str, status: str) -> str:
+        """Keep ``status`` as the last line; a change of kind is logged and told to systemd."""
+        if status != self._last_status:  # most frames repeat the last frame's line
+            if kind != self._last_kind:
+                log.info("health_changed", status=status, previous=self._last_status)
+                sd_notify.notify(f"STATUS={status}")
+            self._last_status, self._last_kind = status, kind
+        return status
 
     # --- connection, problems, housekeeping -------------------------------------------------
 

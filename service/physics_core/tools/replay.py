@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Callable
 
 from physics_core.adapters.recordings.errors import RecordingError
+from physics_core.core.health import DegradedInput
 from physics_core.config import ConfigError, PhysicsConfig, default_config, load_config
 from physics_core.errors import ConfigurationError
 from physics_core.tools.wiring import build_assembler, build_core, build_extensions, expected_inputs
@@ -66,7 +67,7 @@ class LoadedRecording:
     sources: dict[str, str]
     missing: dict[str, str]
     problems: list[str]
-    degraded: dict[str, str]
+    degraded: tuple[DegradedInput, ...]
     outputs: dict
 
 
@@ -111,16 +112,16 @@ def _load_recording(path: str | Path, config: PhysicsConfig, whole: bool = True)
     pending = 2000 if recorded.batch_ends else max(2000, recorded.event_count + 1)
     assembler = build_assembler(config, extension_inputs, max_pending=pending)
     # the whole-recording assembly over the reader's columns, straight to replay frames: no event
-    # objects made at all, and no assembler frame or degraded-inputs dict per loop
+    # objects made at all, and no assembler frame or degraded-inputs tuple per loop
     assembly = None
     if whole and not recorded.batch_ends:
         assembly = assembler.assemble_columns(recorded.input_columns(), frame_type=ReplayFrame)
     if assembly is not None:
         frames, problems = list(assembly.frames), [p.describe() for p in assembly.problems]
-        degraded = dict(assembly.last_degraded or {})
+        degraded = assembly.last_degraded or ()
     else:  # (assemble_recording would refuse these events as assemble_columns did)
         frames, problems = assemble_events(assembler, recorded.events, recorded.batch_ends, whole=False)
-        degraded = dict(frames[-1].degraded) if frames else {}
+        degraded = frames[-1].degraded if frames else ()
     sources = {input_name(k): v for k, v in recorded.sources.items()}
     return LoadedRecording(
         str(path),
