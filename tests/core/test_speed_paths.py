@@ -2,90 +2,12 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import pytest
 
-from physics_core.core import types
 from physics_core.core.estimator import PhysicalStateEstimator
-from physics_core.core.health import PhysicsHealth, new_health
-from physics_core.core.types import (
-    ChassisSpeeds,
-    CollisionEvent,
-    LaunchState,
-    LocalizationQuality,
-    PhysicalRobotState,
-    PhysicsAnalysis,
-    Pose2,
-    Vector2,
-)
-
-QUALITY_ARGS = (0.5, 0.3, 0.1, 0.2, math.inf, "wheel slip 40%")
-STATE_ARGS = (1.5, Pose2(1.0, 2.0, 0.3), ChassisSpeeds(1.0, -0.5, 0.2), Vector2(0.1, 0.2), -0.4,
-              LocalizationQuality(*QUALITY_ARGS))
-ANALYSIS_ARGS = (0.1, 0.7, 2, 0.3, 0.95, 1.2, 0.15, -1.0, CollisionEvent(1.0, 9.0, 0.5, 490.0))
-HEALTH_ARGS = (True, 0.02, "BALANCED", ("accelerometer",), None, 3, ", SYSTEMCORE is reserved")
-LAUNCH_ARGS = (Pose2(1.0, 2.0, 0.3), ChassisSpeeds(1.0, -0.5, 0.2), 1.62, 0.12,
-               LocalizationQuality(*QUALITY_ARGS))
-
-
-@pytest.mark.parametrize(
-    "fast, cls, args",
-    [
-        (types.new_quality, LocalizationQuality, QUALITY_ARGS),
-        (types.new_state, PhysicalRobotState, STATE_ARGS),
-        (types.new_analysis, PhysicsAnalysis, ANALYSIS_ARGS),
-        (types.new_launch_state, LaunchState, LAUNCH_ARGS),
-        (new_health, PhysicsHealth, HEALTH_ARGS),
-    ],
-)
-def test_fast_constructor_builds_the_same_frozen_object(fast, cls, args):
-    built = fast(*args)
-    plain = cls(*args)
-    assert type(built) is cls
-    assert built == plain and hash(built) == hash(plain) and repr(built) == repr(plain)
-    field = dataclasses.fields(cls)[0].name
-    with pytest.raises(dataclasses.FrozenInstanceError):
-        setattr(built, field, 0.0)
-
-
-def test_fast_constructor_refuses_a_field_order_it_does_not_know():
-    with pytest.raises(TypeError, match="fast constructor fields"):
-        types.slot_setters(LocalizationQuality, "reason", "confidence")
-
-
-def test_slot_twin_refuses_a_class_whose_layout_it_cannot_share():
-    """A subclass adds its slots after its base's: a twin of its fields alone would not match."""
-
-    @dataclasses.dataclass(frozen=True, slots=True)
-    class Extended(LocalizationQuality):
-        extra: float = 0.0
-
-    with pytest.raises(TypeError, match="slot twin"):
-        types.slot_twin(Extended)
-
-
-@pytest.mark.parametrize("fast, cls, args", [(types.new_state, PhysicalRobotState, STATE_ARGS)])
-def test_fast_built_object_copies_and_pickles_as_the_class_call_does(fast, cls, args):
-    import copy
-    import pickle
-
-    built = fast(*args)
-    for again in (copy.copy(built), copy.deepcopy(built), pickle.loads(pickle.dumps(built))):
-        assert type(again) is cls and again == cls(*args)
-
-
-def test_reason_is_reformatted_when_its_kind_changes_at_the_same_number():
-    """The memo keys on (kind, value): 0.4 as slip then as a disagreement gives two texts."""
-    est = PhysicalStateEstimator()
-    assert est._reason_text(1, 0.4) == "wheel slip 40%"
-    assert est._reason_text(2, 0.4) == "wheels vs IMU disagree 0.40 m/s"
-    assert est._reason_text(2, 0.41) == "wheels vs IMU disagree 0.41 m/s"
-    assert est._reason_text(0, 0.41) == "vision stale 0.4 s"
-    est.reset()
-    assert est._reason_kind == -1
-
+from physics_core.core.types import ChassisSpeeds, LocalizationQuality, Pose2, Vector2
 
 def test_reason_follows_a_changing_slip_loop_by_loop():
     est = PhysicalStateEstimator()

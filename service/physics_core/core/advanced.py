@@ -94,22 +94,6 @@ HANDOVER_LOOPS = 5
 class FilterTuning:
     """The filter's noise model; every figure is a 1-sigma, in SI units."""
 
-    __slots__ = (
-        "wheel_noise_mps",
-        "wheel_lag_s",
-        "slip_wheel_noise_mps",
-        "lag_accel_floor_mps2",
-        "accel_noise_mps2",
-        "accel_scale_error",
-        "bias_walk_mps2_per_sqrt_s",
-        "scale_walk_per_sqrt_s",
-        "initial_bias_mps2",
-        "initial_scale",
-        "anchor_velocity_mps",
-        "budget_s",
-        "warmup_readings",
-    )
-
     def __init__(
         self,
         wheel_noise_mps: float = 0.03,

@@ -21,22 +21,6 @@ DIRECTION_FLOOR_MPS2 = 0.05
 class DisturbanceEstimator:
     """The smoothed wheels-vs-IMU residual and its split into slip and impact evidence."""
 
-    __slots__ = (
-        "drivetrain",
-        "smoothing",
-        "_limit_mps2",
-        "_mass_kg",
-        "_started",
-        "_rx",
-        "_ry",
-        "_slip",
-        "_impact",
-        "slip_evidence",
-        "impact_evidence",
-        "magnitude_mps2",
-        "direction_rad",
-    )
-
     def __init__(self, drivetrain: DrivetrainModel, smoothing: float = 0.4) -> None:
         if drivetrain is None:
             raise ValueError("DisturbanceEstimator.drivetrain: a DrivetrainModel is required, got None")
@@ -125,18 +109,6 @@ class DisturbanceEstimator:
 
 class CollisionDetector:
     """Impact evidence over a threshold for a few loops fires one event, then a refractory period."""
-
-    __slots__ = (
-        "disturbance",
-        "threshold",
-        "required_loops",
-        "refractory_s",
-        "_count",
-        "_peak_mps2",
-        "_peak_direction_rad",
-        "last_event",
-        "_last_event_t",
-    )
 
     def __init__(
         self,

@@ -19,8 +19,6 @@ from physics_core.core.types import (
     PhysicalRobotState,
     Pose2,
     Vector2,
-    new_quality,
-    new_state,
 )
 from physics_core.errors import ConfigurationError
 
@@ -35,45 +33,9 @@ DISAGREEMENT_PENALTY = 0.25
 #: A reason is named only once its penalty reaches this.
 REASON_THRESHOLD = 0.05
 
-_tuple_new = tuple.__new__  # ChassisSpeeds/Vector2 without the namedtuple __new__'s Python frame
-
 
 class PhysicalStateEstimator:
     """Fuses wheel odometry with the integrated IMU; the reference's weights, budget and floor."""
-
-    # Slots: its ~30 attributes are read and written every loop, and an instance dict this size
-    # falls off Python's fast inline-values path for some of them (generic attribute stores).
-    __slots__ = (
-        "_alpha",
-        "_ax",
-        "_ay",
-        "_disagreement",
-        "_fix_t",
-        "_last_t",
-        "_last_yaw",
-        "_observed_variance",
-        "_reason",
-        "_reason_kind",
-        "_reason_value",
-        "_smoothing",
-        "_smoothing_started",
-        "_state",
-        "_velocity_noise_variance_rate",
-        "_vx",
-        "_vy",
-        "absolute_fix_half_life_s",
-        "has_accelerometer",
-        "initialized",
-        "kinematic_trust",
-        "max_sample_gap_s",
-        "minimum_kinematic_trust",
-        "residual_scale_mps",
-        "rotation_std_range_rad",
-        "slip_budget_s",
-        "slip_seconds",
-        "translation_std_range_m",
-        "velocity_std_range_mps",
-    )
 
     def __init__(
         self,
@@ -140,10 +102,6 @@ class PhysicalStateEstimator:
         self._observed_variance: float | None = None
         self._smoothing_started = False
         self._ax = self._ay = self._alpha = 0.0
-        # The last formatted reason (_reason_text): which kind, for what value, and its text.
-        self._reason_kind = -1
-        self._reason_value = math.nan
-        self._reason = ""
 
     @property
     def state(self) -> PhysicalRobotState:
@@ -282,11 +240,11 @@ class PhysicalStateEstimator:
 
         self._vx = vx
         self._vy = vy
-        state = self._state = new_state(
+        state = self._state = PhysicalRobotState(
             timestamp_s,
             pose,
-            _tuple_new(ChassisSpeeds, (vx, vy, yaw_rate_rad_per_s)),
-            _tuple_new(Vector2, (ax, ay)),
+            ChassisSpeeds(vx, vy, yaw_rate_rad_per_s),
+            Vector2(ax, ay),
             alpha,
             self._build_quality(timestamp_s, slip),
         )
@@ -338,12 +296,12 @@ class PhysicalStateEstimator:
             if math.isinf(staleness):
                 reason = "no absolute fix yet"
             else:
-                reason = self._reason_text(0, staleness)
+                reason = f"vision stale {java_format(staleness, 1)} s"
         elif worst == slip_penalty:
-            reason = self._reason_text(1, slip)
+            reason = f"wheel slip {java_format(slip * 100.0, 0)}%"
         else:
-            reason = self._reason_text(2, self._disagreement)
-        return new_quality(
+            reason = f"wheels vs IMU disagree {java_format(self._disagreement, 2)} m/s"
+        return LocalizationQuality(
             confidence,
             t_best + (t_worst - t_best) * degradation,
             r_best + (r_worst - r_best) * degradation,
@@ -351,21 +309,6 @@ class PhysicalStateEstimator:
             staleness,
             reason,
         )
-
-    def _reason_text(self, kind: int, value: float) -> str:
-        """The stale / slip / disagree reason for ``value``, formatted only when it changed."""
-        if kind == self._reason_kind and value == self._reason_value:
-            return self._reason
-        if kind == 0:
-            text = f"vision stale {java_format(value, 1)} s"
-        elif kind == 1:
-            text = f"wheel slip {java_format(value * 100.0, 0)}%"
-        else:
-            text = f"wheels vs IMU disagree {java_format(value, 2)} m/s"
-        self._reason_kind = kind
-        self._reason_value = value
-        self._reason = text
-        return text
 
     # --- velocity observations ---------------------------------------------------------------
 

@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from typing import Iterable, NamedTuple
 
 from physics_core.core.numerics import java_format
-from physics_core.core.types import slot_twin
 
 MODULE_STATES = "module states"
 ACCELEROMETER = "accelerometer"
@@ -141,43 +140,8 @@ class PhysicsHealth:
         return f"healthy ({self.profile}{self.profile_detail})"
 
 
-_new_object = object.__new__
-_HealthSlots = slot_twin(PhysicsHealth)
-
-
-def new_health(
-    running: bool,
-    sample_age_s: float,
-    profile: str,
-    degraded: tuple[DegradedInput, ...],
-    notice: str | None,
-    dropped_samples: int,
-    profile_detail: str,
-) -> PhysicsHealth:
-    """``PhysicsHealth(...)`` in field order, without the frozen __init__'s cost (a twin-class
-    constructor, as ``types.new_state``'s)."""
-    h = _new_object(_HealthSlots)
-    h.running = running
-    h.sample_age_s = sample_age_s
-    h.profile = profile
-    h.degraded = degraded
-    h.notice = notice
-    h.dropped_samples = dropped_samples
-    h.profile_detail = profile_detail
-    h.__class__ = PhysicsHealth
-    return h  # type: ignore[return-value]
-
-
 class InputWatch:
     """Tracks when each optional input last arrived good, and whether it is invalid or frozen."""
-
-    __slots__ = (
-        "expected",
-        "last_seen_s",
-        "problems",
-        "_zero_accel_loops",
-        "_zero_yaw_loops",
-    )
 
     def __init__(self, expected_inputs: frozenset[str]) -> None:
         self.expected = frozenset(expected_inputs)

@@ -97,8 +97,6 @@ def is_finite(x: float) -> bool:
 class Ema:
     """Exponential moving average; the first value after construction or reset passes through."""
 
-    __slots__ = ("alpha", "value", "initialized")
-
     def __init__(self, alpha: float) -> None:
         self.alpha = min(1.0, max(0.001, alpha))
         self.value = 0.0

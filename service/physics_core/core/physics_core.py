@@ -16,7 +16,7 @@ from physics_core.core import health as _health
 from physics_core.core.disturbance import CollisionDetector, DisturbanceEstimator
 from physics_core.core.advanced import AdvancedStateEstimator
 from physics_core.core.estimator import PhysicalStateEstimator
-from physics_core.core.health import InputWatch, PhysicsHealth, new_health, sample_age_s
+from physics_core.core.health import InputWatch, PhysicsHealth, sample_age_s
 from physics_core.core.numerics import Ema
 from physics_core.core.prediction import LaunchStatePredictor, StatePredictor
 from physics_core.core.slip import SlipEstimator, hold_distrust
@@ -34,7 +34,6 @@ from physics_core.core.types import (
     PoseObservation,
     Vector2,
     VelocityObservation,
-    new_analysis,
 )
 from physics_core.errors import ConfigurationError
 from physics_core.models.robot import DrivetrainModel, RobotModel
@@ -66,10 +65,7 @@ _MIN_SPEED_MPS = -MAX_ABS_SPEED_MPS
 _MIN_TURN_RATE_RAD_PER_S = -MAX_ABS_TURN_RATE_RAD_PER_S
 _MIN_ACCELERATION_MPS2 = -MAX_ABS_ACCELERATION_MPS2
 
-_DEG_PER_RAD = 180.0 / math.pi
 _INF = math.inf
-#: TelemetryValue without the namedtuple __new__'s Python frame (~0.3 us each, 21 a frame).
-_tuple_new = tuple.__new__
 
 
 class Profile(enum.Enum):
@@ -184,54 +180,6 @@ def _check_modules(modules: object, expected_count: int) -> Sequence[ModuleState
 class PhysicsCore:
     """The pure Physics Core pipeline; see ``docs/core.md`` for what each output means."""
 
-    # Slots: update() reads and writes about 40 of these every loop, and an instance dict this
-    # size takes Python 3.11's slower hinted lookup for each.
-    __slots__ = (
-        "_advanced",
-        "_analysis",
-        "_collision_event",
-        "_collision_values",
-        "_collisions",
-        "_disturbance",
-        "_drivetrain",
-        "_estimator",
-        "_evidence_to_distrust",
-        "_held_distrust",
-        "_last_diagnostics_t",
-        "_last_kin_x",
-        "_last_kin_y",
-        "_last_rejection_m",
-        "_last_sample_t",
-        "_launch_predictor",
-        "_level_value",
-        "_module_count",
-        "_named_profile",
-        "_notice_t",
-        "_predictor",
-        "_prev_kin_x",
-        "_prev_kin_y",
-        "_profile_name",
-        "_reason_value",
-        "_slip",
-        "_slip_factor",
-        "_static_tipping_limit_mps2",
-        "_status_analysis",
-        "_status_value",
-        "_tipping_limit_mps2",
-        "_traction_limit_mps2",
-        "_watch",
-        "_wheel_ax",
-        "_wheel_ay",
-        "clock_reset_count",
-        "dropped_sample_count",
-        "module_positions_m",
-        "pose_outlier_gate_m",
-        "profile",
-        "rejected_observation_count",
-        "release_delay_s",
-        "robot_model",
-    )
-
     def __init__(
         self,
         robot: RobotModel,
@@ -310,22 +258,11 @@ class PhysicsCore:
         self._wheel_ay = Ema(0.25)
 
         self._watch = InputWatch(expected)
-        # telemetry()'s reused values: the string topics while their text holds, the collision
-        # topics while the event holds (each a TelemetryValue, immutable, safe to hand out again).
-        self._reason_value: TelemetryValue | None = None
-        self._level_value: TelemetryValue | None = None
-        self._status_value: TelemetryValue | None = None
-        self._status_analysis: PhysicsAnalysis | None = None
-        self._collision_event = None
-        self._collision_values: tuple[TelemetryValue, ...] = ()
         self.rejected_observation_count = 0
         self._last_rejection_m: float | None = None
         self.dropped_sample_count = 0
         self.clock_reset_count = 0
         self._notice_t: float | None = None
-        # health()'s (profile, detail) for a non-ADVANCED profile, and the profile it names.
-        self._named_profile: Profile | None = None
-        self._profile_name = ("", "")
         self._reset_pipeline()
 
     # --- lifecycle -------------------------------------------------------------------------
@@ -547,7 +484,7 @@ class PhysicsCore:
             magnitude = 0.0
             direction = 0.0
             last_collision = None
-        self._analysis = new_analysis(
+        self._analysis = PhysicsAnalysis(
             slip_factor,
             peak,
             worst,
@@ -633,12 +570,9 @@ class PhysicsCore:
 
     def predict_launch_state(self, extra_delay_s: float = 0.0) -> LaunchState:
         """The state at release: the configured delay plus ``extra_delay_s`` (NaN means 0)."""
-        if type(extra_delay_s) is float and -_INF < extra_delay_s < _INF:
-            extra = extra_delay_s  # the daemon's case; what _bounded() would return
-        else:
-            extra = _bounded(extra_delay_s, _INF)
-            if extra is None:
-                extra = _INF if extra_delay_s == _INF else 0.0
+        extra = _bounded(extra_delay_s, _INF)
+        if extra is None:
+            extra = _INF if extra_delay_s == _INF else 0.0
         return self._launch_predictor.predict(self._estimator.state, extra)
 
     def health(self, now_s: float) -> PhysicsHealth:
@@ -648,21 +582,15 @@ class PhysicsCore:
         if self._notice_t is not None and last_t is not None:
             if last_t - self._notice_t < _health.NOTICE_HOLD_S:
                 notice = _health.CLOCK_WENT_BACK
-        # (a float goes straight to sample_age_s, which tells a non-finite one itself)
-        now = now_s if type(now_s) is float else _bounded(now_s, _INF)
+        now = _bounded(now_s, _INF)
         age = sample_age_s(math.nan if now is None else now, last_t)
         if self._advanced:
             profile, detail = self._estimator.health_profile()
+        elif self.profile is Profile.SYSTEMCORE:  # reserved, runs BALANCED: health names what runs
+            profile, detail = Profile.BALANCED.value, ", SYSTEMCORE is reserved"
         else:
-            if self.profile is not self._named_profile:  # named once: enum lookups cost ~1 us a frame
-                self._named_profile = self.profile
-                # SYSTEMCORE is reserved and runs BALANCED: health names what actually runs.
-                if self.profile is Profile.SYSTEMCORE:
-                    self._profile_name = (Profile.BALANCED.value, ", SYSTEMCORE is reserved")
-                else:
-                    self._profile_name = (self.profile.value, "")
-            profile, detail = self._profile_name
-        return new_health(
+            profile, detail = self.profile.value, ""
+        return PhysicsHealth(
             self._estimator.initialized,
             age,
             profile,
@@ -716,61 +644,43 @@ class PhysicsCore:
         vx = velocity[0]
         vy = velocity[1]
         accel = state.field_acceleration_mps2
-        tv = _tuple_new
-        TV = TelemetryValue
         pose_value = (pose[0], pose[1], pose[2])
-        # The three strings' values are reused while their text is unchanged (Status is built
-        # here only when the analysis changed; the reason comes formatted from the estimator).
-        reason = quality.reason
-        reason_value = self._reason_value
-        if reason_value is None or reason_value[2] != reason:
-            reason_value = self._reason_value = tv(TV, ("Quality/Reason", "string", reason, None))
-        level = quality.level._value_  # .value is an enum property, ~0.5 us
-        level_value = self._level_value
-        if level_value is None or level_value[2] != level:
-            level_value = self._level_value = tv(TV, ("Quality/Level", "string", level, None))
-        if analysis is not self._status_analysis:
-            status = analysis.describe()
-            if self._status_value is None or self._status_value[2] != status:
-                self._status_value = tv(TV, ("Status", "string", status, None))
-            self._status_analysis = analysis
         out = [
-            tv(TV, ("Pose", "struct:Pose2d", pose_value, None)),
-            tv(TV, ("PoseArray", "double[]", pose_value, None)),
-            tv(TV, ("Velocity/X", "double", vx, "mps")),
-            tv(TV, ("Velocity/Y", "double", vy, "mps")),
-            tv(TV, ("Speed", "double", math.hypot(vx, vy), "mps")),
-            tv(TV, ("Acceleration", "double", math.hypot(accel[0], accel[1]), "mps2")),
-            tv(TV, ("Quality/Confidence", "double", quality.confidence, None)),
-            level_value,
-            tv(TV, ("Quality/TranslationStdDev", "double", quality.translation_std_m, "m")),
-            reason_value,
-            tv(TV, ("Slip/Factor", "double", self._slip_factor, None)),
-            tv(TV, ("Slip/Peak", "double", analysis.peak_slip, None)),
-            tv(TV, ("Slip/WorstModule", "int", analysis.worst_module, None)),
+            TelemetryValue("Pose", "struct:Pose2d", pose_value),
+            TelemetryValue("PoseArray", "double[]", pose_value),
+            TelemetryValue("Velocity/X", "double", vx, "mps"),
+            TelemetryValue("Velocity/Y", "double", vy, "mps"),
+            TelemetryValue("Speed", "double", math.hypot(vx, vy), "mps"),
+            TelemetryValue("Acceleration", "double", math.hypot(accel[0], accel[1]), "mps2"),
+            TelemetryValue("Quality/Confidence", "double", quality.confidence),
+            TelemetryValue("Quality/Level", "string", quality.level.value),
+            TelemetryValue("Quality/TranslationStdDev", "double", quality.translation_std_m, "m"),
+            TelemetryValue("Quality/Reason", "string", quality.reason),
+            TelemetryValue("Slip/Factor", "double", self._slip_factor),
+            TelemetryValue("Slip/Peak", "double", analysis.peak_slip),
+            TelemetryValue("Slip/WorstModule", "int", analysis.worst_module),
         ]
-        append = out.append
         if self._slip is not None:
-            append(tv(TV, ("Slip/ModuleScores", "double[]", self._slip.module_scores, None)))
-        append(tv(TV, ("TractionUsage", "double", analysis.traction_usage, None)))
-        append(tv(TV, ("TippingUsage", "double", analysis.tipping_usage, None)))
-        append(tv(TV, ("Disturbance/MpsSq", "double", analysis.disturbance_mps2, "mps2")))
-        append(tv(TV, ("Disturbance/Fraction", "double", analysis.disturbance_fraction, None)))
-        append(tv(TV, ("Disturbance/Degrees", "double",
-                       analysis.disturbance_direction_rad * _DEG_PER_RAD, None)))
-        append(tv(TV, ("SensorDisagreement", "double", estimator.sensor_disagreement_mps, "mps")))
-        append(self._status_value)
+            out.append(TelemetryValue("Slip/ModuleScores", "double[]", self._slip.module_scores))
+        out += [
+            TelemetryValue("TractionUsage", "double", analysis.traction_usage),
+            TelemetryValue("TippingUsage", "double", analysis.tipping_usage),
+            TelemetryValue("Disturbance/MpsSq", "double", analysis.disturbance_mps2, "mps2"),
+            TelemetryValue("Disturbance/Fraction", "double", analysis.disturbance_fraction),
+            TelemetryValue("Disturbance/Degrees", "double", math.degrees(analysis.disturbance_direction_rad)),
+            TelemetryValue("SensorDisagreement", "double", estimator.sensor_disagreement_mps, "mps"),
+            TelemetryValue("Status", "string", analysis.describe()),
+        ]
         collision = self._collisions.last_event if self._collisions is not None else None
         if collision is not None:
-            if collision is not self._collision_event:
-                self._collision_event = collision
-                self._collision_values = (
-                    tv(TV, ("Collision/Timestamp", "double", collision.timestamp_s, "s")),
-                    tv(TV, ("Collision/MpsSq", "double", collision.magnitude_mps2, "mps2")),
-                    tv(TV, ("Collision/Newtons", "double", collision.peak_force_n, None)),
-                )
-            out.extend(self._collision_values)
+            out += [
+                TelemetryValue("Collision/Timestamp", "double", collision.timestamp_s, "s"),
+                TelemetryValue("Collision/MpsSq", "double", collision.magnitude_mps2, "mps2"),
+                TelemetryValue("Collision/Newtons", "double", collision.peak_force_n),
+            ]
         if self._last_rejection_m is not None:
-            append(tv(TV, ("RejectedObservations", "int", self.rejected_observation_count, None)))
-            append(tv(TV, ("LastRejectionMeters", "double", self._last_rejection_m, "m")))
+            out += [
+                TelemetryValue("RejectedObservations", "int", self.rejected_observation_count),
+                TelemetryValue("LastRejectionMeters", "double", self._last_rejection_m, "m"),
+            ]
         return out

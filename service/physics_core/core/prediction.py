@@ -16,32 +16,12 @@ from physics_core.core.types import (
     PhysicalRobotState,
     Pose2,
     Vector2,
-    new_launch_state,
-    new_quality,
-    new_state,
 )
 from physics_core.errors import ConfigurationError
-
-_tuple_new = tuple.__new__  # Pose2/ChassisSpeeds/Vector2 without the namedtuple __new__'s Python frame
 
 
 class StatePredictor:
     """Predicts a PhysicalRobotState forward under a decaying-acceleration model."""
-
-    __slots__ = (
-        "_acceleration_time_constant_s",
-        "max_horizon_s",
-        "_confidence_time_constant_s",
-        "acceleration_uncertainty_fraction",
-        "heading_drift_fraction",
-        "_reason_in",
-        "_reason_out",
-        "_factors_h",
-        "_decay",
-        "_gain_v",
-        "_gain_p",
-        "_confidence_factor",
-    )
 
     def __init__(
         self,
@@ -62,37 +42,11 @@ class StatePredictor:
             raise ConfigurationError(
                 f"StatePredictor.confidenceHalfLife must be > 0 s, got {confidence_time_constant_s}"
             )
-        self._factors_h = math.nan
         self.acceleration_time_constant_s = acceleration_time_constant_s
         self.max_horizon_s = max_horizon_s
         self.confidence_time_constant_s = confidence_time_constant_s
         self.acceleration_uncertainty_fraction = acceleration_uncertainty_fraction
         self.heading_drift_fraction = heading_drift_fraction
-        # The last start reason and its "(predicted)" text: built once per change, not per call.
-        self._reason_in = ""
-        self._reason_out = "predicted"
-        self._decay = self._gain_v = self._gain_p = self._confidence_factor = math.nan
-
-    # The two time constants are properties so that setting one forgets the last horizon's
-    # exponentials (_advance keeps them keyed on the horizon alone; NaN matches no horizon).
-
-    @property
-    def acceleration_time_constant_s(self) -> float:
-        return self._acceleration_time_constant_s
-
-    @acceleration_time_constant_s.setter
-    def acceleration_time_constant_s(self, value: float) -> None:
-        self._acceleration_time_constant_s = value
-        self._factors_h = math.nan
-
-    @property
-    def confidence_time_constant_s(self) -> float:
-        return self._confidence_time_constant_s
-
-    @confidence_time_constant_s.setter
-    def confidence_time_constant_s(self, value: float) -> None:
-        self._confidence_time_constant_s = value
-        self._factors_h = math.nan
 
     @classmethod
     def constant_acceleration(cls, max_horizon_s: float = 1.0) -> StatePredictor:
@@ -115,11 +69,11 @@ class StatePredictor:
             return start
         timestamp_s, pose, velocity, quality, decay = advanced
         a0x, a0y = start.field_acceleration_mps2
-        return new_state(
+        return PhysicalRobotState(
             timestamp_s,
             pose,
             velocity,
-            _tuple_new(Vector2, (a0x * decay, a0y * decay)),
+            Vector2(a0x * decay, a0y * decay),
             start.angular_acceleration_rad_per_s2 * decay,
             quality,
         )
@@ -133,28 +87,16 @@ class StatePredictor:
         h = self.clamp_horizon(horizon_s)
         if h == 0.0:
             return None
-        if h == self._factors_h:
-            # The daemon's launch horizon is the same every frame: its exponentials were computed.
-            decay = self._decay
-            gain_v = self._gain_v
-            gain_p = self._gain_p
-            confidence_factor = self._confidence_factor
+        tau = self.acceleration_time_constant_s
+        if math.isinf(tau):
+            gain_v = h
+            gain_p = 0.5 * h * h
+            decay = 1.0
         else:
-            tau = self._acceleration_time_constant_s
-            if math.isinf(tau):
-                gain_v = h
-                gain_p = 0.5 * h * h
-                decay = 1.0
-            else:
-                decay = math.exp(-h / tau)
-                gain_v = tau * (1.0 - decay)
-                gain_p = tau * (h - gain_v)
-            confidence_factor = math.exp(-h / self._confidence_time_constant_s)
-            self._factors_h = h
-            self._decay = decay
-            self._gain_v = gain_v
-            self._gain_p = gain_p
-            self._confidence_factor = confidence_factor
+            decay = math.exp(-h / tau)
+            gain_v = tau * (1.0 - decay)
+            gain_p = tau * (h - gain_v)
+        confidence_factor = math.exp(-h / self.confidence_time_constant_s)
         v0x, v0y, omega0 = start.field_velocity
         a0x, a0y = start.field_acceleration_mps2
         px, py, ph = start.pose
@@ -169,13 +111,8 @@ class StatePredictor:
         heading = math.atan2(math.sin(turned), math.cos(turned))
         q = start.quality
         accel_norm = math.hypot(a0x, a0y)
-        reason = q.reason
-        if reason == self._reason_in:
-            reason = self._reason_out
-        else:
-            self._reason_in = reason
-            reason = self._reason_out = f"{reason} (predicted)" if reason else "predicted"
-        quality = new_quality(
+        reason = f"{q.reason} (predicted)" if q.reason else "predicted"
+        quality = LocalizationQuality(
             q.confidence * confidence_factor,
             q.translation_std_m + q.velocity_std_mps * h,
             q.rotation_std_rad + self.heading_drift_fraction * abs(omega0) * h,
@@ -185,8 +122,8 @@ class StatePredictor:
         )
         return (
             start.timestamp_s + h,
-            _tuple_new(Pose2, (x, y, heading)),
-            _tuple_new(ChassisSpeeds, (vx, vy, omega)),
+            Pose2(x, y, heading),
+            ChassisSpeeds(vx, vy, omega),
             quality,
             decay,
         )
@@ -194,8 +131,6 @@ class StatePredictor:
 
 class LaunchStatePredictor:
     """The robot's state when a shot leaves it: the release delay ahead, constant acceleration."""
-
-    __slots__ = ("release_delay_s", "predictor")
 
     def __init__(self, release_delay_s: float = 0.0, predictor: StatePredictor | None = None) -> None:
         if not (release_delay_s >= 0.0):
@@ -210,11 +145,11 @@ class LaunchStatePredictor:
         delay = self.release_delay_s + (extra_delay_s if extra_delay_s > 0.0 else 0.0)
         advanced = self.predictor._advance(current, delay)
         if advanced is None:  # no delay: the release state is the current one
-            return new_launch_state(
+            return LaunchState(
                 current.pose, current.field_velocity, current.timestamp_s, delay, current.quality
             )
         timestamp_s, pose, velocity, quality, _decay = advanced
-        return new_launch_state(pose, velocity, timestamp_s, delay, quality)
+        return LaunchState(pose, velocity, timestamp_s, delay, quality)
 
 
 def pose_covariance(quality: LocalizationQuality):

@@ -42,18 +42,6 @@ def hold_distrust(distrust: float, held: float, disagreement_mps: float) -> floa
 class SlipEstimator:
     """Scores in [0, 1] per module, EMA-smoothed; mean, peak and the worst module."""
 
-    __slots__ = (
-        "module_positions_m",
-        "slip_threshold_mps",
-        "minimum_speed_mps",
-        "smoothing",
-        "_scores",
-        "_initialized",
-        "slip_factor",
-        "peak_slip",
-        "worst_module",
-    )
-
     def __init__(
         self,
         module_positions_m: Sequence[tuple[float, float]] | None,

@@ -34,23 +34,18 @@ class TelemetryValue(NamedTuple):
     unit: str | None = None
 
 
-_tuple_new = tuple.__new__
-
-
 def launch_values(launch: Any, flight_time_s: float | None) -> list[TelemetryValue]:
     """The ``Launch/*`` topics of one frame from its ``LaunchState`` (``MissRadiusMeters`` only
     with a flight time): one list for the daemon and for replay, so a replay's launch topics are
-    the daemon's. Made with ``tuple.__new__``, without the NamedTuple's Python-level ``__new__``
-    (the daemon's hot path)."""
+    the daemon's."""
     pose = launch.pose
     velocity = launch.field_velocity
-    tv, TV = _tuple_new, TelemetryValue
     values = [
-        tv(TV, ("Launch/Pose", "struct:Pose2d", (pose[0], pose[1], pose[2]), None)),
-        tv(TV, ("Launch/Velocity", "struct:Translation2d", (velocity[0], velocity[1]), None)),
-        tv(TV, ("Launch/DelaySeconds", "double", launch.release_delay_s, "s")),
-        tv(TV, ("Launch/Confidence", "double", launch.quality.confidence, None)),
+        TelemetryValue("Launch/Pose", "struct:Pose2d", (pose[0], pose[1], pose[2])),
+        TelemetryValue("Launch/Velocity", "struct:Translation2d", (velocity[0], velocity[1])),
+        TelemetryValue("Launch/DelaySeconds", "double", launch.release_delay_s, "s"),
+        TelemetryValue("Launch/Confidence", "double", launch.quality.confidence),
     ]
     if flight_time_s is not None:
-        values.append(tv(TV, ("Launch/MissRadiusMeters", "double", launch.miss_radius_m(flight_time_s), "m")))
+        values.append(TelemetryValue("Launch/MissRadiusMeters", "double", launch.miss_radius_m(flight_time_s), "m"))
     return values

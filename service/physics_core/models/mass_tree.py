@@ -269,11 +269,6 @@ class ArticulatedRobotModel:
     once at build), so a loop calls ``update()`` once and then reads any number of outputs.
     """
 
-    __slots__ = (
-        "chassis", "chassis_com_m", "_links", "_by_name", "_model", "_data", "_q", "_q_slots",
-        "_bindings", "_frame_ids", "_total_mass_kg", "_com", "_rejected",
-    )
-
     def __init__(
         self,
         chassis: RobotModel | None,

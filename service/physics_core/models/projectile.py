@@ -46,8 +46,6 @@ class LaunchAngles(NamedTuple):
 class ProjectileModel:
     """A point projectile with no drag or with linear drag, answered in closed form."""
 
-    __slots__ = ("drag_per_s",)
-
     def __init__(self, drag_per_s: float) -> None:
         if not (drag_per_s >= 0.0) or math.isinf(drag_per_s):
             raise ValueError(

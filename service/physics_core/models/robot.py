@@ -78,8 +78,6 @@ class RobotModel:
 class DrivetrainModel:
     """Traction and tipping limits, stopping distance and the speed that still stops in time."""
 
-    __slots__ = ("robot", "_traction_mps2", "_tipping_mps2")
-
     def __init__(self, robot: RobotModel) -> None:
         if robot is None:
             raise ValueError("DrivetrainModel.robot: a RobotModel is required, got None")

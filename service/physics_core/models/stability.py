@@ -53,8 +53,6 @@ class StabilityModel:
     Every call reads the tree's live centre of mass as of its last ``update()``.
     """
 
-    __slots__ = ("tree", "_half_length_m", "_half_width_m", "_weight_n")
-
     def __init__(self, tree: ArticulatedRobotModel | None) -> None:
         if tree is None:
             raise ValueError("StabilityModel.tree: an ArticulatedRobotModel is required, got None")

@@ -31,8 +31,6 @@ def _finite(name: str, value: float) -> float:
 class DisturbanceInjector:
     """A configurable set of faults applied to samples; an empty injector changes nothing."""
 
-    __slots__ = ("_module_bias", "_wheel_bias_mps", "_impact", "_enabled")
-
     def __init__(self) -> None:
         self._module_bias: dict[int, float] = {}
         self._wheel_bias_mps = 0.0

@@ -21,7 +21,6 @@ from physics_core.core.types import (
     PhysicsAnalysis,
     PhysicsSample,
     PoseObservation,
-    slot_setters,
 )
 
 __all__ = ["PhysicsReplay", "ReplayFrame", "ReplayResult", "WITHOUT_INPUTS", "without"]
@@ -35,10 +34,6 @@ class ReplayFrame:
     sample: PhysicsSample
     observations: tuple[Any, ...] = ()
     inputs: Mapping[str, Any] = field(default_factory=dict)
-
-
-#: ReplayFrame's slot setters, checked against its field order at import
-_FRAME_SETTERS = slot_setters(ReplayFrame, "sample", "observations", "inputs")
 
 
 def _strip(sample: PhysicsSample, **changes: Any) -> PhysicsSample:
@@ -141,23 +136,15 @@ class ReplayResult:
 class PhysicsReplay:
     """An immutable list of frames to run through cores; see the module docstring."""
 
-    __slots__ = ("frames",)
-
     def __init__(self, frames: Iterable[ReplayFrame | Any]) -> None:
         converted = []
-        new = object.__new__
-        set_sample, set_observations, set_inputs = _FRAME_SETTERS
         for frame in frames:
             if isinstance(frame, PhysicsSample):
                 converted.append(ReplayFrame(frame))
             elif isinstance(frame, ReplayFrame):
                 converted.append(frame)
             else:  # an assembler frame: anything with .sample, .observations and .inputs
-                replay_frame = new(ReplayFrame)  # = ReplayFrame(sample, observations, inputs), no frozen __init__
-                set_sample(replay_frame, frame.sample)
-                set_observations(replay_frame, tuple(frame.observations))
-                set_inputs(replay_frame, dict(getattr(frame, "inputs", {})))
-                converted.append(replay_frame)
+                converted.append(ReplayFrame(frame.sample, tuple(frame.observations), dict(getattr(frame, "inputs", {}))))
         if not converted:
             raise ValueError("PhysicsReplay: there is nothing to replay (no samples)")
         self.frames: tuple[ReplayFrame, ...] = tuple(converted)

@@ -59,8 +59,6 @@ __all__ = [
     "team_to_address",
 ]
 
-_tuple_new = tuple.__new__
-
 # Lazy, with its context: bound at import it would freeze structlog's defaults (console
 # lines, no level filter) before logging_setup.configure() runs.
 log = structlog.get_logger(component="daemon")
@@ -436,17 +434,16 @@ class Service:
         """Append SampleTimestamp, Heartbeat and Health/* of this frame to ``out``."""
         self.heartbeat += 1
         status = self._note_status(*self._status(merged, None))
-        tv = _tuple_new  # TelemetryValue(...) without the NamedTuple's Python-level __new__
-        TV = TelemetryValue
-        append = out.append
-        append(tv(TV, ("SampleTimestamp", "double", sample_s, "s")))
-        append(tv(TV, ("Heartbeat", "int", self.heartbeat, None)))
-        append(tv(TV, ("Health/Healthy", "boolean", merged.is_healthy, None)))
-        append(tv(TV, ("Health/Status", "string", status, None)))
-        append(tv(TV, ("Health/DegradedInputs", "string[]", merged.degraded_inputs, None)))
-        append(tv(TV, ("Health/Profile", "string", health.profile, None)))
-        append(tv(TV, ("Health/LatencyMs", "double", latency_ms, "ms")))
-        append(tv(TV, ("Health/RejectedInputs", "int", self.problem_count, None)))
+        out += [
+            TelemetryValue("SampleTimestamp", "double", sample_s, "s"),
+            TelemetryValue("Heartbeat", "int", self.heartbeat),
+            TelemetryValue("Health/Healthy", "boolean", merged.is_healthy),
+            TelemetryValue("Health/Status", "string", status),
+            TelemetryValue("Health/DegradedInputs", "string[]", merged.degraded_inputs),
+            TelemetryValue("Health/Profile", "string", health.profile),
+            TelemetryValue("Health/LatencyMs", "double", latency_ms, "ms"),
+            TelemetryValue("Health/RejectedInputs", "int", self.problem_count),
+        ]
 
     def _publish(self, values: list[TelemetryValue], sample_s: float | None) -> None:
         stamp = self._local_us(sample_s) if sample_s is not None else 0
