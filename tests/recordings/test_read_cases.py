@@ -15,6 +15,7 @@ from physics_core.adapters.module_states import MODULE_STATE_TYPE
 from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.adapters.recordings.wpilog_reader import read_inputs
 from physics_core.adapters.recordings.wpilog_writer import BATCH_MARKER_ENTRY, WpilogRecorder
+from physics_core.core.health import DegradedInput
 from physics_core.config import parse_config
 from physics_core.tools.replay import load_recording
 
@@ -121,7 +122,7 @@ def test_an_input_that_stops_is_named_at_the_end(tmp_path):
             if i < 50:
                 log.append_struct("NT:/Catalyst/IMU/Acceleration", t + 200, "struct:Translation2d", (0.1, 0.0))
     degraded = load_recording(path, CAMERA).degraded
-    assert degraded["accelerometer (stopped)"] == "last value 1.0 s old"
+    assert DegradedInput("accelerometer", "stopped", "last value 1.0 s old") in degraded
 
 
 def test_two_cameras_keep_their_own_std_and_source(tmp_path):

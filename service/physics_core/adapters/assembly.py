@@ -64,6 +64,7 @@ from physics_core.adapters.events import (
     input_name,
     show,
 )
+from physics_core.core.health import DegradedInput
 from physics_core.core.types import ChassisSpeeds, ModuleState, PhysicsSample, Pose2, PoseObservation, Vector2
 
 __all__ = ["AssembledFrame", "Assembly", "InputProblem", "SampleAssembler"]
@@ -98,8 +99,8 @@ class AssembledFrame:
     observations: tuple[PoseObservation, ...]
     #: latest good value of every non-core input (power, extension keys); None = not arrived.
     inputs: Mapping[str, Any]
-    #: degraded input entry (``accelerometer (invalid)``) -> why, at this loop's time.
-    degraded: Mapping[str, str]
+    #: the inputs absent, invalid or stale at this loop's time
+    degraded: tuple[DegradedInput, ...]
     #: True on the first frame after the robot's clock went back.
     clock_reset: bool = False
 
@@ -251,7 +252,7 @@ class SampleAssembler:
         if isinstance(value, Invalid):
             # Reported now; queued so its loop (a drivetrain loop gives no sample) and the
             # order of "invalid, then good again" follow the value times.
-            self._reject(key, t, value.reason)
+            self._reject(key, t, value.reason, value.qualifier)
         if len(self._pending) >= self.max_pending:
             _, dropped = self._pending.pop(0)
             self._problem(dropped.key, dropped.timestamp_s, "dropped: no drivetrain sample to attach it to")
@@ -316,27 +317,27 @@ class SampleAssembler:
         self._problems = []
         return Assembly(tuple(frames), problems)
 
-    def degraded(self, at_s: float | None = None) -> dict[str, str]:
+    def degraded(self, at_s: float | None = None) -> tuple[DegradedInput, ...]:
         """Every configured input absent, invalid or stale at ``at_s`` (default: the last loop's
-        time), as health entries in the core's style (``accelerometer``, ``yaw rate (stopped)``,
-        ``module states (wrong count)``) -> the reason, for the log."""
+        time), named as the core names its own (``accelerometer``, ``yaw rate (stopped)``,
+        ``module states (wrong count)``), each with the reason for the log."""
         at_s = self._last_loop_s if at_s is None else at_s
-        entries: dict[str, str] = {}
+        entries: list[DegradedInput] = []
         invalid, held_values = self._invalid, self._held
         for key, name, camera in self._health_keys:
             bad = invalid.get(key)
             # A bad value stays named for hold_s after it, so one that alternates with good
             # ones (every other loop dropped) is still seen in Health/DegradedInputs.
             if bad is not None and (bad[2] or (at_s is not None and at_s - bad[1] <= self.hold_s)):
-                entries[f"{name} ({_qualifier(bad[0])})"] = bad[0]
+                entries.append(DegradedInput(name, bad[0].qualifier, bad[0].reason))
                 continue
             held = held_values.get(key)
             if held is None:
                 if not camera:  # a camera seeing no tag sends nothing
-                    entries[name] = "no value received"
+                    entries.append(DegradedInput(name, None, "no value received"))
             elif at_s is not None and not camera and at_s - held.timestamp_s > self.hold_s:
-                entries[f"{name} (stopped)"] = f"last value {at_s - held.timestamp_s:.1f} s old"
-        return entries
+                entries.append(DegradedInput(name, "stopped", f"last value {at_s - held.timestamp_s:.1f} s old"))
+        return tuple(entries)
 
     # --- internals -----------------------------------------------------------------------
 
@@ -373,8 +374,8 @@ class SampleAssembler:
     def _problem(self, key: str, t: float, reason: str) -> None:
         self._problems.append(InputProblem(key, t, reason))
 
-    def _reject(self, key: str, t: float, reason: str) -> None:
-        self._invalid[key] = (reason, t, True)
+    def _reject(self, key: str, t: float, reason: str, qualifier: str = "invalid") -> None:
+        self._invalid[key] = (Invalid(reason, qualifier), t, True)
         self._problem(key, t, reason)
 
     def _validate(self, key: str, value: Any) -> Any:
@@ -388,7 +389,7 @@ class SampleAssembler:
             if not isinstance(value, (tuple, list)):
                 return Invalid(f"expected a list of module states, got {show(value)}")
             if self.module_count is not None and len(value) != self.module_count:
-                return Invalid(f"expected {self.module_count} modules, got {len(value)}")
+                return Invalid(f"expected {self.module_count} modules, got {len(value)}", "wrong count")
             states = []
             for i, state in enumerate(value):
                 module = _as_kind(state, ModuleState, 2)
@@ -449,7 +450,7 @@ class SampleAssembler:
     def _apply(self, event: InputEvent, observations: list[PoseObservation]) -> None:
         key, value = event.key, event.value
         if isinstance(value, Invalid):
-            self._invalid[key] = (value.reason, event.timestamp_s, True)  # reported when pushed
+            self._invalid[key] = (value, event.timestamp_s, True)  # reported when pushed
             return
         bad = self._invalid.get(key)
         if bad is not None:
@@ -514,16 +515,6 @@ def _event_time(item: tuple[int, InputEvent]) -> float:
 
 def _arrival(item: tuple[int, InputEvent]) -> int:
     return item[0]
-
-
-def _qualifier(reason: str) -> str:
-    if reason.startswith("wrong NT type"):
-        return "wrong type"
-    if "modules, got" in reason:
-        return "wrong count"
-    if reason.startswith("missing "):  # a per-module topic silent: "missing back-left module"
-        return reason.split(":", 1)[0]
-    return "invalid"
 
 
 def _validate_declared(nt_type: str, value: Any) -> Any:

@@ -59,9 +59,11 @@ def input_name(key: str) -> str:
 
 @dataclass(frozen=True, slots=True)
 class Invalid:
-    """A value that arrived but cannot be used; ``reason`` says what was wrong with it."""
+    """A value that arrived but cannot be used; ``reason`` says what was wrong with it and
+    ``qualifier`` how health names it ("yaw rate (wrong type)")."""
 
     reason: str
+    qualifier: str = "invalid"
 
 
 @dataclass(frozen=True, slots=True)

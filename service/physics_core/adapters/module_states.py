@@ -55,7 +55,7 @@ class ModuleStateCombiner:
         self._latest: list[ModuleState | None] = [None] * len(self.topics)
         self._times_s: list[float | None] = [None] * len(self.topics)
         self._open_s: float | None = None  # the timestamp whose values are still being gathered
-        self._bad: str | None = None  # the first bad value at that timestamp, with its module
+        self._bad: Invalid | None = None  # the first bad value at that timestamp, with its module
         self._partial_since_s: float | None = None
         self._last_missing_s: float | None = None
 
@@ -69,7 +69,7 @@ class ModuleStateCombiner:
         state = self._decode(type_string, payload)
         if isinstance(state, Invalid):
             if self._bad is None:
-                self._bad = f"{state.reason} ({self.names[index]}, {self.topics[index]})"
+                self._bad = Invalid(f"{state.reason} ({self.names[index]}, {self.topics[index]})", state.qualifier)
             return done
         self._latest[index] = state
         self._times_s[index] = timestamp_s
@@ -91,10 +91,10 @@ class ModuleStateCombiner:
         """The modules that have sent no usable value yet."""
         return [i for i, state in enumerate(self._latest) if state is None]
 
-    def _close(self, t_s: float, bad: str | None) -> tuple[InputEvent, ...]:
-        """The event of the values gathered at ``t_s`` (``bad``: the first bad one's reason)."""
+    def _close(self, t_s: float, bad: Invalid | None) -> tuple[InputEvent, ...]:
+        """The event of the values gathered at ``t_s`` (``bad``: the first bad one)."""
         if bad is not None:
-            return (InputEvent("module_states", t_s, Invalid(bad)),)
+            return (InputEvent("module_states", t_s, bad),)
         latest = self._latest
         if None in latest:
             return self._missing(t_s) if self.name_missing else ()
@@ -115,12 +115,13 @@ class ModuleStateCombiner:
         which = ", ".join(self.names[i] for i in absent)
         topics = ", ".join(self.topics[i] for i in absent)
         return (InputEvent("module_states", t_s, Invalid(
-            f"missing {which}: {topics} sent no usable value; module states are not used rather than invented")),)
+            f"missing {which}: {topics} sent no usable value; module states are not used rather than invented",
+            f"missing {which}")),)
 
     @staticmethod
     def _decode(type_string: str, payload: Any) -> ModuleState | Invalid:
         if type_string != MODULE_STATE_TYPE:
-            return Invalid(f"wrong NT type: expected {MODULE_STATE_TYPE}, got {type_string}")
+            return Invalid(f"wrong NT type: expected {MODULE_STATE_TYPE}, got {type_string}", "wrong type")
         if not isinstance(payload, (bytes, bytearray, memoryview)):
             return Invalid(f"{MODULE_STATE_TYPE}: expected raw bytes, got {type(payload).__name__} {show(payload)}")
         if len(payload) != 16:

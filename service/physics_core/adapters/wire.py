@@ -57,7 +57,7 @@ def decode_wire(
     accepted = wire_types(key, camera_kind=camera_kind, extension_type=extension_type)
     if type_string not in accepted:
         return InputEvent(
-            key, timestamp_s, Invalid(f"wrong NT type: expected {' or '.join(accepted)}, got {type_string}")
+            key, timestamp_s, Invalid(f"wrong NT type: expected {' or '.join(accepted)}, got {type_string}", "wrong type")
         )
     try:
         if type_string.startswith("struct:"):
