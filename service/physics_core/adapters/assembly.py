@@ -107,6 +107,8 @@ class AssembledFrame:
 
 @dataclass(frozen=True, slots=True)
 class Assembly:
+    """What one ``assemble()`` gives: the robot loops completed, and the values dropped on the way."""
+
     frames: tuple[AssembledFrame, ...]
     problems: tuple[InputProblem, ...]
 
@@ -207,8 +209,8 @@ class SampleAssembler:
         self._last_value: dict[str, Any] = {}
         #: drivetrain key -> (values in a row behind its last accepted time, the latest of them)
         self._behind: dict[str, tuple[int, float]] = {}
-        #: key -> (reason, time of the bad value, whether the latest value is still bad)
-        self._invalid: dict[str, tuple[str, float, bool]] = {}
+        #: key -> (the bad value, its time, whether the latest value is still bad)
+        self._invalid: dict[str, tuple[Invalid, float, bool]] = {}
         self._problems: list[InputProblem] = []
         self._last_loop_s: float | None = None
         self._last_loop: _Loop | None = None
