@@ -9,10 +9,13 @@ did.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping, Protocol, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Protocol, Sequence
 
 from physics_core.core.telemetry import TelemetryValue
 from physics_core.core.types import PhysicalRobotState, PhysicsAnalysis, PhysicsSample
+
+if TYPE_CHECKING:
+    from physics_core.config import PhysicsConfig
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,3 +58,69 @@ class FrameExtension(Protocol):
     def input_topics(self) -> Sequence[InputTopic]: ...
 
     def step(self, frame: FrameContext) -> Sequence[TelemetryValue]: ...
+
+
+# --- the parts a config asks for ------------------------------------------------------------------
+
+
+def asks_for_mass_tree(config: PhysicsConfig) -> bool:
+    """A config asks for the mass tree with any ``[[mechanism]]`` table."""
+    return bool(config.mechanisms)
+
+
+def asks_for_battery_identification(config: PhysicsConfig) -> bool:
+    """The battery identifier runs when it is on (the default) and both battery topics are set."""
+    return bool(
+        config.power.identify_battery
+        and config.input_topic("battery_voltage") is not None
+        and config.input_topic("total_current") is not None
+    )
+
+
+def asks_for_identification(config: PhysicsConfig) -> bool:
+    """A config asks for identification with an ``[[identifier]]`` table or the battery identifier."""
+    return bool(config.identifiers) or asks_for_battery_identification(config)
+
+
+def asks_for_planning(config: PhysicsConfig) -> bool:
+    """A config asks for planning unless both ``[constraints]`` and ``[capability]`` are off."""
+    return config.constraints.enabled or config.capability.enabled
+
+
+@dataclass(frozen=True, slots=True)
+class Part:
+    """A feature a config may ask for: its name in logs and health, the module holding its
+    extension factory, and the rule that says whether a config asks for it (decided without
+    importing the module, so a module that cannot load is still known to be wanted)."""
+
+    name: str
+    module: str
+    asked_for: Callable[[PhysicsConfig], bool]
+    #: what in the config asks for it, for the error line
+    because: str
+
+
+#: The parts the daemon, replay and check-config load, in the order they run each frame.
+PARTS: tuple[Part, ...] = (
+    Part("mass tree", "physics_core.models.mass_extension", asks_for_mass_tree, "[[mechanism]] tables"),
+    Part("identification", "physics_core.identification.extension", asks_for_identification,
+         "[[identifier]] tables or the battery topics"),
+    Part("planning", "physics_core.planning.extension", asks_for_planning,
+         "[constraints] or [capability] enabled (the default)"),
+)
+
+
+@dataclass(frozen=True, slots=True)
+class UnavailablePart:
+    """A part the config asks for whose module cannot load: why, and what fixes it."""
+
+    part: Part
+    reason: str
+    #: the short form health shows, e.g. "libgomp.so.1 missing"
+    short_reason: str
+    fix: str
+
+    @property
+    def degraded_entry(self) -> str:
+        """The part as ``Health/DegradedInputs`` names it, e.g. "mass tree (not loaded: libgomp.so.1 missing)"."""
+        return f"{self.part.name} (not loaded: {self.short_reason})"

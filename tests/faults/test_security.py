@@ -107,7 +107,8 @@ def _source_files():
 
 def test_nothing_received_is_executed_or_evaluated():
     """No eval/exec/compile, pickle, marshal, yaml, shell or subprocess anywhere in the package;
-    the only dynamic import is of the daemon's own constant list of extension modules."""
+    the only dynamic import is of the constant list of parts (extensions.PARTS); the only ctypes
+    use is the platform check's dlopen of its constant list of sonames."""
     banned_calls = {"eval", "exec", "compile", "__import__", "input"}
     banned_modules = {"pickle", "marshal", "shelve", "yaml", "subprocess", "dill", "cloudpickle", "ctypes"}
     offences = []
@@ -128,14 +129,18 @@ def test_nothing_received_is_executed_or_evaluated():
             if isinstance(node, (ast.Import, ast.ImportFrom)):
                 names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
                 for module in names:
-                    if module.split(".")[0] in banned_modules:
+                    if module.split(".")[0] in banned_modules and not (
+                            module == "ctypes" and path.name == "platform_check.py"):
                         offences.append(f"{path.name}:{node.lineno} import {module}")
     assert offences == []
     for path, node in dynamic_imports:  # every dynamic import names a module from a constant tuple
-        assert path.name in ("daemon.py", "cli.py"), f"{path}:{node.lineno}"
-    daemon = (PACKAGE / "tools" / "daemon.py").read_text()
-    assert re.search(r"importlib\.import_module\(module_name\)", daemon)
-    assert re.search(r"for module_name in EXTENSION_MODULES:", daemon)
+        assert path.name in ("wiring.py", "cli.py"), f"{path}:{node.lineno}"
+    wiring = (PACKAGE / "tools" / "wiring.py").read_text()
+    assert re.search(r"importlib\.import_module\(part\.module\)", wiring)
+    assert re.search(r"def load_parts\(config: PhysicsConfig, logger=None, parts=PARTS\)", wiring)
+    checker = (PACKAGE / "tools" / "platform_check.py").read_text()
+    assert re.findall(r"ctypes\.\w+\([^)]*\)", checker) == ["ctypes.CDLL(library.soname)"]
+    assert re.search(r"for library in SYSTEM_LIBRARIES:", checker)
 
 
 def test_config_write_risk_names_an_own_or_world_writable_config(tmp_path):

@@ -12,8 +12,10 @@ from physics_core.tools import cli
 
 REPO = Path(__file__).resolve().parents[2]
 DAEMON = REPO / "service" / "physics_core" / "tools" / "daemon.py"
-#: the daemon's own code, and the piece that logs stop_requested for it (after the loop stops)
-DAEMON_LOGGING = (DAEMON, REPO / "service" / "physics_core" / "tools" / "stop_signals.py")
+#: the daemon's own code, the piece that logs stop_requested for it (after the loop stops), and
+#: the loader that logs a part the config asks for that cannot load
+DAEMON_LOGGING = (DAEMON, REPO / "service" / "physics_core" / "tools" / "stop_signals.py",
+                  REPO / "service" / "physics_core" / "tools" / "wiring.py")
 DOCS = {name: REPO / "docs" / name for name in ("service.md", "install-coprocessor.md", "docker.md")}
 LOG_METHODS = {"debug", "info", "warning", "error"}
 

@@ -276,12 +276,6 @@ def test_team_addresses_and_bad_team_numbers():
             team_to_address(bad)
 
 
-def test_a_missing_extension_module_is_skipped_with_a_log_line(monkeypatch):
-    monkeypatch.setattr(daemon, "EXTENSION_MODULES", ("physics_core.no_such_extension", "physics_core.planning.extension"))
-    with capture_logs() as logs:
-        extensions = daemon.build_extensions(parse_config({}))
-    assert [e["module"] for e in logs if e["event"] == "extension_unavailable"] == ["physics_core.no_such_extension"]
-    assert extensions and all(hasattr(e, "step") for e in extensions)
 
 
 def test_no_server_anywhere_is_a_one_line_config_error(tmp_path):

@@ -25,7 +25,12 @@ from typing import Any, Mapping, Sequence
 
 from physics_core.config import IdentifierConfig, PhysicsConfig
 from physics_core.core.telemetry import TelemetryValue
-from physics_core.extensions import FrameContext, InputTopic
+from physics_core.extensions import (
+    FrameContext,
+    InputTopic,
+    asks_for_battery_identification,
+    asks_for_identification,
+)
 from physics_core.identification.battery import BatteryResistanceIdentifier
 from physics_core.identification.feedforward import FeedforwardIdentifier, GravityType
 from physics_core.identification.sysid_online import AccelerationFormIdentifier
@@ -176,14 +181,9 @@ class IdentificationExtension:
     @staticmethod
     def from_config(config: PhysicsConfig) -> IdentificationExtension | None:
         """The extension for a config, or None when it asks for no identification at all."""
-        battery = (
-            config.power.identify_battery
-            and config.input_topic("battery_voltage") is not None
-            and config.input_topic("total_current") is not None
-        )
-        if not config.identifiers and not battery:
+        if not asks_for_identification(config):
             return None
-        return IdentificationExtension(config.identifiers, battery)
+        return IdentificationExtension(config.identifiers, asks_for_battery_identification(config))
 
     def input_topics(self) -> Sequence[InputTopic]:
         return tuple(topic for channel in self.channels for topic in channel.input_topics())

@@ -14,7 +14,7 @@ from typing import Any, Mapping, Sequence
 
 from physics_core.config import MechanismConfig, PhysicsConfig
 from physics_core.core.telemetry import TelemetryValue
-from physics_core.extensions import FrameContext, InputTopic
+from physics_core.extensions import FrameContext, InputTopic, asks_for_mass_tree
 from physics_core.models.mass_tree import ArticulatedRobotModel, MechanismModel, chassis_of
 from physics_core.models.stability import StabilityModel, to_robot_frame
 
@@ -92,7 +92,7 @@ class MassTreeExtension:
     @staticmethod
     def from_config(config: PhysicsConfig) -> MassTreeExtension | None:
         """The extension for a config, or None when it describes no mechanisms."""
-        if not config.mechanisms:
+        if not asks_for_mass_tree(config):
             return None
         return MassTreeExtension(config)
 

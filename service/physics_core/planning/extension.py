@@ -25,7 +25,7 @@ from typing import Any, Mapping, Sequence
 from physics_core.config import PhysicsConfig
 from physics_core.core.numerics import java_format
 from physics_core.core.telemetry import TelemetryValue
-from physics_core.extensions import FrameContext, InputTopic
+from physics_core.extensions import FrameContext, InputTopic, asks_for_planning
 from physics_core.models.mass_extension import input_key, mechanism_links
 from physics_core.models.mass_tree import ArticulatedRobotModel, chassis_of
 from physics_core.models.stability import StabilityModel
@@ -100,7 +100,7 @@ class PlanningExtension:
 
     @staticmethod
     def from_config(config: PhysicsConfig) -> PlanningExtension | None:
-        if not (config.constraints.enabled or config.capability.enabled):
+        if not asks_for_planning(config):
             return None
         return PlanningExtension(config)
 

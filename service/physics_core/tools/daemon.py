@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib
 import math
 import os
 import stat
@@ -49,7 +48,7 @@ from physics_core.errors import ConfigurationError
 from physics_core.extensions import FrameContext
 from physics_core.tools import sd_notify
 from physics_core.tools.stop_signals import StopOnSignal
-from physics_core.tools.wiring import build_assembler, build_core  # noqa: F401 (build_* re-exported for tests)
+from physics_core.tools.wiring import build_assembler, build_core, load_parts  # noqa: F401 (build_* re-exported for tests)
 
 __all__ = [
     "Service",
@@ -74,15 +73,6 @@ LOOP_SETTLE_S = 0.005
 HEARTBEAT_FILE_PERIOD_S = 1.0
 #: A repeated problem with the same input is logged at most this often (s), with a count.
 PROBLEM_LOG_PERIOD_S = 5.0
-
-#: The extension modules the daemon runs when they are installed, in order.
-EXTENSION_MODULES = (
-    "physics_core.models.mass_extension",
-    "physics_core.identification.extension",
-    "physics_core.planning.extension",
-)
-#: The function names an extension module may expose: ``f(config) -> list[FrameExtension]``.
-EXTENSION_FACTORIES = ("extensions_from_config", "build_extensions", "from_config")
 
 
 def team_to_address(team: int) -> str:
@@ -122,26 +112,9 @@ def config_write_risk(path: str | Path) -> str | None:
 
 
 def build_extensions(config, logger=None) -> list:
-    """The frame extensions this config asks for; a module that is not installed is skipped with
-    a log line naming it, never a crash."""
-    logger = logger or log
-    extensions: list = []
-    for module_name in EXTENSION_MODULES:
-        try:
-            module = importlib.import_module(module_name)
-        except ImportError as error:
-            logger.info("extension_unavailable", module=module_name, reason=str(error))
-            continue
-        factory = next((getattr(module, n) for n in EXTENSION_FACTORIES if hasattr(module, n)), None)
-        if factory is None:
-            logger.warning(
-                "extension_unusable", module=module_name,
-                reason=f"defines none of {', '.join(EXTENSION_FACTORIES)}",
-            )
-            continue
-        built = factory(config)
-        extensions.extend(built or ())
-    return extensions
+    """The frame extensions this config asks for (replay, tests); a part that cannot load is
+    logged as an error (``wiring.load_parts``), never a crash."""
+    return load_parts(config, logger or log).extensions
 
 
 class _RateLimited:
@@ -204,7 +177,10 @@ class Service:
         self.record_dir = Path(record_dir) if record_dir else None
         self.heartbeat_file = Path(heartbeat_file if heartbeat_file is not None else config.service.heartbeat_file)
         self.strict = strict
-        self.extensions = list(build_extensions(config) if extensions is None else extensions)
+        loaded = load_parts(config, log) if extensions is None else None
+        self.extensions = list(loaded.extensions if loaded is not None else extensions)
+        #: the parts the config asks for that cannot load, as Health/DegradedInputs names them
+        self.unavailable_parts = tuple(p.degraded_entry for p in loaded.unavailable) if loaded else ()
         ext_inputs: dict[str, str] = {}
         self._ext_topics = []
         for extension in self.extensions:
@@ -450,7 +426,7 @@ class Service:
         analysis = core.analyze()
         telemetry = core.telemetry()
         context = FrameContext(sample, state, analysis, frame.inputs, core)
-        extension_degraded: list[str] = []
+        extension_degraded: list[str] = list(self.unavailable_parts)
         for extension in self.extensions:
             telemetry.extend(extension.step(context))
             degraded = getattr(extension, "degraded_inputs", None)
@@ -551,7 +527,7 @@ class Service:
             status = self._status(health, stale_for)
         self._note_status(status)
         self.heartbeat += 1
-        degraded = list(self._degraded) or list(self.assembler.degraded(None))
+        degraded = list(self._degraded) or [*self.unavailable_parts, *self.assembler.degraded(None)]
         values = [
             TelemetryValue("Heartbeat", "int", self.heartbeat),
             TelemetryValue("Health/Healthy", "boolean", False),

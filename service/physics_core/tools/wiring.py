@@ -1,17 +1,35 @@
-"""What a config builds: the core and the sample assembler, the same for the daemon and replay.
+"""What a config builds: the core, the sample assembler and the frame extensions, the same for
+the daemon, replay and check-config.
 
 One place decides which optional inputs a config says the robot sends (so health names the
 absent ones) and which the assembler accepts, so a recording replays through exactly the seam the
-daemon ran.
+daemon ran; and one place loads the parts a config asks for, so a part that cannot load is an
+error everywhere, never skipped quietly.
 """
 
 from __future__ import annotations
 
+import importlib
+from dataclasses import dataclass, field
+
 from physics_core.adapters.assembly import SampleAssembler
 from physics_core.config import PhysicsConfig
 from physics_core.core.physics_core import PhysicsCore
+from physics_core.extensions import PARTS, UnavailablePart
+from physics_core.tools.platform_check import explain_import_failure
 
-__all__ = ["build_assembler", "build_core", "expected_inputs", "optional_input_keys"]
+__all__ = [
+    "EXTENSION_FACTORIES",
+    "LoadedParts",
+    "build_assembler",
+    "build_core",
+    "expected_inputs",
+    "load_parts",
+    "optional_input_keys",
+]
+
+#: The function names a part's module may expose: ``f(config) -> list[FrameExtension]``.
+EXTENSION_FACTORIES = ("extensions_from_config", "build_extensions", "from_config")
 
 _OPTIONAL_KEYS = ("module_states", "acceleration", "yaw_rate", "battery_voltage", "total_current")
 
@@ -68,3 +86,42 @@ def build_assembler(
         hold_s=config.service.stale_after_s,
         **options,
     )
+
+
+@dataclass
+class LoadedParts:
+    """The frame extensions a config's parts built, and the parts it asks for that cannot load."""
+
+    extensions: list = field(default_factory=list)
+    #: the names of the parts that loaded, in order
+    loaded: list[str] = field(default_factory=list)
+    unavailable: list[UnavailablePart] = field(default_factory=list)
+
+
+def load_parts(config: PhysicsConfig, logger=None, parts=PARTS) -> LoadedParts:
+    """Import and build every part ``config`` asks for (a part it does not ask for is not even
+    imported). A module that cannot load is logged as an ``error`` naming the part, the reason and
+    the fix, and returned in ``unavailable`` for health to name; it never stops the others."""
+    loaded = LoadedParts()
+    for part in parts:
+        if not part.asked_for(config):
+            continue
+        try:
+            module = importlib.import_module(part.module)
+        except Exception as error:  # ImportError, or OSError from a library loaded by ctypes
+            short, fix = explain_import_failure(error)
+            missing = UnavailablePart(part, f"{type(error).__name__}: {error}", short, fix)
+        else:
+            factory = next((getattr(module, n) for n in EXTENSION_FACTORIES if hasattr(module, n)), None)
+            if factory is not None:
+                loaded.extensions.extend(factory(config) or ())
+                loaded.loaded.append(part.name)
+                continue
+            missing = UnavailablePart(part, f"{part.module} defines none of {', '.join(EXTENSION_FACTORIES)}",
+                                      "no extension factory", "reinstall Physics Core")
+        loaded.unavailable.append(missing)
+        if logger is not None:
+            logger.error("part_unavailable", part=part.name, module=part.module, reason=missing.reason,
+                         fix=missing.fix, asked_for_by=part.because,
+                         detail=f"runs without the {part.name}; Health/DegradedInputs names it")
+    return loaded
