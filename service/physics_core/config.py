@@ -150,6 +150,14 @@ class CapabilityConfig:
 
 
 @dataclass(frozen=True)
+class RecordingConfig:
+    """``[recording]``: how much of the disk ``run --record DIR`` may keep (docs/replay.md)."""
+
+    max_total_mb: float = 8000.0
+    min_free_mb: float = 1000.0
+
+
+@dataclass(frozen=True)
 class ServiceConfig:
     heartbeat_file: str = "/run/physics-core/heartbeat"
     summary_interval_s: float = 60.0
@@ -177,6 +185,7 @@ class PhysicsConfig:
     constraints: ConstraintsConfig = field(default_factory=ConstraintsConfig)
     capability: CapabilityConfig = field(default_factory=CapabilityConfig)
     service: ServiceConfig = field(default_factory=ServiceConfig)
+    recording: RecordingConfig = field(default_factory=RecordingConfig)
     source: str = "<defaults>"
 
     def robot_model(self):
@@ -388,7 +397,7 @@ def _show(value: Any) -> str:
 
 _TOP_LEVEL = {
     "robot", "drivetrain", "core", "network", "inputs", "vision", "launch", "chassis",
-    "mechanism", "identifier", "power", "constraints", "capability", "service",
+    "mechanism", "identifier", "power", "constraints", "capability", "service", "recording",
 }
 
 
@@ -653,6 +662,12 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
         ),
     )
 
+    t = rd.table(doc, "recording", {"max_total_mb", "min_free_mb"})
+    recording = RecordingConfig(
+        max_total_mb=rd.positive(t, "max_total_mb", "recording", RecordingConfig.max_total_mb),
+        min_free_mb=rd.non_negative(t, "min_free_mb", "recording", RecordingConfig.min_free_mb),
+    )
+
     if rd.problems:
         raise ConfigError(rd.problems)
     return PhysicsConfig(
@@ -671,6 +686,7 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
         constraints=constraints,
         capability=capability,
         service=service,
+        recording=recording,
         source=source,
     )
 

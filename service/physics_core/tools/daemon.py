@@ -71,6 +71,8 @@ STALE_REFRESH_S = 0.1
 LOOP_SETTLE_S = 0.005
 #: The heartbeat file is touched this often (s); Docker's HEALTHCHECK reads its age.
 HEARTBEAT_FILE_PERIOD_S = 1.0
+#: The recording's name (FMSInfo) and the directory's size are checked this often (s).
+RECORDING_CHECK_PERIOD_S = 1.0
 #: A repeated problem with the same input is logged at most this often (s), with a count.
 PROBLEM_LOG_PERIOD_S = 5.0
 
@@ -201,6 +203,10 @@ class Service:
         self.outputs: NtOutputs | None = None
         self.recorder = None
         self.recording_path: Path | None = None
+        self._fms = None  # the /FMSInfo reader that names the recording once the match is known
+        self._recording_named_for_match = False
+        self._fms_match_seen = None
+        self._last_recording_check_mono = -math.inf
         self._connection_events: deque = deque()
         self._connection_listener = None
         self.connected = False
@@ -291,6 +297,9 @@ class Service:
             except OSError as error:
                 self._recording_failed(error)
             self.recorder = None
+        if self._fms is not None:
+            self._fms.close()
+            self._fms = None
         log.info("service_stopped", frames=self.frames_published, heartbeat=self.heartbeat)
 
     def run(self, stop_event: threading.Event | StopOnSignal) -> None:
@@ -599,6 +608,10 @@ class Service:
                 self.recorder.flush()
             except OSError as error:
                 self._recording_failed(error)
+            if now_mono - self._last_recording_check_mono >= RECORDING_CHECK_PERIOD_S:
+                self._last_recording_check_mono = now_mono
+                self._name_recording_for_match()
+                self._prune_recordings()
         if now_mono - self._summary_mono >= self.config.service.summary_interval_s:
             self._log_summary(now_mono)
 
@@ -648,14 +661,19 @@ class Service:
     # --- recording ---------------------------------------------------------------------------
 
     def _open_recording(self) -> None:
-        """Start the recording; a directory or file that cannot be made costs the recording only."""
+        """Start the recording, named and kept as DataLogManager does (adapters/recordings/
+        retention.py): the oldest go first to make room; a directory or file that cannot be made
+        costs the recording only."""
+        from physics_core.adapters.nt.fms_info import FmsMatchWatcher
         from physics_core.adapters.recordings.errors import RecordingError
+        from physics_core.adapters.recordings.retention import start_file_name, unused_path
         from physics_core.adapters.recordings.wpilog import WpilogRecorder
 
-        stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
-        path = self.record_dir / f"physics-core-{stamp}.wpilog"
+        path = self.record_dir / start_file_name(datetime.now(timezone.utc))
         try:
             self.record_dir.mkdir(parents=True, exist_ok=True)
+            self._prune_recordings()
+            path = unused_path(self.record_dir, path.name)
             self.recorder = WpilogRecorder(path, extra_header=f"physics-core {self.identity}")
         except (OSError, RecordingError) as error:
             log.error("recording_unavailable", path=str(path),
@@ -663,6 +681,41 @@ class Service:
                       detail="the service runs without recording")
             return
         self.recording_path = path
+        self._fms = FmsMatchWatcher(self.inst)
+
+    def _prune_recordings(self) -> None:
+        """Keep the recording directory within [recording] max_total_mb and min_free_mb."""
+        from physics_core.adapters.recordings.retention import prune
+
+        limits = self.config.recording
+        for gone in prune(self.record_dir, writing=self.recording_path, max_total_bytes=int(limits.max_total_mb * 1e6),
+                          min_free_bytes=int(limits.min_free_mb * 1e6)):
+            log.info("recording_deleted", path=str(gone.path), size_mb=round(gone.size_bytes / 1e6, 1),
+                     reason=gone.reason)
+
+    def _name_recording_for_match(self) -> None:
+        """Rename the recording once FMSInfo has named the same match on two checks in a row."""
+        from physics_core.adapters.recordings.retention import match_file_name, unused_path
+
+        if self._recording_named_for_match or self._fms is None or self.recording_path is None:
+            return
+        match = self._fms.match()
+        confirmed = match is not None and match == self._fms_match_seen
+        self._fms_match_seen = match
+        if not confirmed:
+            return
+        name = match_file_name(datetime.now(timezone.utc), *match)
+        target = unused_path(self.record_dir, name)
+        try:
+            os.rename(self.recording_path, target)  # the open file keeps writing under its new name
+        except OSError as error:
+            log.warning("recording_not_renamed", path=str(self.recording_path), to=str(target),
+                        reason=error.strerror or str(error))
+        else:
+            log.info("recording_renamed", path=str(target), previous=str(self.recording_path))
+            self.recording_path = target
+            self.recorder.path = str(target)
+        self._recording_named_for_match = True
 
     def _recording_failed(self, error: OSError) -> None:
         """A write to the recording failed (disk full, file too large, device gone): stop
