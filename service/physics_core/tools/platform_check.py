@@ -43,9 +43,9 @@ class SystemLibrary:
 
 
 SYSTEM_LIBRARIES: tuple[SystemLibrary, ...] = (
-    SystemLibrary("libatomic.so.1", "libatomic1", "pyntcore on aarch64 (NetworkTables: the daemon, sim, demo)",
+    SystemLibrary("libatomic.so.1", "libatomic1", "pyntcore on aarch64: NetworkTables, so the daemon, sim and demo",
                   ("aarch64", "arm64")),
-    SystemLibrary("libgomp.so.1", "libgomp1", "pinocchio (the mass tree and planning)"),
+    SystemLibrary("libgomp.so.1", "libgomp1", "pinocchio: the mass tree and planning"),
 )
 
 #: The oldest glibc robotpy's aarch64 wheels (pyntcore, wpimath, wpiutil) install on.
