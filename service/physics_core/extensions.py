@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Protocol, Sequence
 
+from physics_core.core.health import DegradedInput
 from physics_core.core.telemetry import TelemetryValue
 from physics_core.core.types import PhysicalRobotState, PhysicsAnalysis, PhysicsSample
 
@@ -49,8 +50,8 @@ class FrameExtension(Protocol):
     - ``prepare(core, inputs)``: called each frame BEFORE ``core.update`` with the latest extension
       inputs (the same mapping ``FrameContext.inputs`` carries), so an extension can set live
       parameters on the core first (the mass tree sets ``core.set_tipping_limit_mps2``).
-    - ``degraded_inputs() -> tuple[str, ...]``: the extension's inputs that are configured but
-      absent or unusable, in the words ``Health/DegradedInputs`` shows ("Elevator position").
+    - ``degraded_inputs() -> tuple[DegradedInput, ...]``: the extension's inputs that are
+      configured but absent or unusable (``DegradedInput("Elevator position", "invalid", why)``).
     """
 
     name: str
@@ -121,6 +122,7 @@ class UnavailablePart:
     fix: str
 
     @property
-    def degraded_entry(self) -> str:
-        """The part as ``Health/DegradedInputs`` names it, e.g. "mass tree (not loaded: libgomp.so.1 missing)"."""
-        return f"{self.part.name} (not loaded: {self.short_reason})"
+    def degraded(self) -> DegradedInput:
+        """The part as health names it: ``Health/DegradedInputs`` shows
+        "mass tree (not loaded: libgomp.so.1 missing)", the log the whole reason and the fix."""
+        return DegradedInput(self.part.name, f"not loaded: {self.short_reason}", f"{self.reason}; fix: {self.fix}")

@@ -1,9 +1,10 @@
 """``physics-core run``: the coprocessor daemon, an NT4 client between robot code and the core.
 
 Per robot loop: drain every input queue, assemble one sample (``adapters/assembly.py``, the
-seam ``replay`` shares), run the frame extensions' ``prepare``, ``PhysicsCore.update`` and
-``observe``, the extensions' ``step``, then publish CONTRACT section 4.1 and 4.2 stamped with
-the sample's robot time, and flush once. With no sample the ``Health/*`` topics and
+seam ``replay`` shares), run the frame step replay also runs (``frame_step.py``: the extensions'
+``prepare``, ``PhysicsCore.update`` and ``observe``, the extensions' ``step``), then publish
+CONTRACT section 4.1 and 4.2 stamped with the sample's robot time, and flush once. This module
+keeps the NT loop, the recording and the systemd upkeep; what a config builds is ``wiring.py``. With no sample the ``Health/*`` topics and
 ``Heartbeat`` are refreshed at 10 Hz saying how stale the estimate is. The robot going away is
 normal: ntcore keeps retrying, the loop keeps running, and a robot clock that goes back resets
 the estimate.
@@ -42,18 +43,17 @@ import structlog
 from physics_core.adapters.assembly import BATCH_MARKER_ENTRY
 from physics_core.adapters.nt.inputs import NtInputs, RawValue, input_specs
 from physics_core.adapters.nt.outputs import NtOutputs
-from physics_core.core.health import PhysicsHealth
-from physics_core.core.telemetry import TelemetryValue, launch_values
+from physics_core.core.health import DegradedInput, PhysicsHealth, merge_degraded
+from physics_core.core.telemetry import TelemetryValue
 from physics_core.errors import ConfigurationError
-from physics_core.extensions import FrameContext
+from physics_core.frame_step import FrameStep
 from physics_core.tools import sd_notify
 from physics_core.tools.stop_signals import StopOnSignal
-from physics_core.tools.wiring import build_assembler, build_core, load_parts  # noqa: F401 (build_* re-exported for tests)
+from physics_core.tools.wiring import build_assembler, build_core, extension_input_topics, load_parts
 
 __all__ = [
     "Service",
     "add_arguments",
-    "build_extensions",
     "run",
     "team_addresses",
     "team_to_address",
@@ -75,7 +75,6 @@ HEARTBEAT_FILE_PERIOD_S = 1.0
 RECORDING_CHECK_PERIOD_S = 1.0
 #: A repeated problem with the same input is logged at most this often (s), with a count.
 PROBLEM_LOG_PERIOD_S = 5.0
-
 
 def team_to_address(team: int) -> str:
     """The roboRIO's address for an FRC team number: 10.TE.AM.2 (team 1234 -> 10.12.34.2)."""
@@ -111,12 +110,6 @@ def config_write_risk(path: str | Path) -> str | None:
         if info.st_mode & stat.S_IWGRP and info.st_gid in groups:
             return f"{what} is writable by the service's group"
     return None
-
-
-def build_extensions(config, logger=None) -> list:
-    """The frame extensions this config asks for (replay, tests); a part that cannot load is
-    logged as an error (``wiring.load_parts``), never a crash."""
-    return load_parts(config, logger or log).extensions
 
 
 class _RateLimited:
@@ -181,22 +174,13 @@ class Service:
         self.strict = strict
         loaded = load_parts(config, log) if extensions is None else None
         self.extensions = list(loaded.extensions if loaded is not None else extensions)
-        #: the parts the config asks for that cannot load, as Health/DegradedInputs names them
-        self.unavailable_parts = tuple(p.degraded_entry for p in loaded.unavailable) if loaded else ()
-        ext_inputs: dict[str, str] = {}
-        self._ext_topics = []
-        for extension in self.extensions:
-            for topic in extension.input_topics():
-                known = ext_inputs.get(topic.key)
-                if known is None:
-                    ext_inputs[topic.key] = topic.nt_type
-                    self._ext_topics.append(topic)
-                elif known != topic.nt_type:
-                    log.warning("extension_input_clash", extension=extension.name, key=topic.key,
-                                reason=f"declared as {topic.nt_type} here and {known} elsewhere")
+        #: the parts the config asks for that cannot load, named in Health/DegradedInputs while it runs
+        self.unavailable_parts = tuple(p.degraded for p in loaded.unavailable) if loaded else ()
+        self._ext_topics = extension_input_topics(self.extensions)
+        ext_inputs = {topic.key: topic.nt_type for topic in self._ext_topics}
         self.core = build_core(config)
         self.assembler = build_assembler(config, ext_inputs)
-        self.flight_time_s = config.launch.flight_time_s
+        self.frame_step = FrameStep(self.core, self.extensions, flight_time_s=config.launch.flight_time_s)
 
         self.inst: ntcore.NetworkTableInstance | None = None
         self.inputs: NtInputs | None = None
@@ -226,10 +210,8 @@ class Service:
         self._last_frame_mono: float | None = None
         self._last_sample_s: float | None = None
         self._degraded: tuple[str, ...] = ()
-        #: the last (core, assembler, extension) degraded lists _merge_degraded saw, and its merge
-        self._merge_key: tuple | None = None
-        self._merge_value: tuple[str, ...] = ()
         self._last_status: str | None = None
+        self._last_kind: str | None = None
         self._latencies_ms: deque[float] = deque(maxlen=3000)
         #: CPU time of the loop thread per frame (ms), for the summary line and bench/nt_latency.py:
         #: the whole step that published it, its wait included (a blocked wait costs no CPU; its
@@ -418,34 +400,19 @@ class Service:
         return max(1, int(round(robot_time_s * 1e6)) - self._offset_us)
 
     def _process(self, frame, arrival_us: int) -> None:
-        core = self.core
         sample = frame.sample
         if frame.clock_reset:
             self.clock_resets += 1
             self.outputs.renew()
             log.warning("robot_clock_reset", t_s=sample.timestamp_s, previous_t_s=self._last_sample_s,
                         reason="the robot clock went back (robot restarted): estimate reset")
-        for extension in self.extensions:
-            prepare = getattr(extension, "prepare", None)
-            if prepare is not None:
-                prepare(core, frame.inputs)
-        state = core.update(sample)
-        for observation in frame.observations:
-            core.observe(observation)
-        analysis = core.analyze()
-        telemetry = core.telemetry()
-        context = FrameContext(sample, state, analysis, frame.inputs, core)
-        extension_degraded: list[str] = list(self.unavailable_parts)
-        for extension in self.extensions:
-            telemetry.extend(extension.step(context))
-            degraded = getattr(extension, "degraded_inputs", None)
-            if degraded is not None:
-                extension_degraded.extend(degraded())
+        result = self.frame_step.run(sample, frame.observations, frame.inputs)
+        telemetry = result.telemetry
+        extension_degraded = [*self.unavailable_parts, *result.extension_degraded]
+        core = self.core
         now_s = self.robot_now_s()
         health = core.health(now_s if now_s is not None else sample.timestamp_s)
         merged = self._merge_degraded(health, frame.degraded, extension_degraded)
-        if core.state().quality is not None and telemetry:
-            telemetry.extend(launch_values(core.predict_launch_state(), self.flight_time_s))
         self._last_sample_s = sample.timestamp_s
         latency_ms = (ntcore._now() - arrival_us) / 1000.0
         self._add_service_values(telemetry, sample.timestamp_s, health, merged, latency_ms)
@@ -454,40 +421,33 @@ class Service:
         self.frames_published += 1
         self._window["frames"] += 1
 
-    def _merge_degraded(self, health: PhysicsHealth, assembler: dict[str, str], extension: list[str]) -> PhysicsHealth:
-        """The core's health with the assembler's and the extensions' degraded inputs added (every
-        other field kept, ``profile_detail`` included); the same ``health`` when that adds nothing."""
-        key = (health.degraded_inputs, tuple(assembler), tuple(extension))
-        if key == self._merge_key:
-            merged = self._merge_value  # the same lists as the last frame: the same answer
-        else:
-            entries = list(health.degraded_inputs)
-            for entry in key[1] + key[2]:
-                if entry not in entries:
-                    entries.append(entry)
-            # "yaw rate (wrong type)" says more than the core's "yaw rate" (never arrived good): one line each
-            qualified = {entry.split(" (")[0] for entry in entries if " (" in entry}
-            merged = tuple(entry for entry in entries if " (" in entry or entry not in qualified)
-            self._merge_key, self._merge_value = key, merged
-        merged_health = health if merged == health.degraded_inputs else replace(health, degraded_inputs=merged)
-        if merged != self._degraded:
-            log.warning("degraded_inputs_changed", degraded=list(merged),
-                        reasons={k: v for k, v in assembler.items()}, previous=list(self._degraded))
-            self._degraded = merged
+    def _merge_degraded(self, health: PhysicsHealth, assembler: Sequence[DegradedInput],
+                        extension: Sequence[DegradedInput]) -> PhysicsHealth:
+        """The core's health with the assembler's and the extensions' degraded inputs merged in
+        (``merge_degraded``; every other field kept, ``profile_detail`` included); a change of the
+        published list is logged with each entry's reason."""
+        merged = merge_degraded(health.degraded, assembler, extension)
+        merged_health = health if merged == health.degraded else replace(health, degraded=merged)
+        texts = merged_health.degraded_inputs
+        if texts != self._degraded:
+            log.warning("degraded_inputs_changed", degraded=list(texts),
+                        reasons={entry.text: entry.reason for entry in merged if entry.reason},
+                        previous=list(self._degraded))
+            self._degraded = texts
         return merged_health
 
-    def _status(self, health: PhysicsHealth, stale_for_s: float | None) -> str:
+    def _status(self, health: PhysicsHealth, stale_for_s: float | None) -> tuple[str, str]:
+        """(kind, Health/Status line) of this health, or of no sample for ``stale_for_s``."""
         if stale_for_s is not None:
             text = f"stale - no drivetrain sample for {stale_for_s:.1f} s"
-            return text if self.connected else text + " (not connected to the robot)"
-        return health.describe()
+            return "stale", text if self.connected else text + " (not connected to the robot)"
+        return health.kind, health.describe()
 
     def _add_service_values(self, out: list, sample_s: float, health: PhysicsHealth, merged: PhysicsHealth,
                             latency_ms: float) -> None:
         """Append SampleTimestamp, Heartbeat and Health/* of this frame to ``out``."""
         self.heartbeat += 1
-        status = self._status(merged, None)
-        self._note_status(status)
+        status = self._note_status(*self._status(merged, None))
         tv = _tuple_new  # TelemetryValue(...) without the NamedTuple's Python-level __new__
         TV = TelemetryValue
         append = out.append
@@ -532,11 +492,11 @@ class Service:
             status = "not running - no drivetrain sample received yet"
             if not self.connected:
                 status += " (not connected to the robot)"
+            self._note_status("not running", status)
         else:
-            status = self._status(health, stale_for)
-        self._note_status(status)
+            status = self._note_status(*self._status(health, stale_for))
         self.heartbeat += 1
-        degraded = list(self._degraded) or [*self.unavailable_parts, *self.assembler.degraded(None)]
+        degraded = list(self._degraded) or [entry.text for entry in (*self.unavailable_parts, *self.assembler.degraded(None))]
         values = [
             TelemetryValue("Heartbeat", "int", self.heartbeat),
             TelemetryValue("Health/Healthy", "boolean", False),
@@ -549,14 +509,14 @@ class Service:
         self.stale_refreshes += 1
         self._window["refreshes"] += 1
 
-    def _note_status(self, status: str) -> None:
-        if status == self._last_status:
-            return  # the same line as the last frame (most frames): nothing changed kind
-        kind = status.split(" - ")[0]
-        if self._last_status is None or kind != self._last_status.split(" - ")[0]:
-            log.info("health_changed", status=status, previous=self._last_status)
-            sd_notify.notify(f"STATUS={status}")
-        self._last_status = status
+    def _note_status(self, kind: str, status: str) -> str:
+        """Keep ``status`` as the last line; a change of kind is logged and told to systemd."""
+        if status != self._last_status:  # most frames repeat the last frame's line
+            if kind != self._last_kind:
+                log.info("health_changed", status=status, previous=self._last_status)
+                sd_notify.notify(f"STATUS={status}")
+            self._last_status, self._last_kind = status, kind
+        return status
 
     # --- connection, problems, housekeeping -------------------------------------------------
 
