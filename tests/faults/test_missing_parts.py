@@ -163,6 +163,8 @@ def _structlog():
     (ImportError(LOADER_ERROR), "libgomp.so.1 missing", "sudo apt install libgomp1"),
     (OSError("libatomic.so.1: cannot open shared object file: No such file or directory"),
      "libatomic.so.1 missing", "sudo apt install libatomic1"),
+    (ImportError("libquadmath.so.0: cannot open shared object file: No such file or directory"),
+     "libquadmath.so.0 missing", "sudo apt install libquadmath0"),
     (ImportError("libfoo.so.3: cannot open shared object file: No such file or directory"),
      "libfoo.so.3 missing", "install the system package that provides libfoo.so.3 (apt-file search libfoo.so.3)"),
     (ModuleNotFoundError("No module named 'pinocchio'", name="pinocchio"), "no module pinocchio",
@@ -170,6 +172,18 @@ def _structlog():
 ])
 def test_an_import_failure_names_its_fix(error, short, fix):
     assert explain_import_failure(error) == (short, fix)
+
+
+def test_each_library_is_looked_for_only_where_its_wheels_link_it(monkeypatch):
+    absent = {"libatomic.so.1", "libquadmath.so.0"}
+
+    def dlopen(soname):
+        if soname in absent:
+            raise OSError(f"{soname}: cannot open shared object file: No such file or directory")
+
+    monkeypatch.setattr(platform_check.ctypes, "CDLL", dlopen)
+    assert [lib.apt_package for lib in platform_check.missing_libraries("aarch64")] == ["libatomic1"]
+    assert [lib.apt_package for lib in platform_check.missing_libraries("x86_64")] == ["libquadmath0"]
 
 
 def test_glibc_floor_is_checked_on_aarch64_only():

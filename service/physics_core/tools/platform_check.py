@@ -1,9 +1,10 @@
 """What this machine lacks for Physics Core: the system libraries the wheels load, and glibc.
 
-The wheels carry their own code but not two runtimes a slim or minimal Linux image leaves out:
+The wheels carry their own code but not the runtimes a slim or minimal Linux image leaves out:
 the atomics runtime (robotpy's aarch64 ``ntcore`` links it; without it nothing that speaks NT
-starts) and the OpenMP runtime (pinocchio's wheels link it; without it the mass tree and
-planning cannot load). The check is the one the dynamic loader makes: ``dlopen`` of the soname.
+starts), the OpenMP runtime (pinocchio's wheels link it) and, on x86_64, the quad-precision
+maths runtime (the Boost pinocchio bundles loads it); without either of the last two the mass
+tree and planning cannot load. The check is the one the dynamic loader makes: ``dlopen`` of the soname.
 It imports nothing but the standard library, so it runs on the machine that cannot start ntcore.
 """
 
@@ -46,6 +47,8 @@ SYSTEM_LIBRARIES: tuple[SystemLibrary, ...] = (
     SystemLibrary("libatomic.so.1", "libatomic1", "pyntcore on aarch64: NetworkTables, so the daemon, sim and demo",
                   ("aarch64", "arm64")),
     SystemLibrary("libgomp.so.1", "libgomp1", "pinocchio: the mass tree and planning"),
+    SystemLibrary("libquadmath.so.0", "libquadmath0", "the Boost pinocchio bundles on x86_64: the mass tree and planning",
+                  ("x86_64", "amd64")),
 )
 
 #: The oldest glibc robotpy's aarch64 wheels (pyntcore, wpimath, wpiutil) install on.
