@@ -21,7 +21,7 @@ VERBS: dict[str, tuple[str, str]] = {
     "replay": ("replay", "run recorded inputs through a fresh core; compare configs or drop a sensor"),
     "mismatch": ("mismatch", "sim versus real: locate the mismatch, name the missing physics, fit it"),
     "identify": ("identify", "offline kS/kV/kA/kG and battery resistance from a recording"),
-    "check-config": ("check_config", "check a config file, print what it describes, load the parts it asks for and check this machine"),
+    "check-config": ("check_config", "check a config file and what it asks of this machine; print what it describes"),
 }
 
 EXIT_OK = 0

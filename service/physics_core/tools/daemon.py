@@ -496,7 +496,8 @@ class Service:
         else:
             status = self._note_status(*self._status(health, stale_for))
         self.heartbeat += 1
-        degraded = list(self._degraded) or [entry.text for entry in (*self.unavailable_parts, *self.assembler.degraded(None))]
+        waiting = (*self.unavailable_parts, *self.assembler.degraded(None))
+        degraded = list(self._degraded) or [entry.text for entry in waiting]
         values = [
             TelemetryValue("Heartbeat", "int", self.heartbeat),
             TelemetryValue("Health/Healthy", "boolean", False),

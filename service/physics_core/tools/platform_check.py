@@ -47,8 +47,8 @@ SYSTEM_LIBRARIES: tuple[SystemLibrary, ...] = (
     SystemLibrary("libatomic.so.1", "libatomic1", "pyntcore on aarch64: NetworkTables, so the daemon, sim and demo",
                   ("aarch64", "arm64")),
     SystemLibrary("libgomp.so.1", "libgomp1", "pinocchio: the mass tree and planning"),
-    SystemLibrary("libquadmath.so.0", "libquadmath0", "the Boost pinocchio bundles on x86_64: the mass tree and planning",
-                  ("x86_64", "amd64")),
+    SystemLibrary("libquadmath.so.0", "libquadmath0",
+                  "the Boost pinocchio bundles on x86_64: the mass tree and planning", ("x86_64", "amd64")),
 )
 
 #: The oldest glibc robotpy's aarch64 wheels (pyntcore, wpimath, wpiutil) install on.
