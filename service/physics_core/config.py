@@ -243,12 +243,17 @@ class PhysicsConfig:
     def _describe_module_state_topics(self) -> list[str]:
         """The per-module topics the daemon subscribes to in place of the array topic (which it
         then never reads, so it is not shown), one line per module in kinematics order."""
-        from physics_core.adapters.module_states import module_names
-
         names = module_names(len(self.module_state_topics))
         return ["    module_states: one topic per module (kinematics order)"] + [
             f"      {name}: {topic}" for name, topic in zip(names, self.module_state_topics)
         ]
+
+
+def module_names(count: int) -> list[str]:
+    """The name a person reads for each module, kinematics order."""
+    if count == 4:
+        return ["front-left module", "front-right module", "back-left module", "back-right module"]
+    return [f"module {i}" for i in range(count)]
 
 
 # --- Loading -------------------------------------------------------------------------------

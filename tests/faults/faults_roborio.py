@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import ntcore
 
-from physics_core.client import PhysicsClient
+from physics_core.adapters.client import PhysicsClient
 from physics_core.config import parse_config
 from physics_core.core.types import PhysicsSample, Pose2, Vector2
 from physics_core.tools.sim_robot_publisher import DemoScenario, RobotPublisher, battery_model

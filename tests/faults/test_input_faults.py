@@ -14,7 +14,7 @@ import ntcore
 import pytest
 
 from faults_helpers import HandRobot, Outputs, free_port, start_server, stop_server, wait_for
-from physics_core.client import PhysicsClient
+from physics_core.adapters.client import PhysicsClient
 from physics_core.config import parse_config
 from physics_core.tools.daemon import Service
 

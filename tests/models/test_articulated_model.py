@@ -110,16 +110,18 @@ def test_a_forward_offset_link_rotates_with_the_chassis():
     assert (x, y, z) == pytest.approx((1.0, 1.5, 0.4), abs=1e-12)
 
 
-def test_field_pose_of_returns_a_wpimath_pose3d_at_the_edge():
+def test_a_link_field_pose_is_a_wpimath_pose3d_at_the_edge():
     from wpimath.geometry import Pose2d, Rotation2d
+
+    from physics_core.adapters.wpimath_convert import link_field_pose3d
 
     arm = MechanismModel.rotational("Arm", 5.0, Live(math.radians(-30)), mount_m=(0.2, 0.0, 0.5))
     tree = ArticulatedRobotModel(chassis(), [arm])
-    pose = tree.field_pose_of("Arm", Pose2d(1.0, 2.0, Rotation2d.fromDegrees(90)))
+    pose = link_field_pose3d(tree, "Arm", Pose2d(1.0, 2.0, Rotation2d.fromDegrees(90)))
     assert (pose.X(), pose.Y(), pose.Z()) == pytest.approx((1.0, 2.2, 0.5), abs=1e-12)
     # Pitch up 30 degrees about the robot's +Y, which faces field -X at heading 90 degrees.
     assert math.degrees(pose.rotation().Z()) == pytest.approx(90.0, abs=1e-9)
-    assert tree.field_pose_of("NoSuchLink", Pose2d()) is None
+    assert link_field_pose3d(tree, "NoSuchLink", Pose2d()) is None
 
 
 def test_a_fixed_link_contributes_mass_without_moving():

@@ -2,7 +2,7 @@
 
 The robot program (``robot_program/robot.py``) drives with WPILib's own swerve kinematics and
 odometry, publishes the inputs as the README says, and reads the service's outputs back through
-``physics_core.client``. Needs the test extra's ``wpilib`` and ``pyfrc`` (skipped, with the reason,
+``physics_core.adapters.client``. Needs the test extra's ``wpilib`` and ``pyfrc`` (skipped, with the reason,
 when they are not installed).
 """
 

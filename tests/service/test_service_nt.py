@@ -12,7 +12,7 @@ from wpiutil.log import DataLogReader
 from physics_core.adapters.recordings.wpilog_writer import BATCH_MARKER_ENTRY
 from physics_core.adapters.wire import decode_wire
 from physics_core.adapters.nt.inputs import input_specs
-from physics_core.client import PhysicsClient
+from physics_core.adapters.client import PhysicsClient
 from physics_core.config import parse_config
 from physics_core.core.types import PoseObservation
 from physics_core.tools.daemon import Service, build_assembler, build_core

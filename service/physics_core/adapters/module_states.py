@@ -11,6 +11,7 @@ from typing import Any, Sequence
 
 from physics_core.adapters import structs
 from physics_core.adapters.events import InputEvent, Invalid, show
+from physics_core.config import module_names
 from physics_core.core.types import ModuleState
 
 __all__ = ["MODULE_MISSING_GRACE_S", "MODULE_MISSING_REPEAT_S", "MODULE_STATE_TYPE", "ModuleStateCombiner",
@@ -23,13 +24,6 @@ MODULE_MISSING_GRACE_S = 0.1
 #: While a module stays silent, the "missing" value repeats this often (robot time), so the name
 #: comes back after the assembler forgets everything at a robot clock reset.
 MODULE_MISSING_REPEAT_S = 0.5
-
-
-def module_names(count: int) -> list[str]:
-    """The name a person reads for each module, kinematics order."""
-    if count == 4:
-        return ["front-left module", "front-right module", "back-left module", "back-right module"]
-    return [f"module {i}" for i in range(count)]
 
 
 class ModuleStateCombiner:

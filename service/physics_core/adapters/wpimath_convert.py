@@ -7,9 +7,9 @@ two meet, so the core never imports wpimath.
 
 from __future__ import annotations
 
-from typing import Iterable
+from typing import Any, Iterable
 
-from wpimath.geometry import Pose2d, Rotation2d, Translation2d
+from wpimath.geometry import Pose2d, Pose3d, Quaternion, Rotation2d, Rotation3d, Translation2d, Translation3d
 from wpimath.kinematics import ChassisSpeeds as WpiChassisSpeeds
 from wpimath.kinematics import SwerveModuleState
 
@@ -100,3 +100,13 @@ def state_field_velocity(state: PhysicalRobotState | LaunchState) -> Translation
 def state_field_speeds(state: PhysicalRobotState) -> WpiChassisSpeeds:
     """Field-relative ChassisSpeeds; omega is the gyro yaw rate."""
     return speeds_to_wpimath(state.field_velocity)
+
+
+def link_field_pose3d(tree: Any, name: str, robot_pose: Pose2d) -> Pose3d | None:
+    """A mass-tree link's field pose as a wpimath ``Pose3d`` from the chassis's ``Pose2d``
+    (``ArticulatedRobotModel.field_pose_tuple_of`` at the edge); None if the link is unknown."""
+    pose = tree.field_pose_tuple_of(name, (robot_pose.X(), robot_pose.Y(), robot_pose.rotation().radians()))
+    if pose is None:
+        return None
+    x, y, z, qw, qx, qy, qz = pose
+    return Pose3d(Translation3d(x, y, z), Rotation3d(Quaternion(qw, qx, qy, qz)))

@@ -451,19 +451,6 @@ class ArticulatedRobotModel:
             return None
         return compose_field_pose(robot_pose, local)
 
-    def field_pose_of(self, name: str, robot_pose: Any) -> Any:
-        """A link's field pose as a wpimath ``Pose3d`` from the chassis's ``Pose2d``; None if
-        the link is unknown. For robot code and tools; the loop uses ``field_pose_tuple_of``."""
-        from wpimath.geometry import Pose3d, Quaternion, Rotation3d, Translation3d
-
-        pose = self.field_pose_tuple_of(
-            name, (robot_pose.X(), robot_pose.Y(), robot_pose.rotation().radians())
-        )
-        if pose is None:
-            return None
-        x, y, z, qw, qx, qy, qz = pose
-        return Pose3d(Translation3d(x, y, z), Rotation3d(Quaternion(qw, qx, qy, qz)))
-
     def describe(self) -> str:
         x, y, z = self._com
         return (

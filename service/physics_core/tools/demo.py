@@ -3,9 +3,9 @@
 An NT4 server on a free loopback port stands in for the roboRIO; a simulated Catalyst robot
 (``SimulatedRobot`` with realistic sensors) publishes every input on it the way the README tells
 robot code to; the service runs against it as on a coprocessor; and a robot-side reader
-(``physics_core.client``) watches what comes back. It prints, in a few lines, what the service
-saw and when: the wheel it named, the hit, the confidence falling while the camera is dark and
-recovering when it returns.
+(``physics_core.adapters.client``) watches what comes back. It prints, in a few lines, what the
+service saw and when: the wheel it named, the hit, the confidence falling while the camera is
+dark and recovering when it returns.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import time
 
 import ntcore
 
-from physics_core.client import PhysicsClient
+from physics_core.adapters.client import PhysicsClient
 from physics_core.config import parse_config
 
 DEFAULT_SECONDS = 14.0

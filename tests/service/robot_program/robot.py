@@ -1,7 +1,7 @@
 """A WPILib robot program for the end-to-end test: it drives a swerve base with WPILib's own
 kinematics and odometry, publishes the Physics Core inputs the way the README says (keepDuplicates,
 one capture time, flush at the end of robotPeriodic), and reads the service back through
-``physics_core.client``, writing what it saw to ``$PHYSICS_CORE_E2E_RESULT`` as JSON lines.
+``physics_core.adapters.client``, writing what it saw to ``$PHYSICS_CORE_E2E_RESULT`` as JSON lines.
 """
 
 import json
@@ -13,7 +13,7 @@ import wpilib
 from wpimath.geometry import Pose2d, Rotation2d, Translation2d
 from wpimath.kinematics import ChassisSpeeds, SwerveDrive4Kinematics, SwerveDrive4Odometry, SwerveModulePosition
 
-from physics_core.client import PhysicsClient
+from physics_core.adapters.client import PhysicsClient
 
 HALF = 0.37
 

@@ -2,7 +2,7 @@
 
 ::
 
-    from physics_core.client import PhysicsClient
+    from physics_core.adapters.client import PhysicsClient
 
     class Robot(wpilib.TimedRobot):
         def robotInit(self):
