@@ -40,7 +40,7 @@ from typing import Any, Iterator, Sequence
 import ntcore
 import structlog
 
-from physics_core.adapters.assembly import BATCH_MARKER_ENTRY
+from physics_core.adapters.recordings.wpilog_writer import BATCH_MARKER_ENTRY
 from physics_core.adapters.nt.inputs import NtInputs, RawValue, input_specs
 from physics_core.adapters.nt.outputs import NtOutputs
 from physics_core.core.health import DegradedInput, PhysicsHealth, merge_degraded
@@ -58,8 +58,6 @@ __all__ = [
     "team_addresses",
     "team_to_address",
 ]
-
-_tuple_new = tuple.__new__
 
 # Lazy, with its context: bound at import it would freeze structlog's defaults (console
 # lines, no level filter) before logging_setup.configure() runs.
@@ -448,17 +446,16 @@ class Service:
         """Append SampleTimestamp, Heartbeat and Health/* of this frame to ``out``."""
         self.heartbeat += 1
         status = self._note_status(*self._status(merged, None))
-        tv = _tuple_new  # TelemetryValue(...) without the NamedTuple's Python-level __new__
-        TV = TelemetryValue
-        append = out.append
-        append(tv(TV, ("SampleTimestamp", "double", sample_s, "s")))
-        append(tv(TV, ("Heartbeat", "int", self.heartbeat, None)))
-        append(tv(TV, ("Health/Healthy", "boolean", merged.is_healthy, None)))
-        append(tv(TV, ("Health/Status", "string", status, None)))
-        append(tv(TV, ("Health/DegradedInputs", "string[]", merged.degraded_inputs, None)))
-        append(tv(TV, ("Health/Profile", "string", health.profile, None)))
-        append(tv(TV, ("Health/LatencyMs", "double", latency_ms, "ms")))
-        append(tv(TV, ("Health/RejectedInputs", "int", self.problem_count, None)))
+        out += [
+            TelemetryValue("SampleTimestamp", "double", sample_s, "s"),
+            TelemetryValue("Heartbeat", "int", self.heartbeat),
+            TelemetryValue("Health/Healthy", "boolean", merged.is_healthy),
+            TelemetryValue("Health/Status", "string", status),
+            TelemetryValue("Health/DegradedInputs", "string[]", merged.degraded_inputs),
+            TelemetryValue("Health/Profile", "string", health.profile),
+            TelemetryValue("Health/LatencyMs", "double", latency_ms, "ms"),
+            TelemetryValue("Health/RejectedInputs", "int", self.problem_count),
+        ]
 
     def _publish(self, values: list[TelemetryValue], sample_s: float | None) -> None:
         stamp = self._local_us(sample_s) if sample_s is not None else 0
@@ -628,7 +625,7 @@ class Service:
         from physics_core.adapters.nt.fms_info import FmsMatchWatcher
         from physics_core.adapters.recordings.errors import RecordingError
         from physics_core.adapters.recordings.retention import start_file_name, unused_path
-        from physics_core.adapters.recordings.wpilog import WpilogRecorder
+        from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
         path = self.record_dir / start_file_name(datetime.now(timezone.utc))
         try:
