@@ -56,15 +56,6 @@ MAX_ABS_ANGLE_RAD = 1e6
 MAX_ABS_SPEED_MPS = 1e3
 MAX_ABS_TURN_RATE_RAD_PER_S = 1e3
 MAX_ABS_ACCELERATION_MPS2 = 1e4
-# Their negatives, named once: "-NAME" in a check negates (and allocates a float) on every call,
-# and a sample runs about 18 of these checks.
-_MIN_TIMESTAMP_S = -MAX_ABS_TIMESTAMP_S
-_MIN_POSITION_M = -MAX_ABS_POSITION_M
-_MIN_ANGLE_RAD = -MAX_ABS_ANGLE_RAD
-_MIN_SPEED_MPS = -MAX_ABS_SPEED_MPS
-_MIN_TURN_RATE_RAD_PER_S = -MAX_ABS_TURN_RATE_RAD_PER_S
-_MIN_ACCELERATION_MPS2 = -MAX_ABS_ACCELERATION_MPS2
-
 _INF = math.inf
 
 
@@ -112,9 +103,9 @@ def _check_pose(pose: object) -> Pose2 | None:
     try:
         x, y, heading = pose  # type: ignore[misc]
         if (
-            _MIN_POSITION_M <= x <= MAX_ABS_POSITION_M
-            and _MIN_POSITION_M <= y <= MAX_ABS_POSITION_M
-            and _MIN_ANGLE_RAD <= heading <= MAX_ABS_ANGLE_RAD
+            -MAX_ABS_POSITION_M <= x <= MAX_ABS_POSITION_M
+            and -MAX_ABS_POSITION_M <= y <= MAX_ABS_POSITION_M
+            and -MAX_ABS_ANGLE_RAD <= heading <= MAX_ABS_ANGLE_RAD
         ):
             if type(pose) is Pose2:
                 return pose
@@ -129,9 +120,9 @@ def _check_speeds(speeds: object) -> ChassisSpeeds | None:
     try:
         vx, vy, omega = speeds  # type: ignore[misc]
         if (
-            _MIN_SPEED_MPS <= vx <= MAX_ABS_SPEED_MPS
-            and _MIN_SPEED_MPS <= vy <= MAX_ABS_SPEED_MPS
-            and _MIN_TURN_RATE_RAD_PER_S <= omega <= MAX_ABS_TURN_RATE_RAD_PER_S
+            -MAX_ABS_SPEED_MPS <= vx <= MAX_ABS_SPEED_MPS
+            and -MAX_ABS_SPEED_MPS <= vy <= MAX_ABS_SPEED_MPS
+            and -MAX_ABS_TURN_RATE_RAD_PER_S <= omega <= MAX_ABS_TURN_RATE_RAD_PER_S
         ):
             if type(speeds) is ChassisSpeeds:
                 return speeds
@@ -145,8 +136,8 @@ def _check_acceleration(accel: object) -> Vector2 | None:
     try:
         ax, ay = accel  # type: ignore[misc]
         if (
-            _MIN_ACCELERATION_MPS2 <= ax <= MAX_ABS_ACCELERATION_MPS2
-            and _MIN_ACCELERATION_MPS2 <= ay <= MAX_ABS_ACCELERATION_MPS2
+            -MAX_ABS_ACCELERATION_MPS2 <= ax <= MAX_ABS_ACCELERATION_MPS2
+            and -MAX_ABS_ACCELERATION_MPS2 <= ay <= MAX_ABS_ACCELERATION_MPS2
         ):
             if type(accel) is Vector2:
                 return accel
@@ -163,8 +154,8 @@ def _check_modules(modules: object, expected_count: int) -> Sequence[ModuleState
         count = 0
         for speed, angle in modules:  # type: ignore[union-attr, misc]
             if not (
-                _MIN_SPEED_MPS <= speed <= MAX_ABS_SPEED_MPS
-                and _MIN_ANGLE_RAD <= angle <= MAX_ABS_ANGLE_RAD
+                -MAX_ABS_SPEED_MPS <= speed <= MAX_ABS_SPEED_MPS
+                and -MAX_ABS_ANGLE_RAD <= angle <= MAX_ABS_ANGLE_RAD
             ):
                 return "invalid"
             count += 1
@@ -296,18 +287,69 @@ class PhysicsCore:
 
     def update(self, sample: PhysicsSample) -> PhysicalRobotState:
         """Run one loop; a bad sample is dropped (and named in health), never raised."""
-        watch = self._watch
+        checked = self._check_sample(sample)
+        if checked is None:
+            return self._estimator.state
+        t, pose, speeds, raw_modules, raw_accel, raw_yaw, last_t = checked
+        problems = self._watch.problems  # (read live below: the checks may add and clear entries)
+        if problems:
+            self._watch.sample_accepted()
+
+        heading = pose[2]
+        cos_h = math.cos(heading)
+        sin_h = math.sin(heading)
+        rvx, rvy, romega = speeds
+        kin_x = rvx * cos_h - rvy * sin_h  # the wheels' velocity, field frame
+        kin_y = rvx * sin_h + rvy * cos_h
+        wheel_dvx = kin_x - self._last_kin_x
+        wheel_dvy = kin_y - self._last_kin_y
+        self._last_kin_x = kin_x
+        self._last_kin_y = kin_y
+
+        modules = self._check_module_states(raw_modules, t, problems)
+        accel = self._check_accelerometer(raw_accel, t, last_t, wheel_dvx, wheel_dvy, problems)
+        yaw = self._check_yaw_rate(raw_yaw, t, romega, problems)
+
+        # Slip stage: scored against the raw sample speeds, as the reference does.
+        slip = self._slip
+        slip_factor = slip.update(modules, speeds) if slip is not None and modules is not None else 0.0
+        distrust = self._wheel_distrust(slip_factor)
+
+        # The IMU acceleration in the field frame, rotated once for the estimator and the diagnostics.
+        if accel is not None:
+            rax, ray = accel
+            mx = rax * cos_h - ray * sin_h
+            my = rax * sin_h + ray * cos_h
+        else:
+            mx = my = 0.0
+        if self._advanced:
+            state = self._estimator.update(t, pose, speeds, accel, yaw, distrust)
+        else:
+            state = self._estimator.update_field(  # type: ignore[union-attr]
+                t, pose, kin_x, kin_y, mx, my, accel is not None, yaw, distrust
+            )
+
+        event = None
+        if self._disturbance is not None and accel is not None:
+            event = self._update_diagnostics(t, kin_x, kin_y, mx, my, state)
+        self._analysis = self._analysis_of(state, slip_factor, event)
+        self._slip_factor = slip_factor
+        self._last_sample_t = t
+        return state
+
+    def _check_sample(self, sample: PhysicsSample) -> tuple | None:
+        """(time, pose, speeds, the three optional inputs unchecked, the last sample's time) of a
+        usable sample; None for one dropped (a bad time, pose or speeds, named in health) or
+        repeated. A robot clock that went back restarts the pipeline here."""
         try:
             t = sample.timestamp_s
             raw_pose = sample.pose
             raw_speeds = sample.robot_speeds
-            raw_modules = sample.module_states
-            raw_accel = sample.robot_acceleration_mps2
-            raw_yaw = sample.yaw_rate_rad_per_s
+            optional = (sample.module_states, sample.robot_acceleration_mps2, sample.yaw_rate_rad_per_s)
         except AttributeError:
             return self._drop(_health.TIMESTAMP)
         try:
-            if not (_MIN_TIMESTAMP_S <= t <= MAX_ABS_TIMESTAMP_S):  # False for NaN
+            if not (-MAX_ABS_TIMESTAMP_S <= t <= MAX_ABS_TIMESTAMP_S):  # False for NaN
                 return self._drop(_health.TIMESTAMP)
         except (TypeError, ValueError):
             return self._drop(_health.TIMESTAMP)
@@ -326,156 +368,143 @@ class PhysicsCore:
             elif gap < MIN_SAMPLE_SPACING_S:
                 # The same loop delivered twice: not a restart, just dropped and counted.
                 self.dropped_sample_count += 1
-                return self._estimator.state
-        problems = watch.problems
+                return None
+        return (t, pose, speeds, *optional, last_t)
+
+    def _check_module_states(self, raw: object, t: float, problems: dict) -> Sequence[ModuleState] | None:
+        """This loop's module states, or None (absent, empty or unusable: named in health)."""
+        if raw is None:
+            return None
+        watch = self._watch
+        modules = _check_modules(raw, self._module_count)
+        if modules is None:
+            return None  # an empty array: no module states this loop
+        if type(modules) is str:
+            watch.rejected(_health.MODULE_STATES, modules)
+            return None
+        watch.last_seen_s[_health.MODULE_STATES] = t
         if problems:
-            watch.sample_accepted()
+            watch.arrived(_health.MODULE_STATES, t)
+        return modules
 
-        heading = pose[2]
-        cos_h = math.cos(heading)
-        sin_h = math.sin(heading)
-        rvx, rvy, romega = speeds
-        kin_x = rvx * cos_h - rvy * sin_h
-        kin_y = rvx * sin_h + rvy * cos_h
-        last_kin_x = self._last_kin_x
-        last_kin_y = self._last_kin_y
-        self._last_kin_x = kin_x
-        self._last_kin_y = kin_y
+    def _check_accelerometer(self, raw: object, t: float, last_t: float | None, wheel_dvx: float,
+                             wheel_dvy: float, problems: dict) -> Vector2 | None:
+        """This loop's IMU acceleration (robot frame), or None (absent, invalid or frozen: named
+        in health). ``wheel_dv*`` is the wheels' velocity change since ``last_t``, field frame."""
+        if raw is None:
+            return None
+        watch = self._watch
+        accel = _check_acceleration(raw)
+        if accel is None:
+            watch.rejected(_health.ACCELEROMETER, "invalid")
+            return None
+        watch.last_seen_s[_health.ACCELEROMETER] = t
+        if problems:
+            watch.arrived(_health.ACCELEROMETER, t)
+        exactly_zero = accel[0] == 0.0 and accel[1] == 0.0
+        if exactly_zero or problems:
+            # The wheels' raw acceleration, for the frozen-input check only (the diagnostics
+            # smooth their own).
+            wheel_accel_mps2 = 0.0
+            if last_t is not None:
+                dt = t - last_t
+                if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
+                    wheel_accel_mps2 = math.hypot(wheel_dvx, wheel_dvy) / dt
+            if watch.check_accelerometer_frozen(exactly_zero, wheel_accel_mps2):
+                return None  # a frozen accelerometer would hold the estimate still
+        return accel
 
-        seen = watch.last_seen_s
-        modules = None
-        if raw_modules is not None:
-            modules = _check_modules(raw_modules, self._module_count)
-            if modules is None:
-                pass  # an empty array: no module states this loop
-            elif type(modules) is str:
-                watch.rejected(_health.MODULE_STATES, modules)
-                modules = None
-            else:
-                seen[_health.MODULE_STATES] = t
-                if problems:
-                    watch.arrived(_health.MODULE_STATES, t)
-        accel = None
-        if raw_accel is not None:
-            accel = _check_acceleration(raw_accel)
-            if accel is None:
-                watch.rejected(_health.ACCELEROMETER, "invalid")
-            else:
-                seen[_health.ACCELEROMETER] = t
-                if problems:
-                    watch.arrived(_health.ACCELEROMETER, t)
-                exactly_zero = accel[0] == 0.0 and accel[1] == 0.0
-                if exactly_zero or problems:
-                    # The wheels' raw acceleration, for the frozen-input check only (the
-                    # diagnostics smooth their own); worked out only when the check runs.
-                    wheel_accel_mps2 = 0.0
-                    if last_t is not None:
-                        dt = t - last_t
-                        if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
-                            wheel_accel_mps2 = math.hypot(kin_x - last_kin_x, kin_y - last_kin_y) / dt
-                    if watch.check_accelerometer_frozen(exactly_zero, wheel_accel_mps2):
-                        accel = None  # a frozen accelerometer would hold the estimate still
-        yaw = 0.0
-        if raw_yaw is not None:
-            try:
-                valid = _MIN_TURN_RATE_RAD_PER_S <= raw_yaw <= MAX_ABS_TURN_RATE_RAD_PER_S
-            except (TypeError, ValueError):
-                valid = False
-            if not valid:
-                watch.rejected(_health.YAW_RATE, "invalid")
-            else:
-                yaw = float(raw_yaw)
-                seen[_health.YAW_RATE] = t
-                if problems:
-                    watch.arrived(_health.YAW_RATE, t)
-                exactly_zero = yaw == 0.0
-                if (exactly_zero or problems) and watch.check_yaw_rate_frozen(exactly_zero, romega):
-                    yaw = romega  # the wheels' turn rate is a better guess than a stuck gyro
+    def _check_yaw_rate(self, raw: object, t: float, wheel_turn_rate_rad_per_s: float, problems: dict) -> float:
+        """This loop's yaw rate (rad/s): the gyro's, the wheels' turn rate while the gyro is
+        frozen, 0 when absent or invalid (named in health)."""
+        if raw is None:
+            return 0.0
+        watch = self._watch
+        try:
+            valid = -MAX_ABS_TURN_RATE_RAD_PER_S <= raw <= MAX_ABS_TURN_RATE_RAD_PER_S  # type: ignore[operator]
+        except (TypeError, ValueError):
+            valid = False
+        if not valid:
+            watch.rejected(_health.YAW_RATE, "invalid")
+            return 0.0
+        yaw = float(raw)  # type: ignore[arg-type]
+        watch.last_seen_s[_health.YAW_RATE] = t
+        if problems:
+            watch.arrived(_health.YAW_RATE, t)
+        exactly_zero = yaw == 0.0
+        if (exactly_zero or problems) and watch.check_yaw_rate_frozen(exactly_zero, wheel_turn_rate_rad_per_s):
+            return wheel_turn_rate_rad_per_s  # the wheels' turn rate is a better guess than a stuck gyro
+        return yaw
 
-        # Slip stage: scored against the raw sample speeds, as the reference does.
-        slip = self._slip
-        if slip is not None and modules is not None:
-            slip_factor = slip.update(modules, speeds)
-        else:
-            slip_factor = 0.0
+    def _wheel_distrust(self, slip_factor: float) -> float:
+        """How far (0-1) the estimator should distrust the wheels: the slip score or the
+        disturbance split's slip evidence, whichever is larger, re-trusted only as they rejoin."""
         disturbance = self._disturbance
         if disturbance is None:
-            distrust = slip_factor
-        else:
-            evidence = disturbance.slip_evidence * self._evidence_to_distrust
-            if evidence > 1.0:
-                evidence = 1.0
-            distrust = slip_factor if slip_factor >= evidence else evidence
-            held = self._held_distrust
-            if distrust < held and not self._advanced:
-                # Re-trust slipping wheels only as they rejoin the IMU (core/slip.py); ADVANCED
-                # judges the velocity mismatch itself and holds its BALANCED twin's distrust.
-                distrust = hold_distrust(distrust, held, self._estimator.sensor_disagreement_mps)
-            self._held_distrust = distrust
+            return slip_factor
+        evidence = disturbance.slip_evidence * self._evidence_to_distrust
+        if evidence > 1.0:
+            evidence = 1.0
+        distrust = slip_factor if slip_factor >= evidence else evidence
+        held = self._held_distrust
+        if distrust < held and not self._advanced:
+            # Re-trust slipping wheels only as they rejoin the IMU (core/slip.py); ADVANCED
+            # judges the velocity mismatch itself and holds its BALANCED twin's distrust.
+            distrust = hold_distrust(distrust, held, self._estimator.sensor_disagreement_mps)
+        self._held_distrust = distrust
+        return distrust
 
-        # The IMU acceleration in the field frame, rotated once for the estimator and the diagnostics.
-        if accel is not None:
-            rax, ray = accel
-            mx = rax * cos_h - ray * sin_h
-            my = rax * sin_h + ray * cos_h
-        else:
-            mx = my = 0.0
-        if self._advanced:
-            state = self._estimator.update(t, pose, speeds, accel, yaw, distrust)
-        else:
-            state = self._estimator.update_field(  # type: ignore[union-attr]
-                t, pose, kin_x, kin_y, mx, my, accel is not None, yaw, distrust
+    def _update_diagnostics(self, t: float, kin_x: float, kin_y: float, mx: float, my: float,
+                            state: PhysicalRobotState) -> object:
+        """Feed the disturbance split the wheels' and the IMU's field accelerations; the
+        collision detector's new event, if any."""
+        disturbance = self._disturbance
+        last_diag = self._last_diagnostics_t
+        has_history = False
+        if last_diag is not None:
+            dt = t - last_diag
+            if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
+                raw_ax = (kin_x - self._prev_kin_x) / dt
+                raw_ay = (kin_y - self._prev_kin_y) / dt
+                if self._advanced:
+                    # ADVANCED knows when slipping wheels are re-gaining grip (core/advanced.py).
+                    raw_ax, raw_ay = self._estimator.diagnostic_wheel_acceleration(raw_ax, raw_ay)  # type: ignore[union-attr]
+                wheel_ax = self._wheel_ax.update(raw_ax)
+                wheel_ay = self._wheel_ay.update(raw_ay)
+                has_history = True
+        if not has_history:
+            self._wheel_ax.reset()
+            self._wheel_ay.reset()
+        self._prev_kin_x = kin_x
+        self._prev_kin_y = kin_y
+        self._last_diagnostics_t = t
+        if has_history:
+            # Wheels running ahead of the fused velocity that now fall back toward it faster
+            # than the IMU says the chassis moves that way are re-gaining grip: their drop in
+            # speed is the tread catching the carpet, not the chassis braking, so the IMU's
+            # acceleration against it is no evidence of a hit. The reference counted it as
+            # impact evidence and reported a collision at the end of every hard launch.
+            gap_x = kin_x - state.field_velocity[0]
+            gap_y = kin_y - state.field_velocity[1]
+            resync = (
+                gap_x * gap_x + gap_y * gap_y > RESYNC_GAP_MPS * RESYNC_GAP_MPS
+                and wheel_ax * gap_x + wheel_ay * gap_y < mx * gap_x + my * gap_y
             )
+            disturbance.update_xy(wheel_ax, wheel_ay, mx, my, not resync)  # type: ignore[union-attr]
+        else:
+            # No wheel history (first IMU sample, or after a gap): nothing to compare the
+            # IMU against, so it is taken to agree with the wheels for this one loop. The
+            # reference compared it with zero, which reported a launch from rest as a hit.
+            disturbance.update_xy(mx, my, mx, my)  # type: ignore[union-attr]
+        return self._collisions.update(t)  # type: ignore[union-attr]
 
-        event = None
-        if disturbance is not None and accel is not None:
-            last_diag = self._last_diagnostics_t
-            has_history = False
-            if last_diag is not None:
-                dt = t - last_diag
-                if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
-                    raw_ax = (kin_x - self._prev_kin_x) / dt
-                    raw_ay = (kin_y - self._prev_kin_y) / dt
-                    if self._advanced:
-                        # ADVANCED knows when slipping wheels are re-gaining grip (core/advanced.py).
-                        raw_ax, raw_ay = self._estimator.diagnostic_wheel_acceleration(raw_ax, raw_ay)
-                    wheel_ax = self._wheel_ax.update(raw_ax)
-                    wheel_ay = self._wheel_ay.update(raw_ay)
-                    has_history = True
-            if not has_history:
-                self._wheel_ax.reset()
-                self._wheel_ay.reset()
-            self._prev_kin_x = kin_x
-            self._prev_kin_y = kin_y
-            self._last_diagnostics_t = t
-            if has_history:
-                # Wheels running ahead of the fused velocity that now fall back toward it faster
-                # than the IMU says the chassis moves that way are re-gaining grip: their drop in
-                # speed is the tread catching the carpet, not the chassis braking, so the IMU's
-                # acceleration against it is no evidence of a hit. The reference counted it as
-                # impact evidence and reported a collision at the end of every hard launch.
-                gap_x = kin_x - state.field_velocity[0]
-                gap_y = kin_y - state.field_velocity[1]
-                resync = (
-                    gap_x * gap_x + gap_y * gap_y > RESYNC_GAP_MPS * RESYNC_GAP_MPS
-                    and wheel_ax * gap_x + wheel_ay * gap_y < mx * gap_x + my * gap_y
-                )
-                disturbance.update_xy(wheel_ax, wheel_ay, mx, my, not resync)
-            else:
-                # No wheel history (first IMU sample, or after a gap): nothing to compare the
-                # IMU against, so it is taken to agree with the wheels for this one loop. The
-                # reference compared it with zero, which reported a launch from rest as a hit.
-                disturbance.update_xy(mx, my, mx, my)
-            event = self._collisions.update(t)  # type: ignore[union-attr]
-
+    def _analysis_of(self, state: PhysicalRobotState, slip_factor: float, event: object) -> PhysicsAnalysis:
+        """This loop's analysis: slip, the use of the traction and tipping limits, the push, the hit."""
         accel_vec = state.field_acceleration_mps2
         accel_norm = math.hypot(accel_vec[0], accel_vec[1])
-        if slip is not None:
-            peak = slip.peak_slip
-            worst = slip.worst_module
-        else:
-            peak = 0.0
-            worst = -1
+        slip = self._slip
+        peak, worst = (slip.peak_slip, slip.worst_module) if slip is not None else (0.0, -1)
+        disturbance = self._disturbance
         if disturbance is not None:
             magnitude = disturbance.magnitude_mps2
             direction = disturbance.direction_rad
@@ -484,7 +513,7 @@ class PhysicsCore:
             magnitude = 0.0
             direction = 0.0
             last_collision = None
-        self._analysis = PhysicsAnalysis(
+        return PhysicsAnalysis(
             slip_factor,
             peak,
             worst,
@@ -495,16 +524,13 @@ class PhysicsCore:
             direction,
             last_collision,
         )
-        self._slip_factor = slip_factor
-        self._last_sample_t = t
-        return state
 
     # --- input checks (each drops only its own field) ---------------------------------------
 
-    def _drop(self, name: str) -> PhysicalRobotState:
+    def _drop(self, name: str) -> None:
+        """Count a dropped sample and name its bad part in health."""
         self.dropped_sample_count += 1
         self._watch.rejected(name, "invalid")
-        return self._estimator.state
 
     def _restart_after_clock_reset(self, t: float) -> None:
         """The robot clock went backwards (a reboot): start over from this sample, and say so."""
