@@ -537,25 +537,18 @@ class AdvancedStateEstimator:
         slip: float,
     ) -> PhysicalRobotState:
         """One step; ``slip`` is the core's wheel distrust in [0, 1] (NaN counts as full)."""
-        # The BALANCED twin gets what BALANCED would: the distrust held while its wheels stay
-        # away from its IMU-carried velocity (core/slip.py); the filter judges that itself.
         if slip >= 0.0:
             distrust = 1.0 if slip > 1.0 else slip
         else:
             distrust = 0.0 if slip < 0.0 else 1.0  # NaN: trust the wheels least
-        # The twin gets the same (a NaN reached its output, published while warming up).
-        twin_slip = self._twin_distrust = hold_distrust(
-            distrust, self._twin_distrust, self._balanced.sensor_disagreement_mps
-        )
-        balanced = self._balanced.update(
-            timestamp_s, pose, robot_speeds, robot_acceleration_mps2, yaw_rate_rad_per_s, twin_slip
-        )
+        balanced = self._twin_update(timestamp_s, pose, robot_speeds, robot_acceleration_mps2, yaw_rate_rad_per_s,
+                                     distrust)
         heading = pose[2]
         cos_h = math.cos(heading)
         sin_h = math.sin(heading)
         rvx = robot_speeds[0]
         rvy = robot_speeds[1]
-        zx = rvx * cos_h - rvy * sin_h
+        zx = rvx * cos_h - rvy * sin_h  # the wheels' velocity, field frame
         zy = rvx * sin_h + rvy * cos_h
         was_live = self._live
         dt = timestamp_s - self._last_t
@@ -572,133 +565,171 @@ class AdvancedStateEstimator:
             self._publish_balanced(balanced, yaw_rate_rad_per_s)
             return self._state
 
-        x = self._x
         if not continuous:
             self._anchor(zx, zy)
             self._start_warmup()
             self._rejected_s = 0.0
             self._last_rejected_t = -math.inf
-            nis = 0.0
             rejection = 0.0
             self._unexplained_mps = 0.0
         else:
-            rax = robot_acceleration_mps2[0] - x[2]
-            ray = robot_acceleration_mps2[1] - x[3]
-            ax_f = rax * cos_h - ray * sin_h
-            ay_f = rax * sin_h + ray * cos_h
-            self._predict(dt, ax_f, ay_f, cos_h, sin_h)
-            t = self.tuning
-            # The wheels trail the chassis by wheel_lag_s of the acceleration beyond the
-            # accelerometer's noise floor (the magnitude shrunk by it, the direction kept).
-            lag_ax = self._lag_ax = self._lag_ax + LAG_ACCEL_SMOOTHING * (ax_f - self._lag_ax)
-            lag_ay = self._lag_ay = self._lag_ay + LAG_ACCEL_SMOOTHING * (ay_f - self._lag_ay)
-            a_norm = math.hypot(lag_ax, lag_ay)
-            beyond = a_norm - t.lag_accel_floor_mps2
-            if beyond > 0.0:
-                lag = t.wheel_lag_s * beyond
-                lag_x = lag * lag_ax / a_norm
-                lag_y = lag * lag_ay / a_norm
-            else:
-                lag = lag_x = lag_y = 0.0
-            slip_sigma = distrust ** SLIP_NOISE_POWER * t.slip_wheel_noise_mps
-            # The wheel noise is matched to the accepted innovations: their variance per axis less
-            # what the filter's own uncertainty explains (H P H'), between a floor and the full
-            # wheel_noise_mps. (Scaling by the mean NIS could not get there: with quiet wheels the
-            # NIS is mostly the IMU's share, whatever the wheel noise.)
-            r = self._wheel_var + lag * lag
-            nux = zx - x[4] * (x[0] - lag_x)
-            nuy = zy - x[4] * (x[1] - lag_y)
-            innovation = math.hypot(nux, nuy)
-            grip = (
-                distrust < LEARN_DISTRUST_MAX
-                and ax_f * ax_f + ay_f * ay_f < LEARN_ACCEL_MAX_MPS2 * LEARN_ACCEL_MAX_MPS2
-                and timestamp_s - self._last_rejected_t > RESYNC_HOLD_S
-            )
-            nis, factor = self._wheel_update(
-                zx, zy, r, slip_sigma * slip_sigma, grip, lag_x, lag_y
-            )
-            # The part of the innovation beyond its own 1-sigma (NIS 2 for 2 dof) is what the
-            # filter cannot explain: that, not the raw gap, is what the confidence doubts.
-            if nis > 2.0:
-                self._unexplained_mps = innovation * (1.0 - math.sqrt(2.0 / nis))
-            else:
-                self._unexplained_mps = 0.0
-            accepted = nis <= NIS_GATE_2DOF
-            if not accepted and innovation > 0.0:
-                # Remember which way the wheels ran ahead (see diagnostic_wheel_acceleration).
-                self._slip_dir_x = nux / innovation
-                self._slip_dir_y = nuy / innovation
-                self._last_rejected_t = timestamp_s
-            s_now = x[4]
-            self._imu_ax = s_now * ax_f
-            self._imu_ay = s_now * ay_f
-            rejection = 1.0 - 1.0 / factor if factor > 1.0 else 0.0
-            if self._warming and not self._fallback:
-                if accepted:
-                    self._warm_accepted += 1
-                elif nis < math.inf:
-                    # A filter that has learned nothing has not earned the right to reject the
-                    # wheels: a launch from rest anchors it to wheels already ahead of the chassis,
-                    # and the IMU then carried it past the (right) wheels for a second.
-                    self._anchor(zx, zy)
-                    nis = 0.0
-                    accepted = True
-                    rejection = 0.0
-                    self._unexplained_mps = 0.0
-                    self._last_rejected_t = -math.inf
-            self._push_nis(nis, accepted)
-            if nis == nis:
-                # Every reading counts, a rejected one as if on the gate: leaving them out let an
-                # underestimate reject the wheels' own noise and feed on itself.
-                gain = dt / WHEEL_NIS_TAU_S
-                spread = 0.5 * innovation * innovation
-                if not accepted:
-                    spread *= NIS_GATE_2DOF / nis
-                excess = spread - self._hph
-                wheel_var = self._wheel_var + (gain if gain < 1.0 else 1.0) * (excess - self._wheel_var)
-                full = t.wheel_noise_mps * t.wheel_noise_mps
-                if wheel_var > full:
-                    wheel_var = full
-                elif not (wheel_var >= MIN_WHEEL_NOISE_FRACTION * full):
-                    wheel_var = MIN_WHEEL_NOISE_FRACTION * full
-                self._wheel_var = wheel_var
-            self._rejected_s = 0.0 if accepted else self._rejected_s + dt
-            if not self._finite():
-                self._enter_fallback(timestamp_s, "filter went non-finite", zx, zy)
-            elif self._rejected_s > t.budget_s:
-                self._enter_fallback(timestamp_s, "wheels and IMU disagreed past the slip budget", zx, zy)
-            elif self._window_inconsistent():
-                self._enter_fallback(timestamp_s, "innovations inconsistent with the covariance", zx, zy)
-
+            rejection = self._step(timestamp_s, dt, robot_acceleration_mps2, cos_h, sin_h, zx, zy, distrust)
         if self._fallback:
-            if self._rejected_s == 0.0 and not self._window_inconsistent():
-                if self._consistent_since_t != self._consistent_since_t:
-                    self._consistent_since_t = timestamp_s
-                elif timestamp_s - self._consistent_since_t >= RECOVERY_S:
-                    self._fallback = False
-                    self._fallback_ended_t = timestamp_s
-                    self._last_fallback_s = timestamp_s - self._fallback_started_t
-            else:
-                self._consistent_since_t = math.nan
+            self._track_recovery(timestamp_s)
 
-        s = x[4]
-        vx_true = x[0]
-        vy_true = x[1]
-        self._disagreement = math.hypot(zx - vx_true, zy - vy_true) if continuous else 0.0
+        x = self._x
+        self._disagreement = math.hypot(zx - x[0], zy - x[1]) if continuous else 0.0
         self._distrust = distrust if distrust > rejection else rejection
 
         if self._fallback:
             self._publish_balanced(balanced, yaw_rate_rad_per_s)
             return self._state
-
         if self._warming:
             if not self._warmup_earned():
                 self._publish_balanced(balanced, yaw_rate_rad_per_s)
                 return self._state
             self._warming = False
             self._handover_left = HANDOVER_LOOPS
-        out_vx = s * vx_true
-        out_vy = s * vy_true
+        self._publish_filter(timestamp_s, pose, yaw_rate_rad_per_s, balanced, dt, continuous, was_live)
+        return self._state
+
+    def _twin_update(self, timestamp_s: float, pose: Pose2, robot_speeds: ChassisSpeeds,
+                     robot_acceleration_mps2: Vector2 | None, yaw_rate_rad_per_s: float,
+                     distrust: float) -> PhysicalRobotState:
+        """Step the BALANCED twin with what BALANCED would get: the distrust held while its wheels
+        stay away from its IMU-carried velocity (core/slip.py); the filter judges that itself."""
+        twin_slip = self._twin_distrust = hold_distrust(
+            distrust, self._twin_distrust, self._balanced.sensor_disagreement_mps
+        )
+        return self._balanced.update(
+            timestamp_s, pose, robot_speeds, robot_acceleration_mps2, yaw_rate_rad_per_s, twin_slip
+        )
+
+    def _step(self, timestamp_s: float, dt: float, accel: Vector2, cos_h: float, sin_h: float,
+              zx: float, zy: float, distrust: float) -> float:
+        """Propagate with the IMU, fuse the wheels ``(zx, zy)`` (field frame), learn their noise
+        and check for divergence; the wheels' rejection (0-1) this loop."""
+        x = self._x
+        rax = accel[0] - x[2]
+        ray = accel[1] - x[3]
+        ax_f = rax * cos_h - ray * sin_h
+        ay_f = rax * sin_h + ray * cos_h
+        self._predict(dt, ax_f, ay_f, cos_h, sin_h)
+        t = self.tuning
+        lag, lag_x, lag_y = self._wheel_lag(ax_f, ay_f)
+        slip_sigma = distrust ** SLIP_NOISE_POWER * t.slip_wheel_noise_mps
+        # The wheel noise is matched to the accepted innovations: their variance per axis less
+        # what the filter's own uncertainty explains (H P H'), between a floor and the full
+        # wheel_noise_mps. (Scaling by the mean NIS could not get there: with quiet wheels the
+        # NIS is mostly the IMU's share, whatever the wheel noise.)
+        r = self._wheel_var + lag * lag
+        nux = zx - x[4] * (x[0] - lag_x)
+        nuy = zy - x[4] * (x[1] - lag_y)
+        innovation = math.hypot(nux, nuy)
+        grip = (
+            distrust < LEARN_DISTRUST_MAX
+            and ax_f * ax_f + ay_f * ay_f < LEARN_ACCEL_MAX_MPS2 * LEARN_ACCEL_MAX_MPS2
+            and timestamp_s - self._last_rejected_t > RESYNC_HOLD_S
+        )
+        nis, factor = self._wheel_update(zx, zy, r, slip_sigma * slip_sigma, grip, lag_x, lag_y)
+        # The part of the innovation beyond its own 1-sigma (NIS 2 for 2 dof) is what the
+        # filter cannot explain: that, not the raw gap, is what the confidence doubts.
+        if nis > 2.0:
+            self._unexplained_mps = innovation * (1.0 - math.sqrt(2.0 / nis))
+        else:
+            self._unexplained_mps = 0.0
+        accepted = nis <= NIS_GATE_2DOF
+        if not accepted and innovation > 0.0:
+            # Remember which way the wheels ran ahead (see diagnostic_wheel_acceleration).
+            self._slip_dir_x = nux / innovation
+            self._slip_dir_y = nuy / innovation
+            self._last_rejected_t = timestamp_s
+        s_now = x[4]
+        self._imu_ax = s_now * ax_f
+        self._imu_ay = s_now * ay_f
+        rejection = 1.0 - 1.0 / factor if factor > 1.0 else 0.0
+        if self._warming and not self._fallback:
+            if accepted:
+                self._warm_accepted += 1
+            elif nis < math.inf:
+                # A filter that has learned nothing has not earned the right to reject the
+                # wheels: a launch from rest anchors it to wheels already ahead of the chassis,
+                # and the IMU then carried it past the (right) wheels for a second.
+                self._anchor(zx, zy)
+                nis = 0.0
+                accepted = True
+                rejection = 0.0
+                self._unexplained_mps = 0.0
+                self._last_rejected_t = -math.inf
+        self._push_nis(nis, accepted)
+        if nis == nis:
+            self._match_wheel_noise(dt, innovation, nis, accepted)
+        self._rejected_s = 0.0 if accepted else self._rejected_s + dt
+        self._check_divergence(timestamp_s, zx, zy)
+        return rejection
+
+    def _wheel_lag(self, ax_f: float, ay_f: float) -> tuple[float, float, float]:
+        """(|lag|, lag x, lag y) in m/s, field frame: the wheels trail the chassis by wheel_lag_s
+        of the acceleration beyond the accelerometer's noise floor (the magnitude shrunk by it,
+        the direction kept)."""
+        t = self.tuning
+        lag_ax = self._lag_ax = self._lag_ax + LAG_ACCEL_SMOOTHING * (ax_f - self._lag_ax)
+        lag_ay = self._lag_ay = self._lag_ay + LAG_ACCEL_SMOOTHING * (ay_f - self._lag_ay)
+        a_norm = math.hypot(lag_ax, lag_ay)
+        beyond = a_norm - t.lag_accel_floor_mps2
+        if beyond > 0.0:
+            lag = t.wheel_lag_s * beyond
+            return lag, lag * lag_ax / a_norm, lag * lag_ay / a_norm
+        return 0.0, 0.0, 0.0
+
+    def _match_wheel_noise(self, dt: float, innovation: float, nis: float, accepted: bool) -> None:
+        """Move the wheel noise toward the innovations' spread less the filter's own share. Every
+        reading counts, a rejected one as if on the gate: leaving them out let an underestimate
+        reject the wheels' own noise and feed on itself."""
+        t = self.tuning
+        gain = dt / WHEEL_NIS_TAU_S
+        spread = 0.5 * innovation * innovation
+        if not accepted:
+            spread *= NIS_GATE_2DOF / nis
+        excess = spread - self._hph
+        wheel_var = self._wheel_var + (gain if gain < 1.0 else 1.0) * (excess - self._wheel_var)
+        full = t.wheel_noise_mps * t.wheel_noise_mps
+        if wheel_var > full:
+            wheel_var = full
+        elif not (wheel_var >= MIN_WHEEL_NOISE_FRACTION * full):
+            wheel_var = MIN_WHEEL_NOISE_FRACTION * full
+        self._wheel_var = wheel_var
+
+    def _check_divergence(self, timestamp_s: float, zx: float, zy: float) -> None:
+        """Fall back to BALANCED (and restart the filter) when it went non-finite, rejected the
+        wheels past the slip budget, or its innovations disagree with its covariance."""
+        if not self._finite():
+            self._enter_fallback(timestamp_s, "filter went non-finite", zx, zy)
+        elif self._rejected_s > self.tuning.budget_s:
+            self._enter_fallback(timestamp_s, "wheels and IMU disagreed past the slip budget", zx, zy)
+        elif self._window_inconsistent():
+            self._enter_fallback(timestamp_s, "innovations inconsistent with the covariance", zx, zy)
+
+    def _track_recovery(self, timestamp_s: float) -> None:
+        """While fallen back: the filter is used again once consistent for RECOVERY_S."""
+        if self._rejected_s == 0.0 and not self._window_inconsistent():
+            if self._consistent_since_t != self._consistent_since_t:
+                self._consistent_since_t = timestamp_s
+            elif timestamp_s - self._consistent_since_t >= RECOVERY_S:
+                self._fallback = False
+                self._fallback_ended_t = timestamp_s
+                self._last_fallback_s = timestamp_s - self._fallback_started_t
+        else:
+            self._consistent_since_t = math.nan
+
+    def _publish_filter(self, timestamp_s: float, pose: Pose2, yaw_rate_rad_per_s: float,
+                        balanced: PhysicalRobotState, dt: float, continuous: bool, was_live: bool) -> None:
+        """Publish the filter's velocity ``s * v`` (blended from the twin's during a hand-over)
+        with smoothed accelerations and its quality."""
+        x = self._x
+        s = x[4]
+        out_vx = s * x[0]
+        out_vy = s * x[1]
         if self._handover_left > 0:
             # Blend from the twin's velocity to the filter's, so the hand-over is not a jump.
             self._handover_left -= 1
@@ -732,7 +763,6 @@ class AdvancedStateEstimator:
             alpha,
             self._quality(timestamp_s),
         )
-        return self._state
 
     def _publish_balanced(self, balanced: PhysicalRobotState, yaw: float) -> None:
         self._state = balanced
