@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from physics_core.adapters.recordings.wpilog import WpilogRecorder
+from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
 MODULES = 4
 LOOP_S = 0.02

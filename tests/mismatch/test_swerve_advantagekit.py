@@ -137,7 +137,7 @@ def test_the_match_is_read_as_its_enabled_driving_with_rests_cut(match_logs):
 def test_two_modules_are_analysed_but_not_compared(match_logs, tmp_path, capsys):
     from wpiutil.log import DataLogReader
 
-    from physics_core.adapters.recordings.wpilog import WpilogRecorder
+    from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
     # The match log with modules 2 and 3 left out, copied record by record.
     names = {}

@@ -1,9 +1,10 @@
 """``physics-core run``: the coprocessor daemon, an NT4 client between robot code and the core.
 
 Per robot loop: drain every input queue, assemble one sample (``adapters/assembly.py``, the
-seam ``replay`` shares), run the frame extensions' ``prepare``, ``PhysicsCore.update`` and
-``observe``, the extensions' ``step``, then publish CONTRACT section 4.1 and 4.2 stamped with
-the sample's robot time, and flush once. With no sample the ``Health/*`` topics and
+seam ``replay`` shares), run the frame step replay also runs (``frame_step.py``: the extensions'
+``prepare``, ``PhysicsCore.update`` and ``observe``, the extensions' ``step``), then publish
+CONTRACT section 4.1 and 4.2 stamped with the sample's robot time, and flush once. This module
+keeps the NT loop, the recording and the systemd upkeep; what a config builds is ``wiring.py``. With no sample the ``Health/*`` topics and
 ``Heartbeat`` are refreshed at 10 Hz saying how stale the estimate is. The robot going away is
 normal: ntcore keeps retrying, the loop keeps running, and a robot clock that goes back resets
 the estimate.
@@ -24,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib
 import math
 import os
 import stat
@@ -40,27 +40,24 @@ from typing import Any, Iterator, Sequence
 import ntcore
 import structlog
 
-from physics_core.adapters.assembly import BATCH_MARKER_ENTRY
+from physics_core.adapters.recordings.wpilog_writer import BATCH_MARKER_ENTRY
 from physics_core.adapters.nt.inputs import NtInputs, RawValue, input_specs
 from physics_core.adapters.nt.outputs import NtOutputs
-from physics_core.core.health import PhysicsHealth
-from physics_core.core.telemetry import TelemetryValue, launch_values
+from physics_core.core.health import DegradedInput, PhysicsHealth, merge_degraded
+from physics_core.core.telemetry import TelemetryValue
 from physics_core.errors import ConfigurationError
-from physics_core.extensions import FrameContext
+from physics_core.frame_step import FrameStep
 from physics_core.tools import sd_notify
 from physics_core.tools.stop_signals import StopOnSignal
-from physics_core.tools.wiring import build_assembler, build_core  # noqa: F401 (build_* re-exported for tests)
+from physics_core.tools.wiring import build_assembler, build_core, extension_input_topics, load_parts
 
 __all__ = [
     "Service",
     "add_arguments",
-    "build_extensions",
     "run",
     "team_addresses",
     "team_to_address",
 ]
-
-_tuple_new = tuple.__new__
 
 # Lazy, with its context: bound at import it would freeze structlog's defaults (console
 # lines, no level filter) before logging_setup.configure() runs.
@@ -72,18 +69,10 @@ STALE_REFRESH_S = 0.1
 LOOP_SETTLE_S = 0.005
 #: The heartbeat file is touched this often (s); Docker's HEALTHCHECK reads its age.
 HEARTBEAT_FILE_PERIOD_S = 1.0
+#: The recording's name (FMSInfo) and the directory's size are checked this often (s).
+RECORDING_CHECK_PERIOD_S = 1.0
 #: A repeated problem with the same input is logged at most this often (s), with a count.
 PROBLEM_LOG_PERIOD_S = 5.0
-
-#: The extension modules the daemon runs when they are installed, in order.
-EXTENSION_MODULES = (
-    "physics_core.models.mass_extension",
-    "physics_core.identification.extension",
-    "physics_core.planning.extension",
-)
-#: The function names an extension module may expose: ``f(config) -> list[FrameExtension]``.
-EXTENSION_FACTORIES = ("extensions_from_config", "build_extensions", "from_config")
-
 
 def team_to_address(team: int) -> str:
     """The roboRIO's address for an FRC team number: 10.TE.AM.2 (team 1234 -> 10.12.34.2)."""
@@ -119,29 +108,6 @@ def config_write_risk(path: str | Path) -> str | None:
         if info.st_mode & stat.S_IWGRP and info.st_gid in groups:
             return f"{what} is writable by the service's group"
     return None
-
-
-def build_extensions(config, logger=None) -> list:
-    """The frame extensions this config asks for; a module that is not installed is skipped with
-    a log line naming it, never a crash."""
-    logger = logger or log
-    extensions: list = []
-    for module_name in EXTENSION_MODULES:
-        try:
-            module = importlib.import_module(module_name)
-        except ImportError as error:
-            logger.info("extension_unavailable", module=module_name, reason=str(error))
-            continue
-        factory = next((getattr(module, n) for n in EXTENSION_FACTORIES if hasattr(module, n)), None)
-        if factory is None:
-            logger.warning(
-                "extension_unusable", module=module_name,
-                reason=f"defines none of {', '.join(EXTENSION_FACTORIES)}",
-            )
-            continue
-        built = factory(config)
-        extensions.extend(built or ())
-    return extensions
 
 
 class _RateLimited:
@@ -204,27 +170,25 @@ class Service:
         self.record_dir = Path(record_dir) if record_dir else None
         self.heartbeat_file = Path(heartbeat_file if heartbeat_file is not None else config.service.heartbeat_file)
         self.strict = strict
-        self.extensions = list(build_extensions(config) if extensions is None else extensions)
-        ext_inputs: dict[str, str] = {}
-        self._ext_topics = []
-        for extension in self.extensions:
-            for topic in extension.input_topics():
-                known = ext_inputs.get(topic.key)
-                if known is None:
-                    ext_inputs[topic.key] = topic.nt_type
-                    self._ext_topics.append(topic)
-                elif known != topic.nt_type:
-                    log.warning("extension_input_clash", extension=extension.name, key=topic.key,
-                                reason=f"declared as {topic.nt_type} here and {known} elsewhere")
+        loaded = load_parts(config, log) if extensions is None else None
+        self.extensions = list(loaded.extensions if loaded is not None else extensions)
+        #: the parts the config asks for that cannot load, named in Health/DegradedInputs while it runs
+        self.unavailable_parts = tuple(p.degraded for p in loaded.unavailable) if loaded else ()
+        self._ext_topics = extension_input_topics(self.extensions)
+        ext_inputs = {topic.key: topic.nt_type for topic in self._ext_topics}
         self.core = build_core(config)
         self.assembler = build_assembler(config, ext_inputs)
-        self.flight_time_s = config.launch.flight_time_s
+        self.frame_step = FrameStep(self.core, self.extensions, flight_time_s=config.launch.flight_time_s)
 
         self.inst: ntcore.NetworkTableInstance | None = None
         self.inputs: NtInputs | None = None
         self.outputs: NtOutputs | None = None
         self.recorder = None
         self.recording_path: Path | None = None
+        self._fms = None  # the /FMSInfo reader that names the recording once the match is known
+        self._recording_named_for_match = False
+        self._fms_match_seen = None
+        self._last_recording_check_mono = -math.inf
         self._connection_events: deque = deque()
         self._connection_listener = None
         self.connected = False
@@ -244,10 +208,8 @@ class Service:
         self._last_frame_mono: float | None = None
         self._last_sample_s: float | None = None
         self._degraded: tuple[str, ...] = ()
-        #: the last (core, assembler, extension) degraded lists _merge_degraded saw, and its merge
-        self._merge_key: tuple | None = None
-        self._merge_value: tuple[str, ...] = ()
         self._last_status: str | None = None
+        self._last_kind: str | None = None
         self._latencies_ms: deque[float] = deque(maxlen=3000)
         #: CPU time of the loop thread per frame (ms), for the summary line and bench/nt_latency.py:
         #: the whole step that published it, its wait included (a blocked wait costs no CPU; its
@@ -315,6 +277,9 @@ class Service:
             except OSError as error:
                 self._recording_failed(error)
             self.recorder = None
+        if self._fms is not None:
+            self._fms.close()
+            self._fms = None
         log.info("service_stopped", frames=self.frames_published, heartbeat=self.heartbeat)
 
     def run(self, stop_event: threading.Event | StopOnSignal) -> None:
@@ -433,34 +398,19 @@ class Service:
         return max(1, int(round(robot_time_s * 1e6)) - self._offset_us)
 
     def _process(self, frame, arrival_us: int) -> None:
-        core = self.core
         sample = frame.sample
         if frame.clock_reset:
             self.clock_resets += 1
             self.outputs.renew()
             log.warning("robot_clock_reset", t_s=sample.timestamp_s, previous_t_s=self._last_sample_s,
                         reason="the robot clock went back (robot restarted): estimate reset")
-        for extension in self.extensions:
-            prepare = getattr(extension, "prepare", None)
-            if prepare is not None:
-                prepare(core, frame.inputs)
-        state = core.update(sample)
-        for observation in frame.observations:
-            core.observe(observation)
-        analysis = core.analyze()
-        telemetry = core.telemetry()
-        context = FrameContext(sample, state, analysis, frame.inputs, core)
-        extension_degraded: list[str] = []
-        for extension in self.extensions:
-            telemetry.extend(extension.step(context))
-            degraded = getattr(extension, "degraded_inputs", None)
-            if degraded is not None:
-                extension_degraded.extend(degraded())
+        result = self.frame_step.run(sample, frame.observations, frame.inputs)
+        telemetry = result.telemetry
+        extension_degraded = [*self.unavailable_parts, *result.extension_degraded]
+        core = self.core
         now_s = self.robot_now_s()
         health = core.health(now_s if now_s is not None else sample.timestamp_s)
         merged = self._merge_degraded(health, frame.degraded, extension_degraded)
-        if core.state().quality is not None and telemetry:
-            telemetry.extend(launch_values(core.predict_launch_state(), self.flight_time_s))
         self._last_sample_s = sample.timestamp_s
         latency_ms = (ntcore._now() - arrival_us) / 1000.0
         self._add_service_values(telemetry, sample.timestamp_s, health, merged, latency_ms)
@@ -469,51 +419,43 @@ class Service:
         self.frames_published += 1
         self._window["frames"] += 1
 
-    def _merge_degraded(self, health: PhysicsHealth, assembler: dict[str, str], extension: list[str]) -> PhysicsHealth:
-        """The core's health with the assembler's and the extensions' degraded inputs added (every
-        other field kept, ``profile_detail`` included); the same ``health`` when that adds nothing."""
-        key = (health.degraded_inputs, tuple(assembler), tuple(extension))
-        if key == self._merge_key:
-            merged = self._merge_value  # the same lists as the last frame: the same answer
-        else:
-            entries = list(health.degraded_inputs)
-            for entry in key[1] + key[2]:
-                if entry not in entries:
-                    entries.append(entry)
-            # "yaw rate (wrong type)" says more than the core's "yaw rate" (never arrived good): one line each
-            qualified = {entry.split(" (")[0] for entry in entries if " (" in entry}
-            merged = tuple(entry for entry in entries if " (" in entry or entry not in qualified)
-            self._merge_key, self._merge_value = key, merged
-        merged_health = health if merged == health.degraded_inputs else replace(health, degraded_inputs=merged)
-        if merged != self._degraded:
-            log.warning("degraded_inputs_changed", degraded=list(merged),
-                        reasons={k: v for k, v in assembler.items()}, previous=list(self._degraded))
-            self._degraded = merged
+    def _merge_degraded(self, health: PhysicsHealth, assembler: Sequence[DegradedInput],
+                        extension: Sequence[DegradedInput]) -> PhysicsHealth:
+        """The core's health with the assembler's and the extensions' degraded inputs merged in
+        (``merge_degraded``; every other field kept, ``profile_detail`` included); a change of the
+        published list is logged with each entry's reason."""
+        merged = merge_degraded(health.degraded, assembler, extension)
+        merged_health = health if merged == health.degraded else replace(health, degraded=merged)
+        texts = merged_health.degraded_inputs
+        if texts != self._degraded:
+            log.warning("degraded_inputs_changed", degraded=list(texts),
+                        reasons={entry.text: entry.reason for entry in merged if entry.reason},
+                        previous=list(self._degraded))
+            self._degraded = texts
         return merged_health
 
-    def _status(self, health: PhysicsHealth, stale_for_s: float | None) -> str:
+    def _status(self, health: PhysicsHealth, stale_for_s: float | None) -> tuple[str, str]:
+        """(kind, Health/Status line) of this health, or of no sample for ``stale_for_s``."""
         if stale_for_s is not None:
             text = f"stale - no drivetrain sample for {stale_for_s:.1f} s"
-            return text if self.connected else text + " (not connected to the robot)"
-        return health.describe()
+            return "stale", text if self.connected else text + " (not connected to the robot)"
+        return health.kind, health.describe()
 
     def _add_service_values(self, out: list, sample_s: float, health: PhysicsHealth, merged: PhysicsHealth,
                             latency_ms: float) -> None:
         """Append SampleTimestamp, Heartbeat and Health/* of this frame to ``out``."""
         self.heartbeat += 1
-        status = self._status(merged, None)
-        self._note_status(status)
-        tv = _tuple_new  # TelemetryValue(...) without the NamedTuple's Python-level __new__
-        TV = TelemetryValue
-        append = out.append
-        append(tv(TV, ("SampleTimestamp", "double", sample_s, "s")))
-        append(tv(TV, ("Heartbeat", "int", self.heartbeat, None)))
-        append(tv(TV, ("Health/Healthy", "boolean", merged.is_healthy, None)))
-        append(tv(TV, ("Health/Status", "string", status, None)))
-        append(tv(TV, ("Health/DegradedInputs", "string[]", merged.degraded_inputs, None)))
-        append(tv(TV, ("Health/Profile", "string", health.profile, None)))
-        append(tv(TV, ("Health/LatencyMs", "double", latency_ms, "ms")))
-        append(tv(TV, ("Health/RejectedInputs", "int", self.problem_count, None)))
+        status = self._note_status(*self._status(merged, None))
+        out += [
+            TelemetryValue("SampleTimestamp", "double", sample_s, "s"),
+            TelemetryValue("Heartbeat", "int", self.heartbeat),
+            TelemetryValue("Health/Healthy", "boolean", merged.is_healthy),
+            TelemetryValue("Health/Status", "string", status),
+            TelemetryValue("Health/DegradedInputs", "string[]", merged.degraded_inputs),
+            TelemetryValue("Health/Profile", "string", health.profile),
+            TelemetryValue("Health/LatencyMs", "double", latency_ms, "ms"),
+            TelemetryValue("Health/RejectedInputs", "int", self.problem_count),
+        ]
 
     def _publish(self, values: list[TelemetryValue], sample_s: float | None) -> None:
         stamp = self._local_us(sample_s) if sample_s is not None else 0
@@ -547,11 +489,12 @@ class Service:
             status = "not running - no drivetrain sample received yet"
             if not self.connected:
                 status += " (not connected to the robot)"
+            self._note_status("not running", status)
         else:
-            status = self._status(health, stale_for)
-        self._note_status(status)
+            status = self._note_status(*self._status(health, stale_for))
         self.heartbeat += 1
-        degraded = list(self._degraded) or list(self.assembler.degraded(None))
+        waiting = (*self.unavailable_parts, *self.assembler.degraded(None))
+        degraded = list(self._degraded) or [entry.text for entry in waiting]
         values = [
             TelemetryValue("Heartbeat", "int", self.heartbeat),
             TelemetryValue("Health/Healthy", "boolean", False),
@@ -564,14 +507,14 @@ class Service:
         self.stale_refreshes += 1
         self._window["refreshes"] += 1
 
-    def _note_status(self, status: str) -> None:
-        if status == self._last_status:
-            return  # the same line as the last frame (most frames): nothing changed kind
-        kind = status.split(" - ")[0]
-        if self._last_status is None or kind != self._last_status.split(" - ")[0]:
-            log.info("health_changed", status=status, previous=self._last_status)
-            sd_notify.notify(f"STATUS={status}")
-        self._last_status = status
+    def _note_status(self, kind: str, status: str) -> str:
+        """Keep ``status`` as the last line; a change of kind is logged and told to systemd."""
+        if status != self._last_status:  # most frames repeat the last frame's line
+            if kind != self._last_kind:
+                log.info("health_changed", status=status, previous=self._last_status)
+                sd_notify.notify(f"STATUS={status}")
+            self._last_status, self._last_kind = status, kind
+        return status
 
     # --- connection, problems, housekeeping -------------------------------------------------
 
@@ -623,6 +566,10 @@ class Service:
                 self.recorder.flush()
             except OSError as error:
                 self._recording_failed(error)
+            if now_mono - self._last_recording_check_mono >= RECORDING_CHECK_PERIOD_S:
+                self._last_recording_check_mono = now_mono
+                self._name_recording_for_match()
+                self._prune_recordings()
         if now_mono - self._summary_mono >= self.config.service.summary_interval_s:
             self._log_summary(now_mono)
 
@@ -672,14 +619,19 @@ class Service:
     # --- recording ---------------------------------------------------------------------------
 
     def _open_recording(self) -> None:
-        """Start the recording; a directory or file that cannot be made costs the recording only."""
+        """Start the recording, named and kept as DataLogManager does (adapters/recordings/
+        retention.py): the oldest go first to make room; a directory or file that cannot be made
+        costs the recording only."""
+        from physics_core.adapters.nt.fms_info import FmsMatchWatcher
         from physics_core.adapters.recordings.errors import RecordingError
-        from physics_core.adapters.recordings.wpilog import WpilogRecorder
+        from physics_core.adapters.recordings.retention import start_file_name, unused_path
+        from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
-        stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
-        path = self.record_dir / f"physics-core-{stamp}.wpilog"
+        path = self.record_dir / start_file_name(datetime.now(timezone.utc))
         try:
             self.record_dir.mkdir(parents=True, exist_ok=True)
+            self._prune_recordings()
+            path = unused_path(self.record_dir, path.name)
             self.recorder = WpilogRecorder(path, extra_header=f"physics-core {self.identity}")
         except (OSError, RecordingError) as error:
             log.error("recording_unavailable", path=str(path),
@@ -687,6 +639,41 @@ class Service:
                       detail="the service runs without recording")
             return
         self.recording_path = path
+        self._fms = FmsMatchWatcher(self.inst)
+
+    def _prune_recordings(self) -> None:
+        """Keep the recording directory within [recording] max_total_mb and min_free_mb."""
+        from physics_core.adapters.recordings.retention import prune
+
+        limits = self.config.recording
+        for gone in prune(self.record_dir, writing=self.recording_path, max_total_bytes=int(limits.max_total_mb * 1e6),
+                          min_free_bytes=int(limits.min_free_mb * 1e6)):
+            log.info("recording_deleted", path=str(gone.path), size_mb=round(gone.size_bytes / 1e6, 1),
+                     reason=gone.reason)
+
+    def _name_recording_for_match(self) -> None:
+        """Rename the recording once FMSInfo has named the same match on two checks in a row."""
+        from physics_core.adapters.recordings.retention import match_file_name, unused_path
+
+        if self._recording_named_for_match or self._fms is None or self.recording_path is None:
+            return
+        match = self._fms.match()
+        confirmed = match is not None and match == self._fms_match_seen
+        self._fms_match_seen = match
+        if not confirmed:
+            return
+        name = match_file_name(datetime.now(timezone.utc), *match)
+        target = unused_path(self.record_dir, name)
+        try:
+            os.rename(self.recording_path, target)  # the open file keeps writing under its new name
+        except OSError as error:
+            log.warning("recording_not_renamed", path=str(self.recording_path), to=str(target),
+                        reason=error.strerror or str(error))
+        else:
+            log.info("recording_renamed", path=str(target), previous=str(self.recording_path))
+            self.recording_path = target
+            self.recorder.path = str(target)
+        self._recording_named_for_match = True
 
     def _recording_failed(self, error: OSError) -> None:
         """A write to the recording failed (disk full, file too large, device gone): stop
