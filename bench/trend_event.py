@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from physics_core.adapters.recordings.wpilog import WpilogRecorder
+from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
 LOOP_S = 0.02
 SUBSTEPS = 4

@@ -16,7 +16,7 @@ from physics_core.adapters.recordings.mechanism_log import (
     list_mechanisms,
     load_mechanism_recording,
 )
-from physics_core.adapters.recordings.wpilog import WpilogRecorder
+from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 from physics_core.tools.cli import main
 from shared_data import TEAM302_WPILOG
 

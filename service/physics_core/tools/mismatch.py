@@ -383,7 +383,7 @@ def _write_report(result, directory: str, quiet: bool) -> int:
         files = write_report(result, directory)
     except ReportError as exc:
         return _fail(str(exc))
-    from physics_core.adapters.recordings.wpilog import WpilogRecorder
+    from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
     try:
         events = sorted(
