@@ -51,11 +51,15 @@ def test_a_drift_is_a_drift_with_its_size_from_first_to_last():
     assert change.size == pytest.approx(0.010 * (0.95**2 - 1.0), rel=0.25)
 
 
-def test_one_pair_or_a_short_sequence_is_never_judged():
-    assert find_change([0.15, 0.36], [0.01, 0.01]) is None
-    short = [0.1, 0.1] + [0.5] * (MINIMUM_RECORDINGS - 3)
-    assert find_change(short, [0.01] * len(short)) is None
-    assert find_change(short + [0.5], [0.01] * (len(short) + 1)) is not None  # one more and it is judged
+def test_a_short_sequence_is_judged_on_its_sigmas_alone_and_only_for_a_step():
+    assert find_change([0.15], [0.01]) is None
+    assert find_change([0.15, 0.16], [0.01, 0.01]) is None  # 0.7 sigma apart
+    pair = find_change([0.15, 0.36], [0.01, 0.01])
+    assert pair is not None and pair.kind == "step" and pair.index == 1 and pair.scale == 1.0
+    ramp = [0.10, 0.12, 0.14, 0.16]  # a drift, but too short to tell one from a step: judged as a step
+    change = find_change(ramp, [0.002] * len(ramp))
+    assert change is not None and change.kind == "step"
+    assert len(ramp) < MINIMUM_RECORDINGS
 
 
 def test_a_non_finite_figure_is_the_callers_error():

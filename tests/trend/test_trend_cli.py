@@ -100,7 +100,7 @@ def test_files_it_cannot_use_are_listed_and_the_rest_analysed(event, capsys, tmp
 
 
 def test_the_match_is_read_from_fmsinfo_when_the_name_does_not_say(tmp_path, capsys):
-    plan = trend_event.plan_event(4, seed=2, control=True)
+    plan = replace(trend_event.plan_event(4, seed=2, control=True), match_of=(1, 2, 3, 4))  # all match driving
     folder = tmp_path / "renamed"
     folder.mkdir()
     for index in range(4):
@@ -115,4 +115,4 @@ def test_the_match_is_read_from_fmsinfo_when_the_name_does_not_say(tmp_path, cap
     assert [r["label"] for r in result["recordings"]] == ["Q1", "Q2", "Q3", "Q4"]
     assert [r["file"].rsplit("/", 1)[-1] for r in result["recordings"]] == ["log3.wpilog", "log2.wpilog", "log1.wpilog", "log0.wpilog"]
     assert [m["name"] for m in result["mechanisms"]] == ["Flywheel"]
-    assert "Flywheel: 4 recordings with figures, too few to tell a change from noise (at least 5)" in out.out
+    assert "Flywheel: no step larger than the fits' uncertainties over 4 recordings (a drift needs at least 5)" in out.out

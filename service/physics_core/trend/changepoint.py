@@ -19,7 +19,11 @@ per-recording sigmas are too small, or the driving differs from match to match),
 scaled up by that ratio first (the Birge ratio), never down, so a sequence noisier than its error
 bars is not a change. The step's p-value is multiplied by the number of positions tried
 (Bonferroni), so searching for where the step is does not make a step out of noise; the step and the
-drift each get half of ``alpha``. A pair of recordings is never compared on its own.
+drift each get half of ``alpha``.
+
+With fewer than ``MINIMUM_RECORDINGS`` (two SysId files, a week apart) there is too little to measure
+the scatter or a slope: only a step is tested, at every position with one recording on a side, with
+the sigmas as they are (not scaled), so the verdict rests on the fits' own uncertainties.
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ __all__ = ["ALPHA", "MINIMUM_RECORDINGS", "MINIMUM_SIDE", "Change", "find_change
 
 #: Family-wise false-alarm rate of one figure's test (the step and the drift share it).
 ALPHA = 0.001
-#: Fewer recordings than this are never tested.
+#: From this many recordings on, the drift is tested too and the sigmas are scaled by the scatter.
 MINIMUM_RECORDINGS = 5
 #: A step leaves at least this many recordings on each side.
 MINIMUM_SIDE = 2
@@ -105,11 +109,13 @@ def find_change(
     if not (np.all(np.isfinite(y)) and np.all(np.isfinite(s)) and np.all(s > 0.0)):
         raise ValueError("find_change: every value must be finite and every sigma finite and positive")
     n = y.size
-    if n < MINIMUM_RECORDINGS:
+    if n < 2:
         return None
     g = np.zeros(n, dtype=int) if groups is None else np.asarray(groups, dtype=int)
     if g.shape != y.shape:
         raise ValueError(f"find_change: groups must have one entry per value, got {g.shape} for {y.shape}")
+    short = n < MINIMUM_RECORDINGS
+    side = 1 if short else MINIMUM_SIDE
     base = _group_columns(g)
     main = int(np.argmax(base.sum(axis=0)))
     levels = base.shape[1]
@@ -117,18 +123,21 @@ def find_change(
     _, _, chi2_none = _wls(base, y, w)
     position = np.arange(n, dtype=float)
     best_step = None
-    for k in range(MINIMUM_SIDE, n - MINIMUM_SIDE + 1):
+    for k in range(side, n - side + 1):
         fit = _wls(np.column_stack([base, (position >= k).astype(float)]), y, w)
         if best_step is None or fit[2] < best_step[1][2]:
             best_step = (k, fit)
     k, (step_theta, step_cov, chi2_step) = best_step
     drift_theta, drift_cov, chi2_drift = _wls(np.column_stack([base, position]), y, w)
-    positions = n - 2 * MINIMUM_SIDE + 1
+    positions = n - 2 * side + 1
     candidates = []
     # the step: the levels, its size and its position; the drift: the levels and a slope
-    for kind, chi2_alt, dof, trials in (("step", chi2_step, n - levels - 2, positions),
-                                        ("drift", chi2_drift, n - levels - 1, 1)):
-        scale2 = max(1.0, chi2_alt / max(1, dof))
+    models = [("step", chi2_step, n - levels - 2, positions)]
+    if not short:
+        models.append(("drift", chi2_drift, n - levels - 1, 1))
+    for kind, chi2_alt, dof, trials in models:
+        # too few recordings to measure their scatter: the sigmas are taken as they are
+        scale2 = 1.0 if short else max(1.0, chi2_alt / max(1, dof))
         stat = (chi2_none - chi2_alt) / scale2
         p = min(1.0, trials * _chi2_sf_1(stat))
         candidates.append((p, kind, scale2))

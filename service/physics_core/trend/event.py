@@ -210,9 +210,11 @@ def trend_of(recordings: Sequence[RecordingFigures], mechanism: str, alpha: floa
             summary = f"{BATTERY}: no recording logs both the battery voltage and a current"
     elif not changed:
         count = max((len(t.labels) for t in trends), default=0)
-        if count < MINIMUM_RECORDINGS:
-            summary = (f"{mechanism}: {count} recording{'s' if count != 1 else ''} with figures, too few to tell a "
-                       f"change from noise (at least {MINIMUM_RECORDINGS})")
+        if count < 2:
+            summary = f"{mechanism}: {count} recording with figures, nothing to compare it with"
+        elif count < MINIMUM_RECORDINGS:
+            summary = (f"{mechanism}: no step larger than the fits' uncertainties over {count} recordings "
+                       f"(a drift needs at least {MINIMUM_RECORDINGS})")
         else:
             summary = f"{mechanism}: nothing changed over {count} recordings"
     else:
