@@ -8,7 +8,8 @@ The analysis is never told where the changes are. Targets (printed with each fig
 
 * a step's change recording found within two recordings of where it was made;
 * a drift's direction right and its size within 25%;
-* the effect named correctly on at least 90% of the changes made;
+* the effect named correctly on at least 90% of the changes made (a step by the mismatch analysis
+  run real against real between the recordings before and after it; a drift by its figure);
 * each battery's resistance within 15%;
 * no change flagged on the control event;
 * 100 recordings of 3 minutes each analysed in under a minute.
@@ -67,9 +68,13 @@ def score_event(plan, paths: list[Path], fmt: str, result: dict) -> dict:
         where = _index_of(result, c["recording"])
         true_index = _index_of(result, labels[at])
         located = abs(where - true_index) <= STEP_WITHIN
+        # a step is named by the mismatch analysis run real against real either side of it
+        physics = c.get("physics")
+        named = physics if physics is not None else [c["effect"]]
         rows.append((fmt, what, f"{mech} {figure} step at {labels[at]}",
-                     f"found at {c['recording']} ({where - true_index:+d}), {c['effect']} {c['parameters']['size']:+.3g}",
-                     located, located and c["effect"] == effect))
+                     f"found at {c['recording']} ({where - true_index:+d}), {figure} {c['parameters']['size']:+.3g}; "
+                     f"mismatch: {', '.join(physics) if physics else 'nothing named' if physics is not None else 'not run'}",
+                     located, located and effect in named))
 
     def drift(mech: str, figure: str, effect: str, relative: float, what: str) -> None:
         expected_figures.setdefault(mech, set()).add(figure)

@@ -57,6 +57,10 @@ def test_the_friction_step_is_found_in_its_match_and_named(event, fmt, capsys, t
     assert abs(change["index"] - plan.friction_step_at) <= 1
     assert 0.1 < change["parameters"]["size"] < 0.3  # 0.21 V made; the fit reads kS a little low
     assert change["description"].startswith("Elevator: coulomb_friction +") and " V from " in change["description"]
+    # named again by the mismatch analysis, real against real, between the recordings either side
+    (physics,) = elevator["mismatch"]
+    assert change["physics"] == ["coulomb_friction"] and physics["recording"] == change["recording"]
+    assert physics["findings"][0]["parameters"]["kS"] == pytest.approx(0.21, rel=0.3)
     assert len(elevator["series"]["kS"]) == RECORDINGS and all(p["std"] > 0 for p in elevator["series"]["kS"])
     battery = next(m for m in result["mechanisms"] if m["name"] == "Battery")
     found = sorted(b["resistance_ohm"] for b in battery["batteries"])

@@ -48,6 +48,8 @@ __all__ = ["add_arguments", "analyse_event", "run"]
 
 #: The pseudo-mechanism of the service's drivetrain figures.
 DRIVETRAIN = "Drivetrain"
+#: Recordings either side of a step pooled for the real-against-real mismatch analysis.
+WINDOW_RECORDINGS = 2
 #: A recording shorter than this is listed as too short.
 MINIMUM_DURATION_S = 5.0
 _GAINS = ("kS", "kV", "kA", "kG")
@@ -141,6 +143,74 @@ def figures_of(rec: EventRecording, mechanism: str | None) -> tuple[RecordingFig
     return RecordingFigures(rec.label, figures, TEST_ROUTINE if rec.match is None else MATCH, units), skipped
 
 
+def _window_data(paths: list[Path], mechanism: str, kind: str, name: str) -> Any:
+    """The mechanism's rows in ``paths`` pooled into the mismatch analysis's arrays (``None`` when
+    no file of them still reads)."""
+    from physics_core.tools.mismatch import _to_data
+
+    recordings = []
+    for path in paths:
+        try:
+            found = read_event_recording(path).mechanisms
+        except (RecordingError, OSError, ValueError, RuntimeError):
+            continue
+        if mechanism in found:
+            recordings.append(found[mechanism])
+    if not recordings:
+        return None
+    # the kind as the mismatch verb infers it (a module is a drivetrain, a flywheel by its name), but
+    # an elevator or arm as identify fitted it
+    return _to_data(tuple(recordings), "both", kind if kind in ("elevator", "arm") else None, None, name)
+
+
+def name_physics(trend: MechanismTrend, kept: list[EventRecording], labels: list[str]) -> list[dict[str, Any]]:
+    """For each recording a step in ``trend`` begins at, the mismatch analysis run real against
+    real: the physics of the ``WINDOW_RECORDINGS`` recordings before it (identified as the
+    baseline) against those from it on, in the effect vocabulary with the fitted sizes. Steps of
+    several figures at one recording are one analysis. A drift has no before and after window and
+    is named by its figure alone."""
+    from physics_core.mismatch.analysis import analyse
+    from physics_core.mismatch.baseline import identify_baseline
+
+    named = []
+    steps = sorted({labels.index(f.labels[f.change.index]) for f in trend.changes if f.change.kind == "step"})
+    have = sorted({labels.index(label) for f in trend.figures for label in f.labels})
+    for at in steps:
+        before = [kept[i].path for i in have if i < at][-WINDOW_RECORDINGS:]
+        after = [kept[i].path for i in have if i >= at][:WINDOW_RECORDINGS]
+        kind = _kind_of(trend.mechanism, kept[at].mechanisms[trend.mechanism])
+        entry: dict[str, Any] = {
+            "recording": labels[at],
+            "figures": [f.name for f in trend.changes if f.change.kind == "step" and f.labels[f.change.index] == labels[at]],
+            "before": [p.name for p in before], "after": [p.name for p in after], "findings": [], "verdict": None,
+        }
+        try:
+            sim = _window_data(before, trend.mechanism, kind, f"{trend.mechanism} before {labels[at]}")
+            real = _window_data(after, trend.mechanism, kind, f"{trend.mechanism} from {labels[at]} on")
+            if sim is None or real is None:
+                entry["verdict"] = "the recordings either side could not be read again"
+            else:
+                result = analyse(real, identify_baseline(sim))
+                entry["findings"] = [{"effect": f.effect, "parameters": {k: _num(v) for k, v in f.parameters.items()},
+                                      "description": f.description} for f in result.findings]
+                entry["verdict"] = result.verdict
+        except (RecordingError, ValueError) as exc:
+            entry["verdict"] = f"the mismatch analysis could not run: {exc}"
+        named.append(entry)
+    return named
+
+
+def physics_sentence(mechanism: str, entry: dict[str, Any]) -> str:
+    """``Elevator: from Q31 on, coulomb_friction kS 0.198 (the mismatch analysis, 2 recordings before against 2 after)``."""
+    if entry["findings"]:
+        what = "; ".join(f"{f['effect']} " + ", ".join(f"{k} {v:.3g}" for k, v in f["parameters"].items() if v is not None)
+                         for f in entry["findings"])
+    else:
+        what = f"no effect the mismatch analysis could name ({entry['verdict']})"
+    return (f"{mechanism}: from {entry['recording']} on, {what} (the mismatch analysis, "
+            f"{len(entry['before'])} recording(s) before against {len(entry['after'])} from it on)")
+
+
 def analyse_event(paths: list[str | Path], mechanism: str | None = None, progress=None) -> dict[str, Any]:
     """Read, order and trend the recordings at ``paths``; the contract's JSON as a dict, plus the
     trends themselves under ``"_trends"`` for the report and the table."""
@@ -183,6 +253,9 @@ def analyse_event(paths: list[str | Path], mechanism: str | None = None, progres
         kept.append(rec)
     names = sorted({m for r in per_recording for m in r.figures}, key=lambda m: (m in (BATTERY, DRIVETRAIN), m))
     trends = [trend_of(per_recording, m) for m in names]
+    labels = [r.label for r in per_recording]
+    physics = {t.mechanism: name_physics(t, kept, labels) for t in trends
+               if t.mechanism not in (BATTERY, DRIVETRAIN) and any(f.change.kind == "step" for f in t.changes)}
     return {
         "recordings": [
             {"file": str(rec.path), "label": figs.label,
@@ -192,7 +265,7 @@ def analyse_event(paths: list[str | Path], mechanism: str | None = None, progres
              "mechanisms": sorted(figs.figures)}
             for rec, figs in zip(kept, per_recording)
         ],
-        "mechanisms": [_trend_json(t) for t in trends],
+        "mechanisms": [_trend_json(t, physics.get(t.mechanism, [])) for t in trends],
         "unusable": unusable,
         "_trends": trends,
     }
@@ -202,7 +275,7 @@ def _num(x: float) -> float | None:
     return float(f"{x:.6g}") if math.isfinite(x) else None
 
 
-def _trend_json(trend: MechanismTrend) -> dict[str, Any]:
+def _trend_json(trend: MechanismTrend, physics: list[dict[str, Any]]) -> dict[str, Any]:
     out: dict[str, Any] = {
         "name": trend.mechanism,
         "series": {f.name: [{"recording": label, "value": _num(v), "std": _num(s)}
@@ -224,6 +297,12 @@ def _trend_json(trend: MechanismTrend) -> dict[str, Any]:
             "confidence": _num(c.confidence),
             "description": describe_change(trend.mechanism, f, trend.units),
         })
+    if physics:
+        out["mismatch"] = physics
+        for change in out["changes"]:
+            entry = next((e for e in physics if e["recording"] == change["recording"] and change["kind"] == "step"), None)
+            if entry is not None:
+                change["physics"] = [f["effect"] for f in entry["findings"]]
     if trend.batteries:
         out["batteries"] = [{"resistance_ohm": _num(b.resistance_ohm), "resistance_std_ohm": _num(b.resistance_sigma_ohm),
                              "recordings": list(b.labels)} for b in trend.batteries]
@@ -247,6 +326,8 @@ def _table(result: dict[str, Any]) -> list[str]:
     lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in rows]
     lines.append("")
     lines += [t.summary for t in result["_trends"]]
+    for mech in result["mechanisms"]:
+        lines += [physics_sentence(mech["name"], entry) for entry in mech.get("mismatch", [])]
     files = {u["file"] for u in result["unusable"] if "mechanism" not in u}
     if files:
         lines.append(f"not used: {len(files)} file(s)")
