@@ -34,7 +34,7 @@ __all__ = [
 #: The pseudo-mechanism the battery's figures are filed under.
 BATTERY = "Battery"
 
-#: Which effect of ``physics-core mismatch`` (CONTRACT.md section 7) a change in a figure is, and its unit.
+#: Which effect of ``physics-core mismatch`` (its vocabulary: docs/mismatch.md) a change in a figure is, and its unit.
 EFFECT_OF_FIGURE = {
     "kS": ("coulomb_friction", "V"),
     "kV": ("viscous_friction", "V per unit/s"),
