@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "service" / "physics_core"
-PURE = ("core", "models", "identification", "diagnostics", "planning", "mismatch")
+PURE = ("core", "models", "identification", "diagnostics", "planning", "mismatch", "trend")
 #: top-level modules a pure module may not import: the robot libraries, and clocks and files
 BANNED_MODULES = {"ntcore", "wpimath", "wpiutil", "wpilib", "structlog", "time", "datetime", "os",
                   "pathlib", "io", "shutil", "tempfile", "glob", "socket"}
