@@ -10,6 +10,7 @@ import shutil
 from dataclasses import replace
 
 import pytest
+from shared_data import TEAM302_WPILOG
 
 from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 from physics_core.tools.cli import main
@@ -120,3 +121,10 @@ def test_the_match_is_read_from_fmsinfo_when_the_name_does_not_say(tmp_path, cap
     assert [r["file"].rsplit("/", 1)[-1] for r in result["recordings"]] == ["log3.wpilog", "log2.wpilog", "log1.wpilog", "log0.wpilog"]
     assert [m["name"] for m in result["mechanisms"]] == ["Flywheel"]
     assert "Flywheel: no step larger than the fits' uncertainties over 4 recordings (a drift needs at least 5)" in out.out
+
+
+def test_a_real_log_with_nothing_to_trend_is_listed_and_the_exit_says_so(capsys):
+    code, out = _run([str(TEAM302_WPILOG)], capsys)  # swerve states and poses, no voltages or currents
+    assert code == 1
+    assert f"{TEAM302_WPILOG}: holds no mechanism (a voltage and a velocity entry)" in out.out
+    assert out.err.strip() == "error: no recording could be used (each is listed above with the reason)"

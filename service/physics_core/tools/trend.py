@@ -247,7 +247,10 @@ def analyse_event(paths: list[str | Path], mechanism: str | None = None, progres
         for what, reason in skipped:
             unusable.append({"file": str(rec.path), "mechanism": what, "reason": reason})
         if not figures.figures:
-            unusable.append({"file": str(rec.path), "reason": "no motion or figure to trend in it"})
+            reason = ("no figure could be fitted in it (--json lists each mechanism's reason)" if skipped else
+                      "holds no mechanism (a voltage and a velocity entry), no battery voltage with a total current, "
+                      "and none of the daemon's drivetrain outputs")
+            unusable.append({"file": str(rec.path), "reason": reason})
             continue
         per_recording.append(RecordingFigures(label, figures.figures, figures.kind, figures.units))
         kept.append(rec)
