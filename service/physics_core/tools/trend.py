@@ -59,11 +59,14 @@ MATCH, TEST_ROUTINE = 0, 1
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("paths", nargs="+", metavar="PATH", help="recordings (.wpilog, SysId .json, .csv) or folders of them")
-    parser.add_argument("--mechanism", metavar="NAME", help="only this mechanism (a swerve module by its label: Module2)")
+    parser.add_argument("paths", nargs="+", metavar="PATH",
+                        help="recordings (.wpilog, SysId .json, .csv) or folders of them")
+    parser.add_argument("--mechanism", metavar="NAME",
+                        help="only this mechanism (a swerve module by its label: Module2; Battery; Drivetrain)")
     parser.add_argument("--json", metavar="OUT", help="write the per-recording figures and the changes as JSON")
     parser.add_argument("--report", metavar="DIR", help="write report.html with one plot per mechanism")
-    parser.add_argument("--progress", action="store_true", help="show a progress bar even when stderr is not a terminal")
+    parser.add_argument("--progress", action="store_true",
+                        help="show a progress bar even when stderr is not a terminal")
 
 
 def _kind_of(name: str, rec: MechanismRecording) -> str:
@@ -134,8 +137,10 @@ def figures_of(rec: EventRecording, mechanism: str | None) -> tuple[RecordingFig
                 skipped.append((BATTERY, reason or "no fit"))
     if mechanism in (None, DRIVETRAIN) and SPEED_ENTRY in rec.series:
         t = rec.series[SPEED_ENTRY][0]
-        on = {n: _hold_on(rec.series[n], t) if n in rec.series else None for n in (DISAGREEMENT_ENTRY, SLIP_ENTRY, TRACTION_ENTRY)}
-        drive = drivetrain_figures(rec.series[SPEED_ENTRY][1], on[DISAGREEMENT_ENTRY], on[SLIP_ENTRY], on[TRACTION_ENTRY])
+        on = {n: _hold_on(rec.series[n], t) if n in rec.series else None
+              for n in (DISAGREEMENT_ENTRY, SLIP_ENTRY, TRACTION_ENTRY)}
+        drive = drivetrain_figures(rec.series[SPEED_ENTRY][1], on[DISAGREEMENT_ENTRY], on[SLIP_ENTRY],
+                                   on[TRACTION_ENTRY])
         if drive:
             figures[DRIVETRAIN] = drive
         else:
@@ -181,7 +186,8 @@ def name_physics(trend: MechanismTrend, kept: list[EventRecording], labels: list
         kind = _kind_of(trend.mechanism, kept[at].mechanisms[trend.mechanism])
         entry: dict[str, Any] = {
             "recording": labels[at],
-            "figures": [f.name for f in trend.changes if f.change.kind == "step" and f.labels[f.change.index] == labels[at]],
+            "figures": [f.name for f in trend.changes
+                        if f.change.kind == "step" and f.labels[f.change.index] == labels[at]],
             "before": [p.name for p in before], "after": [p.name for p in after], "findings": [], "verdict": None,
         }
         try:
@@ -201,10 +207,13 @@ def name_physics(trend: MechanismTrend, kept: list[EventRecording], labels: list
 
 
 def physics_sentence(mechanism: str, entry: dict[str, Any]) -> str:
-    """``Elevator: from Q31 on, coulomb_friction kS 0.198 (the mismatch analysis, 2 recordings before against 2 after)``."""
+    """``Elevator: from Q31 on, coulomb_friction kS 0.198 (the mismatch analysis, 2 recording(s) before
+    against 2 from it on)``."""
     if entry["findings"]:
-        what = "; ".join(f"{f['effect']} " + ", ".join(f"{k} {v:.3g}" for k, v in f["parameters"].items() if v is not None)
-                         for f in entry["findings"])
+        what = "; ".join(
+            f"{f['effect']} " + ", ".join(f"{k} {v:.3g}" for k, v in f["parameters"].items() if v is not None)
+            for f in entry["findings"]
+        )
     else:
         what = f"no effect the mismatch analysis could name ({entry['verdict']})"
     return (f"{mechanism}: from {entry['recording']} on, {what} (the mismatch analysis, "
@@ -231,7 +240,8 @@ def analyse_event(paths: list[str | Path], mechanism: str | None = None, progres
             unusable.append({"file": str(path), "reason": f"damaged: {type(exc).__name__}: {exc}"})
             continue
         if rec.duration_s < MINIMUM_DURATION_S:
-            unusable.append({"file": str(path), "reason": f"too short: {rec.duration_s:.1f} s, expected at least {MINIMUM_DURATION_S:g} s"})
+            reason = f"too short: {rec.duration_s:.1f} s, expected at least {MINIMUM_DURATION_S:g} s"
+            unusable.append({"file": str(path), "reason": reason})
             continue
         read.append(rec)
     bar.finish()
@@ -303,11 +313,13 @@ def _trend_json(trend: MechanismTrend, physics: list[dict[str, Any]]) -> dict[st
     if physics:
         out["mismatch"] = physics
         for change in out["changes"]:
-            entry = next((e for e in physics if e["recording"] == change["recording"] and change["kind"] == "step"), None)
+            entry = next((e for e in physics if change["kind"] == "step" and e["recording"] == change["recording"]),
+                         None)
             if entry is not None:
                 change["physics"] = [f["effect"] for f in entry["findings"]]
     if trend.batteries:
-        out["batteries"] = [{"resistance_ohm": _num(b.resistance_ohm), "resistance_std_ohm": _num(b.resistance_sigma_ohm),
+        out["batteries"] = [{"resistance_ohm": _num(b.resistance_ohm),
+                             "resistance_std_ohm": _num(b.resistance_sigma_ohm),
                              "recordings": list(b.labels)} for b in trend.batteries]
     return out
 

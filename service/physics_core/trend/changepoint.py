@@ -151,4 +151,5 @@ def find_change(
         return Change("step", k, before, before + size, size, scale * math.sqrt(float(step_cov[-1, -1])), p, scale)
     first = float(drift_theta[main])
     size = float(drift_theta[-1]) * (n - 1)
-    return Change("drift", 0, first, first + size, size, scale * math.sqrt(float(drift_cov[-1, -1])) * (n - 1), p, scale)
+    sigma = scale * math.sqrt(float(drift_cov[-1, -1])) * (n - 1)
+    return Change("drift", 0, first, first + size, size, sigma, p, scale)

@@ -131,7 +131,9 @@ def describe_change(mechanism: str, fig: FigureTrend, units: str = "unit", prefi
     )
 
 
-def group_batteries(labels: Sequence[str], resistances_ohm: Sequence[float], sigmas_ohm: Sequence[float]) -> tuple[Battery, ...]:
+def group_batteries(
+    labels: Sequence[str], resistances_ohm: Sequence[float], sigmas_ohm: Sequence[float]
+) -> tuple[Battery, ...]:
     """The batteries in use, told apart by resistance: the sorted resistances are split where two
     groups' weighted means differ by more than ``_BATTERY_SEPARATION_SIGMAS`` of their combined
     uncertainty (scaled up when a group scatters more than its sigmas), recursively."""
@@ -205,7 +207,8 @@ def trend_of(recordings: Sequence[RecordingFigures], mechanism: str, alpha: floa
         if batteries:
             parts = [f"{_fmt(b.resistance_ohm * 1000)} +/- {_fmt(b.resistance_sigma_ohm * 1000)} mOhm "
                      f"in {len(b.labels)} recording{'s' if len(b.labels) != 1 else ''}" for b in batteries]
-            summary = f"{BATTERY}: {len(batteries)} batter{'ies' if len(batteries) != 1 else 'y'} told apart by resistance: " + "; ".join(parts)
+            count = f"{len(batteries)} batter{'ies' if len(batteries) != 1 else 'y'}"
+            summary = f"{BATTERY}: {count} told apart by resistance: " + "; ".join(parts)
         else:
             summary = f"{BATTERY}: no recording logs both the battery voltage and a current"
     elif not changed:

@@ -55,7 +55,9 @@ def write_report(trends: list[MechanismTrend], result: dict[str, Any], directory
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        raise ReportError("--report needs matplotlib, which is not installed: pip install 'physics-core[report]'") from None
+        raise ReportError(
+            "--report needs matplotlib, which is not installed: pip install 'physics-core[report]'"
+        ) from None
     try:
         directory.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
