@@ -73,9 +73,9 @@ def test_the_friction_step_is_found_in_its_match_and_named(event, fmt, capsys, t
 
 def test_a_control_event_flags_nothing(event, capsys, tmp_path):
     root, _, _ = event
-    code, out = _run([str(root / "control" / "akit"), "--json", str(tmp_path / "c.json")], capsys)
+    code, out = _run([str(root / "control" / "akit"), "--json", "-"], capsys)
     assert code == 0, out.err
-    result = json.loads((tmp_path / "c.json").read_text())
+    result = json.loads(out.out)  # '-': the JSON alone on stdout
     assert len(result["recordings"]) == RECORDINGS
     assert [(m["name"], c["figure"]) for m in result["mechanisms"] for c in m["changes"]] == []
     assert {m["name"] for m in result["mechanisms"]} >= {"Elevator", "Flywheel", "Module0", "Module3", "Battery"}

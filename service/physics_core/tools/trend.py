@@ -63,7 +63,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="recordings (.wpilog, SysId .json, .csv) or folders of them")
     parser.add_argument("--mechanism", metavar="NAME",
                         help="only this mechanism (a swerve module by its label: Module2; Battery; Drivetrain)")
-    parser.add_argument("--json", metavar="OUT", help="write the per-recording figures and the changes as JSON")
+    parser.add_argument("--json", metavar="OUT",
+                        help="write the per-recording figures and the changes as JSON ('-': to stdout, no table)")
     parser.add_argument("--report", metavar="DIR", help="write report.html with one plot per mechanism")
     parser.add_argument("--progress", action="store_true",
                         help="show a progress bar even when stderr is not a terminal")
@@ -355,9 +356,13 @@ def _table(result: dict[str, Any]) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     result = analyse_event(args.paths, args.mechanism, progress=args.progress or sys.stderr.isatty())
-    print("\n".join(_table(result)))
+    table = _table(result)
     trends = result.pop("_trends")
-    if args.json:
+    if args.json == "-":
+        print(json.dumps(result, indent=2))
+    else:
+        print("\n".join(table))
+    if args.json and args.json != "-":
         try:
             Path(args.json).write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
         except OSError as exc:
@@ -371,7 +376,7 @@ def run(args: argparse.Namespace) -> int:
         except ReportError as exc:
             print(f"error: --report {args.report}: {exc}", file=sys.stderr)
             return 2
-        print(f"report: {Path(args.report) / 'report.html'}")
+        print(f"report: {Path(args.report) / 'report.html'}", file=sys.stderr if args.json == "-" else sys.stdout)
     if not result["recordings"]:
         print("error: no recording could be used (each is listed above with the reason)", file=sys.stderr)
         return 1
