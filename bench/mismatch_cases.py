@@ -98,8 +98,12 @@ def run_plant(
     velocity_noise: float,
     position_noise: float = 0.0,
     x0: float = 0.0,
+    substeps: int = SUBSTEPS,
 ) -> dict[str, np.ndarray]:
-    """Run ``command(t, measured_x, measured_v, k) -> volts`` against the plant; record each row."""
+    """Run ``command(t, measured_x, measured_v, k) -> volts`` against the plant; record each row.
+
+    ``substeps`` Heun steps per row (a simulation that integrates once per 20 ms row: 1).
+    """
     n = int(round(t_end_s / dt_s))
     t = np.arange(n) * dt_s
     volts = np.zeros(n)
@@ -111,7 +115,7 @@ def run_plant(
     x_motor = x0
     x_load = x0
     v = 0.0
-    h = dt_s / SUBSTEPS
+    h = dt_s / substeps
     meas_x, meas_v = x0 * plant.gain, 0.0
     for k in range(n):
         # Read the sensors, then command: this row's voltage acts on the interval after the reading,
@@ -125,7 +129,7 @@ def run_plant(
         u = history[-1 - delay_rows] if len(history) > delay_rows else 0.0
         load_before = x_load
         current = 0.0
-        for _ in range(SUBSTEPS):
+        for _ in range(substeps):
             g = _gravity(plant, x_load)
             if v == 0.0:
                 torque_v, current = _torque(plant, u, 0.0, current)
@@ -300,11 +304,20 @@ def _pair(
     dt_s: float = 0.01,
     with_current: bool = False,
     x0: float = 0.0,
+    sim_noise_share: float = 1.0,
+    sim_substeps: int = SUBSTEPS,
+    misalign_rows: int = 0,
 ) -> Case:
+    """One case; ``sim_noise_share`` scales the simulation's sensor noise against the real one,
+    ``sim_substeps`` is the simulation's integration, ``misalign_rows`` moves the real recording's
+    voltage column that many rows later than its measurements (a logger's one-sample skew)."""
     rng_sim = np.random.default_rng(seed)
     rng_real = np.random.default_rng(seed + 1000)
-    sim = run_plant(sim_plant, t_end_s, dt_s, command_for(sim_plant), rng_sim, velocity_noise, position_noise, x0)
+    sim = run_plant(sim_plant, t_end_s, dt_s, command_for(sim_plant), rng_sim, velocity_noise * sim_noise_share,
+                    position_noise * sim_noise_share, x0, substeps=sim_substeps)
     real = run_plant(real_plant, t_end_s, dt_s, command_for(sim_plant), rng_real, velocity_noise, position_noise, x0)
+    if misalign_rows:
+        real["V"] = np.concatenate([np.full(misalign_rows, real["V"][0]), real["V"][:-misalign_rows]])
     return Case(
         name=name,
         kind=kind,
@@ -405,7 +418,35 @@ def build_cases(seed: int = 6, names: tuple[str, ...] | None = None) -> list[Cas
                        lambda plant: tracking(plant, elev_ref, kp=30.0, kd=1.0), elev_end, s + 16, 0.005, 0.0005,
                        "hidden by closed-loop control", {"latency": {"delay_s": 0.03}}, x0=0.1)
 
+    # The issue's cases (issue 15): what a new user's logs showed.
+    # An arm held by a PID position loop with play in its gearbox: the loop reverses the motor at
+    # every move, and the load lags by the play.
+    arm_play_ref, arm_play_end = trapezoid_moves([0.2, 1.0, 0.4, 1.3, 0.1, 0.9, 0.3, 1.2, 0.5, 1.0, 0.2], 2.0, 6.0, 0.6)
+    add("arm_backlash_pid", "arm", "rad", arm, _replace(arm, backlash=0.06),
+        lambda plant: tracking(plant, arm_play_ref, kp=20.0, kd=1.0), arm_play_end, s + 31, 0.01, 0.0005,
+        "hidden by closed-loop control (a PID position loop)", {"backlash": {"width": 0.06}}, x0=0.2)
+    # Friction with a worn wheel (the encoder's metres 5 % short of the true ones): two effects at once.
+    add("drive_friction_and_gain", "drivetrain", "m", DRIVE, _replace(DRIVE, kS=0.3, gain=0.95),
+        drive_open, 36.0, s + 32, 0.02, 0.0, "mixed with a second effect",
+        {"coulomb_friction": {"kS": 0.3}, "gain": {"scale": 0.95}})
+    # Friction on an open-loop drive side whose simulation's sensors are three times quieter.
+    add("drive_friction_quiet_sim", "drivetrain", "m", DRIVE, _replace(DRIVE, kS=0.25),
+        drive_open, 36.0, s + 33, 0.06, 0.0, "buried in noise the simulation does not have",
+        {"coulomb_friction": {"kS": 0.25}}, sim_noise_share=1.0 / 3.0)
+    # An arm whose centre of mass is 15 deg off, driven by open-loop sweeps.
+    add("arm_offset_sweeps", "arm", "rad", arm, _replace(arm, offset_rad=math.radians(15.0)),
+        lambda plant: sine_voltage(2.5, 4.0, bias_v=0.6), 24.0, s + 34, 0.01, 0.0,
+        "steady for seconds at a time", {"gravity_offset": {"offset_deg": 15.0}}, x0=0.0)
+
     # Controls: nothing missing.
+    add("control_drive_quiet_sim", "drivetrain", "m", DRIVE, DRIVE, drive_open, 36.0, s + 25, 0.06, 0.0,
+        "control (the simulation's sensors three times quieter)", sim_noise_share=1.0 / 3.0)
+    add("control_drive_noiseless_sim", "drivetrain", "m", DRIVE, DRIVE, drive_track, drive_end, s + 26, 0.01,
+        0.001, "control (a noiseless simulation)", sim_noise_share=0.0)
+    add("control_arm_misaligned", "arm", "rad", arm, arm, arm_track, arm_end, s + 27, 0.01, 0.0005,
+        "control (the real voltage one row late)", x0=-0.5, misalign_rows=1)
+    add("control_elevator_coarse_sim", "elevator", "m", elev, elev, elev_track, elev_end, s + 28, 0.005, 0.0005,
+        "control (the simulation integrates once per 20 ms row)", x0=0.1, dt_s=0.02, sim_substeps=1)
     add("control_drive_closed_loop", "drivetrain", "m", DRIVE, DRIVE, drive_track, drive_end,
                        s + 21, 0.01, 0.001, "control")
     add("control_flywheel_noise", "flywheel", "rad", FLYWHEEL, FLYWHEEL, fly_open, 24.0, s + 22,

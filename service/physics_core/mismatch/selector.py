@@ -169,7 +169,9 @@ def _own_evidence(effect: Effect, prep: Prepared, before: MechanismModel, after:
 
 def _passes(t: _Trial, current_rmse: float) -> bool:
     if t.own_z is not None:
-        return t.own_z > Z_THRESHOLD
+        # Its own evidence decides, but a correction that makes the held-out velocity worse is
+        # something else moving the onsets (play at a reversal delays the load, not the command).
+        return t.own_z > Z_THRESHOLD and t.gain > 0.0
     return t.z > Z_THRESHOLD and t.gain > MIN_RELATIVE_GAIN * current_rmse
 
 
@@ -307,7 +309,7 @@ def select(
             rmse_without = _heldout_rmse(prep, without)
             gain = rmse_without - _heldout_rmse(prep, full_pred)
             if own is not None:
-                weak = own <= Z_THRESHOLD
+                weak = own <= Z_THRESHOLD or gain <= 0.0
             else:
                 weak = _z(prep, without, full_pred, floor) <= Z_THRESHOLD or gain <= MIN_RELATIVE_GAIN * rmse_without
             if weak:

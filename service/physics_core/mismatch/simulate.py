@@ -38,6 +38,8 @@ __all__ = [
     "thin_training",
 ]
 
+#: How long before each block a model with backlash is run in from the recorded voltage.
+BACKLASH_WARMUP_S = 0.5
 #: Most training rows a forward-simulated fit re-runs (evenly thinned blocks beyond this).
 FIT_ROWS = 6000
 
@@ -314,8 +316,13 @@ def simulate_velocity(
     stop: int,
     v0: float,
     v_in_all: np.ndarray | None = None,
+    engaged_side: float = 0.0,
 ) -> np.ndarray:
     """Run the model forward over rows ``start:stop`` of one segment from measured velocity ``v0``.
+
+    ``engaged_side`` (+1 or -1; 0: the sign of ``v0``) is the side a backlash band starts engaged
+    on: for a block that begins at rest, the way the mechanism last moved (the load is left where
+    the motor last pushed it), so the play shows at the block's first reversal.
 
     Each step holds the voltage and the nonlinear terms constant and integrates the linear part
     exactly (stable for any step length). Coulomb friction sticks at zero speed until the drive
@@ -341,8 +348,9 @@ def simulate_velocity(
     motor_x = 0.0
     # Engaged on the side the motion pulls; from rest the side is unknown, so the load engages
     # with the first motion and the dead band acts only at reversals.
-    load_x = -math.copysign(0.5 * width, v) if v != 0.0 else 0.0
-    engaged = v != 0.0
+    side = engaged_side if engaged_side != 0.0 else v
+    load_x = -math.copysign(0.5 * width, side) if side != 0.0 else 0.0
+    engaged = side != 0.0
     out[0] = v0
     exp = math.exp
     for k in range(n - 1):
@@ -405,11 +413,39 @@ def simulate_rows(model: MechanismModel, prep: Prepared, which: str = "all") -> 
     data = prep.data
     out = np.full(len(data), np.nan)
     v_in_all = input_voltage(model, data, data.voltage_v, data.current_a)
+    play = model.backlash_width > 0.0
+    before = last_directions(prep) if play else None
+    warm = max(1, int(round(BACKLASH_WARMUP_S / prep.dt_s)))
     for b0, b1, held in prep.blocks:
         if which == "train" and held or which == "heldout" and not held:
             continue
-        raw = simulate_velocity(model, data, b0, b1, float(prep.velocity_s[b0]), v_in_all)
+        if play:
+            # Where the motor sits inside the play is not measured: run in from the recorded
+            # voltage over the warm-up before the block (its velocity is not used) to find it.
+            _, seg_start, _ = data.segments[int(prep.segment_of_row[b0])]
+            w0 = max(seg_start, b0 - warm)
+            v0 = float(prep.velocity_s[w0])
+            side = 0.0 if abs(v0) > 3.0 * prep.motion_floor else float(before[w0])
+            raw = simulate_velocity(model, data, w0, b1, v0, v_in_all, side)[b0 - w0 :]
+        else:
+            raw = simulate_velocity(model, data, b0, b1, float(prep.velocity_s[b0]), v_in_all)
         out[b0:b1] = smooth(raw, prep.half_width)
+    return out
+
+
+def last_directions(prep: Prepared) -> np.ndarray:
+    """Per row, the sign of the last clear motion (over three motion floors) before it in its segment; 0 if none."""
+    out = np.zeros(len(prep.data))
+    clear = np.abs(prep.velocity_s) > 3.0 * prep.motion_floor
+    for _, start, stop in prep.data.segments:
+        idx = np.flatnonzero(clear[start:stop])
+        if idx.size == 0:
+            continue
+        # Row r sees the last clear row strictly before it.
+        pos = np.searchsorted(idx, np.arange(stop - start), side="left") - 1
+        ok = pos >= 0
+        rows = np.arange(start, stop)[ok]
+        out[rows] = np.sign(prep.velocity_s[start + idx[pos[ok]]])
     return out
 
 
