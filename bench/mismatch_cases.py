@@ -446,7 +446,7 @@ def build_cases(seed: int = 6, names: tuple[str, ...] | None = None) -> list[Cas
     add("control_arm_misaligned", "arm", "rad", arm, arm, arm_track, arm_end, s + 27, 0.01, 0.0005,
         "control (the real voltage one row late)", x0=-0.5, misalign_rows=1)
     add("control_elevator_coarse_sim", "elevator", "m", elev, elev, elev_track, elev_end, s + 28, 0.005, 0.0005,
-        "control (the simulation integrates once per 20 ms row)", x0=0.1, dt_s=0.02, sim_substeps=1)
+        "control (the simulation integrates in two Heun steps per 20 ms row)", x0=0.1, dt_s=0.02, sim_substeps=2)
     add("control_drive_closed_loop", "drivetrain", "m", DRIVE, DRIVE, drive_track, drive_end,
                        s + 21, 0.01, 0.001, "control")
     add("control_flywheel_noise", "flywheel", "rad", FLYWHEEL, FLYWHEEL, fly_open, 24.0, s + 22,

@@ -93,8 +93,8 @@ def analyse(
         raise ValueError(
             f"real recording {real.name}: only {int(prep.fit_rows.sum())} moving rows, expected at least 10"
         )
+    floor = noise_floor(prep, baseline.sim, baseline.model if baseline.sim is not None else None)
     model = baseline.model
-    floor = noise_floor(prep, baseline.sim, model if baseline.sim is not None else None)
     sim_all, _residual, windows, shared = locate(prep, model, floor)
     selection = select(library or default_library(), prep, model, floor, max_effects=max_effects, progress=progress)
     corrected_all = simulate_rows(selection.model, prep, "all")

@@ -52,6 +52,7 @@ __all__ = [
     "TractionLimit",
     "step_events",
     "onset_lags",
+    "SampleAlignment",
 ]
 
 
@@ -110,6 +111,8 @@ STEP_QUIET_S = 0.05
 MIN_QUIET_ROWS = 2
 #: How long after a step its response onset is looked for (longer than the largest delay fitted).
 ONSET_WINDOW_S = 0.35
+#: The neutral band of a delay beyond the baseline's sample alignment (a team notices 15 ms).
+LATENCY_BAND_S = 0.010
 #: Fewest steps in the training and in the held-out blocks for timing to be the judge.
 MIN_TIMING_EVENTS = 2
 #: What the fitted delay may leave of the held-out lateness, in standard errors.
@@ -536,18 +539,22 @@ class GravityOffset(_SearchEffect):
 class Latency(_SearchEffect):
     """A delay between command and response: the motor sees the voltage ``delay_s`` late.
 
-    A delay shorter than 1.5 recording periods cannot be told from the sampling itself, so that
-    is its ``negligible`` size.
+    ``delay_s`` is the whole delay, a sample alignment (``SampleAlignment``: a logger's skew of
+    up to one row) included; it is a finding only when it exceeds that alignment by more
+    than ``LATENCY_BAND_S`` (or 1.5 rows, whichever is longer), so a one-sample skew never is.
+    A lagging measurement (a motor controller's velocity averaged over a window) and a late
+    command look the same on a recorded run; both are this delay.
     """
 
     name = "latency"
     key = "delay_s"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("delay_s", "s", 0.0, 0.25, 0.0, negligible=1.5 * prep.dt_s)
+        band = max(LATENCY_BAND_S, 1.5 * prep.dt_s)
+        return Parameter("delay_s", "s", min(0.0, model.delay_s), 0.25, model.delay_s, negligible=band)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
-        return replace(model, delay_s=model.delay_s + params["delay_s"])
+        return replace(model, delay_s=params["delay_s"])
 
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
         """From response timing when the recording has steps; else equation error, then velocity.
@@ -564,7 +571,7 @@ class Latency(_SearchEffect):
             lags = onset_lags(prep, model, split[0])
             lags = lags[np.isfinite(lags)]
             if lags.size >= MIN_TIMING_EVENTS:
-                return {"delay_s": min(0.25, max(0.0, float(np.median(lags))))}
+                return {"delay_s": min(0.25, max(0.0, model.delay_s + float(np.median(lags))))}
         found = super().fit(prep, model)
         if found is None:
             return None
@@ -588,7 +595,9 @@ class Latency(_SearchEffect):
         if split is None:
             return None
         train, test = split
-        late_before = onset_lags(prep, before, test)
+        # Lateness against no delay at all: a sample alignment is itself a delay, and
+        # the band (``parameter``) already keeps a delay no longer than it from being a finding.
+        late_before = onset_lags(prep, replace(before, delay_s=min(0.0, before.delay_s)), test)
         every = onset_lags(prep, after, np.concatenate([train, test]))  # each step's lag on its own
         late_after = every[train.size:]
         ok = np.isfinite(late_before) & np.isfinite(late_after)
@@ -760,8 +769,42 @@ class Backlash(_SearchEffect):
         return f"a dead band at reversals: width = {params['width']:.4g} {units}"
 
 
+class SampleAlignment(_SearchEffect):
+    """A logger that stamps the voltage up to one row off its measurements: ``shift_s`` of delay.
+
+    Not physics the simulation left out, so never a finding (``nuisance``): it is in the library so
+    that a one-row skew is corrected by what it is rather than by an inertia or a friction standing
+    in for it, and a delay is a finding only beyond it.
+    """
+
+    name = "sample_alignment"
+    key = "shift_s"
+    nuisance = True
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("shift_s", "s", -prep.dt_s, prep.dt_s, 0.0)
+
+    def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
+        if model.delay_s != 0.0:
+            return "the model already has a delay"
+        return None
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, delay_s=model.delay_s + params["shift_s"])
+
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        if int((~prep.heldout).sum()) < 10:
+            return None
+        grid = np.linspace(-prep.dt_s, prep.dt_s, 9)
+        shift = fit_search(lambda d: _velocity_cost(prep, self.apply(model, {"shift_s": d})), grid, refine_steps=6)
+        return None if shift is None else {"shift_s": shift}
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"the voltage stamped {params['shift_s'] * 1e3:.1f} ms off the measurements (not physics)"
+
+
 def default_library() -> tuple[Effect, ...]:
-    """Every effect of the contract's vocabulary, sorted by name."""
+    """Every effect of the contract's vocabulary (and the sample alignment, never a finding), sorted by name."""
     effects: list[Effect] = [
         Backlash(),
         BatterySag(),
@@ -773,6 +816,7 @@ def default_library() -> tuple[Effect, ...]:
         Inertia(),
         Latency(),
         QuadraticDrag(),
+        SampleAlignment(),
         TractionLimit(),
         ViscousFriction(),
     ]

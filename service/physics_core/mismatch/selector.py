@@ -34,6 +34,9 @@ __all__ = [
 ]
 
 Z_THRESHOLD = 4.0
+#: Backfitting passes over the chosen effects after each is added (two correlated effects, such
+#: as friction and a wheel-radius gain, need a few to settle; one left friction 15 % off).
+JOINT_PASSES = 4
 MIN_RELATIVE_GAIN = 0.01
 #: Two corrections this correlated, whose held-out fits differ by fewer noise spreads than
 #: ``LOOKALIKE_Z``, are look-alikes: the data cannot say which one is there.
@@ -290,7 +293,7 @@ def select(
                     stand_in=best.effect.name,
                 )
             )
-        chosen = _joint_refit(baseline, chosen, prep, passes=1)
+        chosen = _joint_refit(baseline, chosen, prep, passes=JOINT_PASSES)
         current = _build(baseline, chosen)
         current_pred = simulate_rows(current, prep, "heldout")
         current_rmse = _heldout_rmse(prep, current_pred)
@@ -330,7 +333,7 @@ def select(
         new_model = effect.apply(model, params)
         new_pred = simulate_rows(new_model, prep, "heldout")
         new_rmse = _heldout_rmse(prep, new_pred)
-        if effect.name not in stand_ins:
+        if effect.name not in stand_ins and not getattr(effect, "nuisance", False):
             findings.append(
                 EffectFit(
                     effect=effect.name,

@@ -272,8 +272,11 @@ def _centred(x: np.ndarray) -> np.ndarray:
 
 
 def _delayed(model: MechanismModel, data: MechanismData, voltage: np.ndarray) -> np.ndarray:
-    """The voltage as the motor saw it: ``delay_s`` late, held at its first value before that."""
-    if model.delay_s <= 0.0:
+    """The voltage as the motor saw it: ``delay_s`` late, held at its first value before that.
+
+    A negative ``delay_s`` (at most a row: the baseline's sample alignment) reads it early.
+    """
+    if model.delay_s == 0.0:
         return voltage
     out = np.empty_like(voltage)
     for _, start, stop in data.segments:
