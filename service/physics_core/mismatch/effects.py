@@ -111,6 +111,8 @@ STEP_QUIET_S = 0.05
 MIN_QUIET_ROWS = 2
 #: How long after a step its response onset is looked for (longer than the largest delay fitted).
 ONSET_WINDOW_S = 0.35
+#: The neutral band of a backlash width, as a share of the recording's position span.
+BACKLASH_BAND_SHARE = 0.002
 #: The neutral band of a delay beyond the baseline's sample alignment (a team notices 15 ms).
 LATENCY_BAND_S = 0.010
 #: Fewest steps in the training and in the held-out blocks for timing to be the judge.
@@ -725,7 +727,9 @@ class Backlash(_SearchEffect):
     key = "width"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("width", "unit", 0.0, math.inf, 0.0)
+        # Play under 0.2 % of the travel is a sensor's resolution, not a gearbox's.
+        span = float(np.ptp(prep.data.position)) if len(prep.data) else 0.0
+        return Parameter("width", "unit", 0.0, math.inf, 0.0, negligible=BACKLASH_BAND_SHARE * span)
 
     def _reversals(self, prep: Prepared) -> int:
         """Sign changes of the clearly-moving velocity, counted inside each segment."""

@@ -31,9 +31,19 @@ __all__ = [
     "separating_experiment",
     "Z_THRESHOLD",
     "MIN_RELATIVE_GAIN",
+    "MIN_EXCESS_SHARE",
+    "EXPLAINED_ENOUGH",
+    "excess_share",
 ]
 
 Z_THRESHOLD = 4.0
+#: A finding must remove at least this share of the held-out RMSE above the noise floor that is
+#: left when it is tried (the excess, ``rmse - floor``): smaller ones are noise, sample alignment
+#: and integration. (Team 581's real 0.03 V of friction removes 2 % of what the launches leave.)
+MIN_EXCESS_SHARE = 0.01
+#: Findings that together explain less than this share of the excess leave the verdict saying the
+#: simulation differs in a way the vocabulary does not hold.
+EXPLAINED_ENOUGH = 0.5
 #: Backfitting passes over the chosen effects after each is added (two correlated effects, such
 #: as friction and a wheel-radius gain, need a few to settle; one left friction 15 % off).
 JOINT_PASSES = 4
@@ -107,6 +117,7 @@ class EffectFit:
     heldout_rmse_after: float
     description: str
     z: float
+    explained_excess: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -130,6 +141,7 @@ class Selection:
     heldout_rmse: float
     considered: tuple[str, ...]
     not_applicable: dict[str, str]
+    explained_excess: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -170,11 +182,22 @@ def _own_evidence(effect: Effect, prep: Prepared, before: MechanismModel, after:
     return None if evidence is None else evidence(prep, before, after)
 
 
-def _passes(t: _Trial, current_rmse: float) -> bool:
+def excess_share(before_rmse: float, after_rmse: float, baseline_rmse: float, floor: NoiseFloor) -> float:
+    """The share of the baseline's held-out RMSE above the noise floor (``baseline - floor``) that
+    going from ``before_rmse`` to ``after_rmse`` removed (0 when the baseline is within the floor)."""
+    excess = baseline_rmse - floor.sigma
+    if not excess > 0.0 or not math.isfinite(after_rmse):
+        return 0.0
+    return (before_rmse - after_rmse) / excess
+
+
+def _passes(t: _Trial, current_rmse: float, baseline_rmse: float, floor: NoiseFloor) -> bool:
     if t.own_z is not None:
         # Its own evidence decides, but a correction that makes the held-out velocity worse is
         # something else moving the onsets (play at a reversal delays the load, not the command).
         return t.own_z > Z_THRESHOLD and t.gain > 0.0
+    if excess_share(current_rmse, t.rmse, current_rmse, floor) < MIN_EXCESS_SHARE:
+        return False
     return t.z > Z_THRESHOLD and t.gain > MIN_RELATIVE_GAIN * current_rmse
 
 
@@ -257,7 +280,7 @@ def select(
                     _own_evidence(effect, prep, current, model),
                 )
             )
-        passing = [t for t in trials if _passes(t, current_rmse)]
+        passing = [t for t in trials if _passes(t, current_rmse, baseline_rmse, floor)]
         if not passing:
             break
         # An effect judged on evidence no other effect can produce (a delay moving the onsets
@@ -315,6 +338,8 @@ def select(
                 weak = own <= Z_THRESHOLD or gain <= 0.0
             else:
                 weak = _z(prep, without, full_pred, floor) <= Z_THRESHOLD or gain <= MIN_RELATIVE_GAIN * rmse_without
+                share = excess_share(rmse_without, _heldout_rmse(prep, full_pred), rmse_without, floor)
+                weak = weak or share < MIN_EXCESS_SHARE
             if weak:
                 if chosen[i][0].name in stand_ins:
                     continue
@@ -343,6 +368,7 @@ def select(
                     heldout_rmse_after=new_rmse,
                     description=effect.describe(params, units),
                     z=_z(prep, pred, new_pred, floor),
+                    explained_excess=excess_share(rmse, new_rmse, baseline_rmse, floor),
                 )
             )
         model, pred, rmse = new_model, new_pred, new_rmse
@@ -354,4 +380,5 @@ def select(
         heldout_rmse=current_rmse,
         considered=tuple(e.name for e in library if e.name not in not_applicable),
         not_applicable=not_applicable,
+        explained_excess=sum(f.explained_excess for f in findings),
     )
