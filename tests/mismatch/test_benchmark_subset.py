@@ -47,4 +47,4 @@ def test_controls_have_nothing_missing(generated, name):
     result = analyse(case.real, identify_baseline(case.sim))
     assert result.findings == ()
     assert result.indistinguishable == ()
-    assert result.verdict.startswith("nothing significant left")
+    assert result.verdict.startswith("nothing material")

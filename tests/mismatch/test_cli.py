@@ -55,16 +55,31 @@ def test_json_and_report_from_a_simulation_recording(gravity_case, capsys):
         assert set(window) == {"start_s", "end_s", "peak", "condition"} and window["end_s"] >= window["start_s"]
     assert [f["effect"] for f in doc["findings"]] == ["gravity"]
     finding = doc["findings"][0]
-    assert set(finding) == {"effect", "parameters", "explains", "heldout_rmse_before", "heldout_rmse_after", "description"}
+    assert set(finding) == {
+        "effect", "parameters", "explains", "heldout_rmse_before", "heldout_rmse_after", "description",
+        "explained_excess", "signature",
+    }
+    assert 0.5 < finding["explained_excess"] <= 1.0 and 0.5 < doc["explained_excess"] <= 1.0
+    # Which unit a CSV column is in is the reader's (i15-read); the result carries it as the contract says.
+    assert set(doc["units"]) == {"position", "velocity"} and doc["units"]["velocity"] == doc["units"]["position"] + "/s"
+    # The signature: a missing weight pulls the residual one way at every height, and the
+    # correction takes it away in every bin.
+    signature = finding["signature"]
+    assert signature["variable"] == "position" and signature["variable_unit"] == doc["units"]["position"]
+    bins = signature["bins"]
+    assert len(bins) >= 4 and sum(b["rows"] for b in bins) > 100
+    assert all(abs(b["after_mean"]) < abs(b["before_mean"]) for b in bins)
     assert finding["parameters"]["kG"] == pytest.approx(0.6, rel=0.15)
     assert "kG = 0.6" in finding["description"]
     assert set(doc["corrected"]) == {"rmse", "heldout_rmse", "improvement"}
     assert doc["corrected"]["improvement"] >= 0.5
-    assert doc["verdict"] == "one effect found: gravity"
+    assert doc["verdict"].startswith("one effect found: gravity. Together they explain")
     # Nothing in the JSON is NaN or infinite (json would write NaN, which is not JSON).
     assert "NaN" not in out.read_text() and "Infinity" not in out.read_text()
 
-    assert {p.name for p in report.iterdir()} == {"report.html", "velocity.png", "residual.png", "corrected.wpilog"}
+    assert {p.name for p in report.iterdir()} == {
+        "report.html", "velocity.png", "residual.png", "signature_1_gravity.png", "corrected.wpilog",
+    }
     page = (report / "report.html").read_text()
     assert "gravity" in page and "velocity.png" in page and "residual.png" in page
     for png in ("velocity.png", "residual.png"):

@@ -18,7 +18,7 @@ from physics_core.mismatch.baseline import (
     spec_sheet_baseline,
 )
 from physics_core.mismatch.effects import default_library
-from physics_core.mismatch.report import to_json
+from physics_core.adapters.reports.mismatch_report import to_json
 from physics_core.mismatch.simulate import MechanismData, MechanismModel, simulate_velocity
 
 from ._cases import cases
@@ -80,9 +80,12 @@ def test_identify_baseline_recovers_the_simulation_gains():
 
 
 def test_library_is_the_contract_vocabulary_sorted_by_name():
+    """Every finding's name is the contract's; the one nuisance (a logger's sample skew) is never a finding."""
     library = default_library()
-    assert [e.name for e in library] == sorted(VOCABULARY)
-    assert {e.name: e.key for e in library} == VOCABULARY
+    findable = [e for e in library if not getattr(e, "nuisance", False)]
+    assert [e.name for e in findable] == sorted(VOCABULARY)
+    assert {e.name: e.key for e in findable} == VOCABULARY
+    assert [e.name for e in library if getattr(e, "nuisance", False)] == ["sample_alignment"]
 
 
 def test_simulator_steady_state_and_delay():
@@ -133,7 +136,7 @@ def test_a_baseline_given_directly_is_compared_not_refitted():
 
 def test_the_finder_imports_no_networktables_logging_or_adapter():
     code = (
-        "import sys; import physics_core.mismatch.analysis, physics_core.mismatch.report, "
+        "import sys; import physics_core.mismatch.analysis, physics_core.mismatch.signature, "
         "physics_core.mismatch.selector, physics_core.mismatch.baseline; "
         "bad = [m for m in sys.modules if m == 'ntcore' or m == 'structlog' or m.startswith('physics_core.adapters') "
         "or m.startswith('physics_core.tools')]; print(','.join(bad)); sys.exit(1 if bad else 0)"

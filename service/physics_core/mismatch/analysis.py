@@ -15,7 +15,8 @@ import numpy as np
 from physics_core.mismatch.baseline import BaselineFit
 from physics_core.mismatch.effects import Effect, default_library
 from physics_core.mismatch.locate import NoiseFloor, Window, locate, noise_floor, timeline
-from physics_core.mismatch.selector import EffectFit, Indistinguishable, select
+from physics_core.mismatch.selector import EXPLAINED_ENOUGH, EffectFit, Indistinguishable, select
+from physics_core.mismatch.signature import Signature, signature
 from physics_core.mismatch.simulate import MechanismData, MechanismModel, Prepared, prepare, simulate_rows
 
 __all__ = ["MismatchResult", "analyse", "verdict_text"]
@@ -48,6 +49,9 @@ class MismatchResult:
     corrected_velocity: np.ndarray
     heldout: np.ndarray
     segments: tuple[tuple[str, int, int], ...] = ()
+    explained_excess: float = 0.0
+    signatures: tuple[Signature, ...] = ()
+    position_units: str = ""
 
     @property
     def improvement(self) -> float:
@@ -66,9 +70,17 @@ def _count_word(n: int) -> str:
     return {1: "one", 2: "two", 3: "three", 4: "four"}.get(n, str(n))
 
 
-def verdict_text(findings: tuple[EffectFit, ...], lookalikes: tuple[Indistinguishable, ...], floor: NoiseFloor) -> str:
-    """One sentence: what was found, what could not be told apart, or that nothing was left."""
+def verdict_text(
+    findings: tuple[EffectFit, ...],
+    lookalikes: tuple[Indistinguishable, ...],
+    floor: NoiseFloor,
+    explained_excess: float = 1.0,
+    velocity_units: str = "",
+) -> str:
+    """What was found, in plain words: the effects, what share of the excess over noise they
+    explain, what could not be told apart, or that nothing material was left."""
     parts = []
+    unit = f" {velocity_units}" if velocity_units else ""
     if findings:
         noun = "effect" if len(findings) == 1 else "effects"
         parts.append(f"{_count_word(len(findings))} {noun} found: " + ", ".join(f.effect for f in findings))
@@ -76,8 +88,21 @@ def verdict_text(findings: tuple[EffectFit, ...], lookalikes: tuple[Indistinguis
         a, b = pair.effects
         parts.append(f"{a} and {b} cannot be told apart on this data; to separate them, {pair.experiment}")
     if not parts:
-        return f"nothing significant left: the simulation matches the real recording within its noise floor ({floor.sigma:.3g})"
-    return "; ".join(parts)
+        return (
+            f"nothing material: the simulation matches the real recording within its noise floor "
+            f"({floor.sigma:.3g}{unit}) or by less than the smallest effect that matters"
+        )
+    text = "; ".join(parts)
+    if findings:
+        share = max(0.0, min(1.0, explained_excess))
+        text += f". Together they explain {share:.0%} of the error above the noise floor"
+        if share < EXPLAINED_ENOUGH:
+            text += (
+                "; the rest is a difference these effects do not describe (a wrong motor, gear "
+                "ratio or mass in the baseline, or physics outside the vocabulary), so check the "
+                "simulation's constants before trusting the findings alone"
+            )
+    return text
 
 
 def analyse(
@@ -98,6 +123,9 @@ def analyse(
     sim_all, _residual, windows, shared = locate(prep, model, floor)
     selection = select(library or default_library(), prep, model, floor, max_effects=max_effects, progress=progress)
     corrected_all = simulate_rows(selection.model, prep, "all")
+    signatures = tuple(
+        signature(f.effect, prep, model, sim_all, corrected_all, real.units) for f in selection.findings
+    )
     return MismatchResult(
         mechanism=real.name,
         units=real.units,
@@ -113,7 +141,9 @@ def analyse(
         corrected=selection.model,
         corrected_rmse=_rmse(prep.velocity_s, corrected_all),
         corrected_heldout_rmse=selection.heldout_rmse,
-        verdict=verdict_text(selection.findings, selection.indistinguishable, floor),
+        verdict=verdict_text(
+            selection.findings, selection.indistinguishable, floor, selection.explained_excess, f"{real.units}/s"
+        ),
         not_applicable=selection.not_applicable,
         time_s=timeline(prep),
         voltage_v=real.voltage_v,
@@ -122,4 +152,7 @@ def analyse(
         corrected_velocity=corrected_all,
         heldout=prep.heldout,
         segments=real.segments,
+        explained_excess=selection.explained_excess,
+        signatures=signatures,
+        position_units=real.units,
     )

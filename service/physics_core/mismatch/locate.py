@@ -5,7 +5,8 @@ The noise floor is what the simulated model cannot match even on its own simulat
 if that is larger. Windows are the stretches of the real recording where the baseline's residual
 exceeds three times the floor; each is described by the operating condition it was in (moving up or
 down, accelerating hard, reversing, high load, a position range), and the condition most windows
-share is said in words.
+share is said in words. Windows are cut from the residual averaged over ``SUSTAIN_S``: a spike at a
+step edge is not where the physics differs, a residual that stays for seconds is.
 """
 
 from __future__ import annotations
@@ -20,6 +21,10 @@ from physics_core.mismatch.simulate import MechanismModel, Prepared, simulate_ro
 __all__ = ["NoiseFloor", "Window", "noise_floor", "locate", "timeline"]
 
 WINDOW_THRESHOLD = 3.0  # floors
+#: The residual is averaged over this long before windows are cut: longer than a step edge's
+#: few-row spike (which a filter's or a sample's misalignment makes, and which averages out),
+#: shorter than the seconds a missing load or friction pushes the same way.
+SUSTAIN_S = 0.25
 
 
 @dataclass(frozen=True)
@@ -144,14 +149,43 @@ def _conditions(prep: Prepared, model: MechanismModel, rows: slice) -> list[str]
     return out
 
 
+def sustained_residual(prep: Prepared, residual: np.ndarray) -> np.ndarray:
+    """The residual averaged over ``SUSTAIN_S`` (centred, inside each segment; NaN rows left out)."""
+    rows = max(1, int(round(SUSTAIN_S / prep.dt_s)))
+    out = np.full(residual.shape[0], np.nan)
+    for _, start, stop in prep.data.segments:
+        r = residual[start:stop]
+        ok = np.isfinite(r)
+        kernel = np.ones(rows)
+        total = np.convolve(np.where(ok, r, 0.0), kernel, mode="same")
+        count = np.convolve(ok.astype(float), kernel, mode="same")
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[start:stop] = np.where(count > 0.5 * rows, total / count, np.nan)
+    return out
+
+
+def _shared_position(prep: Prepared, model: MechanismModel, spans: list[tuple[int, int]]) -> str:
+    """"position A to B units" when every window lies inside one stretch under a quarter of the travel."""
+    data = prep.data
+    if model.kind in ("drivetrain", "flywheel") or not spans:
+        return ""
+    span = float(np.ptp(data.position))
+    lo = min(float(np.min(data.position[s:e])) for s, e in spans)
+    hi = max(float(np.max(data.position[s:e])) for s, e in spans)
+    if not span > 0 or hi - lo >= 0.25 * span:
+        return ""
+    return f"at position {lo:.3g} to {hi:.3g} {data.units}"
+
+
 def locate(
     prep: Prepared, model: MechanismModel, floor: NoiseFloor, max_windows: int = 20
 ) -> tuple[np.ndarray, np.ndarray, tuple[Window, ...], str]:
     """The baseline's prediction and residual on every row, its windows, and their shared condition."""
     predicted = simulate_rows(model, prep, "all")
     residual = prep.velocity_s - predicted
+    sustained = sustained_residual(prep, residual)
     threshold = WINDOW_THRESHOLD * floor.sigma
-    over = np.abs(np.nan_to_num(residual)) > threshold
+    over = np.abs(np.nan_to_num(sustained)) > threshold
     t = timeline(prep)
     gap_rows = max(2, int(round(0.1 / prep.dt_s)))
     spans: list[tuple[int, int]] = []
@@ -168,7 +202,7 @@ def locate(
             prev = i
         spans.append((run_start, prev + 1))
     spans = [(s, e) for s, e in spans if e - s >= 3]
-    peaks = [float(np.max(np.abs(residual[s:e]))) for s, e in spans]
+    peaks = [float(np.max(np.abs(sustained[s:e]))) for s, e in spans]
     order = sorted(range(len(spans)), key=lambda k: -peaks[k])[:max_windows]
     chosen = sorted(order, key=lambda k: spans[k][0])
     windows: list[Window] = []
@@ -184,7 +218,8 @@ def locate(
         shared = "none: the residual stays within three noise floors"
     else:
         common = [w for w, c in counts.items() if c >= 0.75 * len(windows) and w != "position"]
-        if "position" in counts and counts["position"] >= 0.75 * len(windows):
-            common.append("in a narrow position range")
+        position_words = _shared_position(prep, model, [spans[k] for k in chosen])
+        if position_words:
+            common.append(position_words)
         shared = ", ".join(common) if common else "no single shared condition"
     return predicted, residual, tuple(windows), shared

@@ -368,7 +368,7 @@ def select(
                     heldout_rmse_after=new_rmse,
                     description=effect.describe(params, units),
                     z=_z(prep, pred, new_pred, floor),
-                    explained_excess=excess_share(rmse, new_rmse, baseline_rmse, floor),
+                    explained_excess=min(1.0, max(0.0, excess_share(rmse, new_rmse, baseline_rmse, floor))),
                 )
             )
         model, pred, rmse = new_model, new_pred, new_rmse
@@ -380,5 +380,5 @@ def select(
         heldout_rmse=current_rmse,
         considered=tuple(e.name for e in library if e.name not in not_applicable),
         not_applicable=not_applicable,
-        explained_excess=sum(f.explained_excess for f in findings),
+        explained_excess=min(1.0, sum(f.explained_excess for f in findings)),
     )

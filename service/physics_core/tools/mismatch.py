@@ -31,7 +31,7 @@ from physics_core.mismatch.baseline import (
     spec_sheet_baseline,
 )
 from physics_core.mismatch.effects import default_library
-from physics_core.mismatch.report import ReportError, console_summary, to_json, wpilog_series, write_report
+from physics_core.adapters.reports.mismatch_report import ReportError, console_summary, to_json, wpilog_series, write_report
 from physics_core.mismatch.simulate import KINDS, MechanismData
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2

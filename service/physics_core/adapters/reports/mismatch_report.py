@@ -1,8 +1,10 @@
 """Renderers over a ``MismatchResult``: the contract's JSON, the HTML page and its PNG plots, and
 the series of the corrected simulation for ``corrected.wpilog``.
 
-The result is data; everything here only reads it. matplotlib is an optional extra
-(``pip install 'physics-core[report]'``), imported only when plots are drawn.
+The result is data; everything here only reads it (the pure finder is ``physics_core.mismatch``;
+this module writes files, so it is an adapter). Figures a person reads carry three significant
+figures and their units. matplotlib is an optional extra (``pip install 'physics-core[report]'``),
+imported only when plots are drawn.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from physics_core.mismatch.analysis import MismatchResult
+from physics_core.mismatch.signature import Signature
 
 __all__ = ["ReportError", "to_json", "wpilog_series", "write_report", "console_summary"]
 
@@ -33,12 +36,45 @@ def _params(params: dict[str, float]) -> dict[str, float | None]:
     return {k: _num(v) for k, v in params.items()}
 
 
+def _g3(x: float | None) -> str:
+    """Three significant figures for a person; "n/a" for a missing number."""
+    if x is None or not math.isfinite(x):
+        return "n/a"
+    return f"{x:.3g}"
+
+
+def _units(result: MismatchResult) -> dict[str, str]:
+    position = result.position_units or result.units
+    return {"position": position, "velocity": f"{position}/s"}
+
+
+def _signature_json(sig: Signature) -> dict:
+    return {
+        "variable": sig.variable,
+        "variable_unit": sig.variable_unit,
+        "bins": [
+            {
+                "centre": _num(c),
+                "label": label,
+                "rows": n,
+                "before_mean": _num(bm),
+                "after_mean": _num(am),
+                "before_rms": _num(bs),
+                "after_rms": _num(as_),
+            }
+            for c, label, n, bm, am, bs, as_ in zip(
+                sig.centres, sig.labels, sig.counts, sig.before_mean, sig.after_mean, sig.before_rms, sig.after_rms
+            )
+        ],
+    }
+
+
 def to_json(result: MismatchResult) -> dict:
     """The object ``--json OUT`` writes (CONTRACT.md section 7), plus a few documented extras."""
     return {
         "mechanism": result.mechanism,
         "signal": "velocity",
-        "units": result.units,
+        "units": _units(result),
         "baseline": {
             "terms": {k: _num(v) for k, v in result.baseline.terms().items()},
             "rmse": _num(result.baseline_rmse),
@@ -63,9 +99,12 @@ def to_json(result: MismatchResult) -> dict:
                 "heldout_rmse_before": _num(f.heldout_rmse_before),
                 "heldout_rmse_after": _num(f.heldout_rmse_after),
                 "description": f.description,
+                "explained_excess": _num(f.explained_excess, 4),
+                "signature": _signature_json(sig) if sig is not None else None,
             }
-            for f in result.findings
+            for f, sig in zip(result.findings, _signatures_for(result))
         ],
+        "explained_excess": _num(result.explained_excess, 4),
         "indistinguishable": [
             {
                 "effects": list(p.effects),
@@ -86,22 +125,32 @@ def to_json(result: MismatchResult) -> dict:
     }
 
 
+def _signatures_for(result: MismatchResult) -> list[Signature | None]:
+    by_effect = {sig.effect: sig for sig in result.signatures}
+    return [by_effect.get(f.effect) for f in result.findings]
+
+
 def console_summary(result: MismatchResult) -> str:
     """A few lines for the terminal."""
+    vel = _units(result)["velocity"]
     lines = [f"{result.mechanism}: {result.verdict}"]
-    terms = ", ".join(f"{k}={v:.4g}" for k, v in result.baseline.terms().items())
+    terms = ", ".join(f"{k}={v:.3g}" for k, v in result.baseline.terms().items())
     lines.append(
-        f"  baseline ({result.baseline_source}): {terms}; held-out RMSE {result.baseline_heldout_rmse:.4g} "
-        f"{result.units}/s, noise floor {result.floor.sigma:.3g}"
+        f"  baseline ({result.baseline_source}): {terms}; held-out RMSE {_g3(result.baseline_heldout_rmse)} "
+        f"{vel}, noise floor {_g3(result.floor.sigma)} {vel}"
     )
     for f in result.findings:
-        lines.append(f"  {f.effect}: {f.description} (held-out RMSE {f.heldout_rmse_before:.4g} -> {f.heldout_rmse_after:.4g})")
+        lines.append(
+            f"  {f.effect}: {f.description} (held-out RMSE {_g3(f.heldout_rmse_before)} -> "
+            f"{_g3(f.heldout_rmse_after)} {vel}; {f.explained_excess:.0%} of the error above noise)"
+        )
     for p in result.indistinguishable:
         lines.append(f"  cannot tell {p.effects[0]} from {p.effects[1]}: {p.experiment}")
     if result.windows:
         lines.append(f"  {len(result.windows)} mismatch windows; shared condition: {result.shared_condition}")
     lines.append(
-        f"  corrected: held-out RMSE {result.corrected_heldout_rmse:.4g} ({result.improvement:.0%} better than the baseline)"
+        f"  corrected: held-out RMSE {_g3(result.corrected_heldout_rmse)} {vel} "
+        f"({result.improvement:.0%} better than the baseline)"
     )
     return "\n".join(lines)
 
@@ -146,7 +195,7 @@ def _plots(result: MismatchResult, directory: Path) -> list[str]:
         raise ReportError(
             "--report needs matplotlib for its plots, which is not installed: pip install 'physics-core[report]'"
         ) from None
-    units = result.units
+    units = _units(result)["position"]
     files: list[str] = []
     # A NaN between segments keeps the plot from drawing a line across the gap between runs.
     cuts = sorted(start for _, start, _ in result.segments if start > 0)
@@ -192,6 +241,34 @@ def _plots(result: MismatchResult, directory: Path) -> list[str]:
     fig.savefig(directory / "residual.png", dpi=100)
     plt.close(fig)
     files.append("residual.png")
+
+    for i, sig in enumerate(_signatures_for(result)):
+        if sig is None or not sig.centres:
+            continue
+        fig, ax = plt.subplots(figsize=(8, 4))
+        x = np.arange(len(sig.centres))
+        if sig.effect == "latency":
+            ax.plot(sig.centres, sig.before_rms, "o-", color="tab:blue", label="before: residual RMS")
+            ax.plot(sig.centres, sig.after_rms, "o-", color="tab:green", label="after: residual RMS")
+            ax.set_xlabel(f"{sig.variable} ({sig.variable_unit})")
+            ax.set_ylabel(f"residual RMS ({units}/s)")
+        else:
+            width = 0.38
+            ax.bar(x - width / 2, sig.before_mean, width, color="tab:blue", label="before: mean residual")
+            ax.bar(x + width / 2, sig.after_mean, width, color="tab:green", label="after: mean residual")
+            ax.axhline(0.0, color="black", lw=0.6)
+            ax.set_xticks(x)
+            ax.set_xticklabels(sig.labels, rotation=30, ha="right", fontsize=8)
+            unit = f" ({sig.variable_unit})" if sig.variable_unit else ""
+            ax.set_xlabel(f"{sig.variable}{unit}")
+            ax.set_ylabel(f"real - simulated ({units}/s)")
+        ax.set_title(f"signature of {sig.effect}: residual before and after, by {sig.variable}")
+        ax.legend(loc="best")
+        fig.tight_layout()
+        name = f"signature_{i + 1}_{_safe_name(sig.effect)}.png"
+        fig.savefig(directory / name, dpi=100)
+        plt.close(fig)
+        files.append(name)
     return files
 
 
@@ -205,36 +282,53 @@ def write_report(result: MismatchResult, directory: str | Path) -> list[str]:
     pngs = _plots(result, out)
     doc = to_json(result)
     esc = html.escape
+    vel = esc(_units(result)["velocity"])
+    sig_files = {name.split("_", 2)[1]: name for name in pngs if name.startswith("signature_")}
     rows = "".join(
-        f"<tr><td>{esc(f['effect'])}</td><td>{esc(', '.join(f'{k} = {v}' for k, v in f['parameters'].items()))}</td>"
-        f"<td>{f['heldout_rmse_before']} &rarr; {f['heldout_rmse_after']}</td><td>{esc(f['description'])}</td></tr>"
-        for f in doc["findings"]
-    ) or "<tr><td colspan='4'>none</td></tr>"
+        f"<tr><td>{esc(f.effect)}</td><td>{esc(', '.join(f'{k} = {_g3(v)}' for k, v in f.parameters.items()))}</td>"
+        f"<td>{_g3(f.heldout_rmse_before)} &rarr; {_g3(f.heldout_rmse_after)} {vel}</td>"
+        f"<td>{f.explained_excess:.0%}</td><td>{esc(f.description)}</td></tr>"
+        for f in result.findings
+    ) or "<tr><td colspan='5'>nothing material</td></tr>"
+    signatures = "".join(
+        f"<h3>{esc(f.effect)}</h3><p>The residual against {esc(sig.variable)} before the correction "
+        f"(the effect's shape) and after it (near zero when the finding explains it).</p>"
+        f"<p><img src='{esc(sig_files[str(i + 1)])}' alt='signature of {esc(f.effect)}' style='max-width:100%'></p>"
+        for i, (f, sig) in enumerate(zip(result.findings, _signatures_for(result)))
+        if sig is not None and str(i + 1) in sig_files
+    )
     twins = "".join(
         f"<li><b>{esc(' or '.join(p['effects']))}</b>: the data cannot tell them apart. {esc(p['experiment'])}.</li>"
         for p in doc["indistinguishable"]
     )
     windows = "".join(
-        f"<tr><td>{w['start_s']}</td><td>{w['end_s']}</td><td>{w['peak']}</td><td>{esc(w['condition'])}</td></tr>"
-        for w in doc["windows"]
+        f"<tr><td>{_g3(w.start_s)}</td><td>{_g3(w.end_s)}</td><td>{_g3(w.peak)} {vel}</td><td>{esc(w.condition)}</td></tr>"
+        for w in result.windows
     ) or "<tr><td colspan='4'>none above three noise floors</td></tr>"
-    terms = esc(", ".join(f"{k} = {v}" for k, v in doc["baseline"]["terms"].items()))
-    images = "".join(f"<p><img src='{esc(name)}' alt='{esc(name)}' style='max-width:100%'></p>" for name in pngs)
+    terms = esc(", ".join(f"{k} = {_g3(v)}" for k, v in result.baseline.terms().items()))
+    images = "".join(
+        f"<p><img src='{esc(name)}' alt='{esc(name)}' style='max-width:100%'></p>"
+        for name in pngs if not name.startswith("signature_")
+    )
+    verdict = esc(result.verdict[0].upper() + result.verdict[1:]) + ("" if result.verdict.endswith(".") else ".")
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>Mismatch: {esc(result.mechanism)}</title>
 <style>body{{font-family:sans-serif;max-width:72em;margin:2em auto}}td,th{{border:1px solid #ccc;padding:4px 8px}}
 table{{border-collapse:collapse}}</style></head><body>
 <h1>Simulation versus reality: {esc(result.mechanism)}</h1>
-<p><b>Verdict:</b> {esc(doc['verdict'])}</p>
-<p>Baseline ({esc(doc['baseline']['source'])}): {terms}. Held-out velocity RMSE
-{doc['baseline']['heldout_rmse']} {esc(result.units)}/s; noise floor {doc['noise_floor']['rmse']}
-({esc(doc['noise_floor']['source'])}). Corrected: held-out RMSE {doc['corrected']['heldout_rmse']},
-an improvement of {doc['corrected']['improvement']}.</p>
+<h2>Verdict</h2>
+<p id="verdict">{verdict} The simulation's velocity was off by {_g3(result.baseline_heldout_rmse)} {vel} (RMS, on
+rows the fit never saw); the real sensor's noise alone accounts for {_g3(result.floor.sigma)} {vel}. With the
+findings added the simulation is off by {_g3(result.corrected_heldout_rmse)} {vel},
+{result.improvement:.0%} better.</p>
+<p>Baseline ({esc(result.baseline_source)}): {terms}. Noise floor: {esc(result.floor.source)}.</p>
 <h2>Findings</h2>
-<table><tr><th>effect</th><th>parameters</th><th>held-out RMSE</th><th>what it means</th></tr>{rows}</table>
+<table><tr><th>effect</th><th>parameters</th><th>held-out RMSE</th><th>share of the error above noise</th><th>what it means</th></tr>{rows}</table>
+{f'<h2>Signatures</h2>{signatures}' if signatures else ''}
 {f'<h2>Cannot tell apart</h2><ul>{twins}</ul>' if twins else ''}
 <h2>Where the simulation and reality part</h2>
-<p>Shared condition: {esc(doc['shared_condition'])}.</p>
+<p>Stretches where the residual, averaged over a quarter second, stays above three noise floors.
+Shared condition: {esc(result.shared_condition)}.</p>
 <table><tr><th>start (s)</th><th>end (s)</th><th>peak</th><th>condition</th></tr>{windows}</table>
 <h2>Plots</h2>{images}
 <p>The corrected simulation is in <code>corrected.wpilog</code> beside this page (entries under

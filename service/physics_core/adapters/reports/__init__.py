@@ -1,0 +1,1 @@
+"""Report writers: files a person opens (HTML pages with their plots)."""
