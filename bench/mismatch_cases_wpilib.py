@@ -392,7 +392,7 @@ def run_real(mech: Mechanism, hidden: Hidden, sensing: Sensing, code: RobotCode,
 
 # --- the mechanisms ------------------------------------------------------------------------------
 
-ELEVATOR = Mechanism("elevator", "m", "krakenX60", 2, 9.0, 8.0, radius_m=0.025, min_position=0.0,
+ELEVATOR = Mechanism("elevator", "m", "krakenX60", 1, 12.0, 10.0, radius_m=0.025, min_position=0.0,
                      max_position=1.6, velocity_noise=0.004)
 ARM = Mechanism("arm", "rad", "krakenX60", 1, 60.0, 0.45, arm_length_m=0.55, min_position=-1.6,
                 max_position=2.6, velocity_noise=0.01)
@@ -416,7 +416,7 @@ class Routine:
 
 
 ROUTINES = {
-    "elevator": Routine(0.1, 1.4, 0.2, 1.5, 5.0, 40.0, 0.5),
+    "elevator": Routine(0.1, 1.4, 0.2, 1.0, 5.0, 40.0, 0.5),
     "arm": Routine(-1.2, 2.0, 0.4, 3.0, 8.0, 18.0, 0.4),
     "flywheel": Routine(150.0, 500.0, 80.0, 1e4, 1200.0, 0.03, 0.0, (1.0, 2.5)),
     "simple": Routine(-2.5, 2.5, 0.5, 3.0, 10.0, 8.0, 0.1),
@@ -476,8 +476,8 @@ SPECS: dict[str, tuple] = {
                            "measurement delay on a velocity loop", Sensing(), True),
     "wpi_flywheel_current_limit": ("current_limit", FLYWHEEL, Hidden(current_limit_a=35.0), 40.0,
                                    "a stator limit binding only while spinning up", Sensing(), True),
-    "wpi_elevator_current_limit": ("current_limit", ELEVATOR, Hidden(current_limit_a=60.0), 40.0,
-                                   "a stator limit binding only on hard accelerations"),
+    "wpi_elevator_current_limit": ("current_limit", ELEVATOR, Hidden(current_limit_a=15.0), 40.0,
+                                   "a stator limit set low, binding on upward accelerations"),
     "wpi_elevator_friction": ("friction", ELEVATOR, Hidden(kS_v=0.35), 40.0, "hidden by closed-loop control"),
     "wpi_turret_friction": ("friction", TURRET, Hidden(kS_v=0.25), 40.0, "hidden by closed-loop control"),
     "wpi_flywheel_friction": ("friction", FLYWHEEL, Hidden(kS_v=0.3), 40.0, "hidden by a velocity loop",

@@ -1,28 +1,75 @@
-"""Score ``physics-core mismatch`` on the concealed-effect benchmark (``bench/mismatch_cases.py``).
+"""Score ``physics-core mismatch`` on its two seeded benchmarks, per case, per family and in summary.
 
-Prints, over all cases: the share where the named effects are exactly the ones present, each
-parameter's error, the held-out RMSE improvement where an effect exists, and the false findings on
-the controls, against the targets (names >= 90 %, parameters within 15 %, improvement >= 50 %,
-zero findings on controls). ``python bench/mismatch_score.py [--seed N] [--only NAME ...]``.
+* ``concealed`` (``bench/mismatch_cases.py``): effects concealed by closed-loop control, noise, a
+  small share of the run or a second effect, on this repository's own plant;
+* ``wpilib`` (``bench/mismatch_cases_wpilib.py``): WPILib's own sims against a 1 kHz plant read
+  through a motor controller's sensors, as a team meets it (issue 15).
+
+Targets (issue 15): the named effects exactly the hidden ones on >= 90 % of effect cases; every
+parameter within 15 % (backlash 25 %); >= 70 % of the excess error over the noise floor removed;
+zero findings on every control.
+
+The excess over the noise floor: on the held-out blocks the velocity RMSE of a simulation is
+``rmse``; the floor is what no model can predict, the real recording's white velocity noise after
+the finder's own smoothing (``prepare(real).noise_white * sqrt(smoothing_gain(half_width))``,
+computed here from the package's public pieces, not taken from the finder's floor); the excess is
+``sqrt(max(0, rmse^2 - floor^2))``, and the share removed is ``1 - excess(corrected) /
+excess(baseline)``. ``python bench/mismatch_score.py [--set concealed|wpilib|all] [--seed N]
+[--only NAME ...]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from mismatch_cases import Case, build_cases  # noqa: E402
+import mismatch_cases  # noqa: E402
+import mismatch_cases_wpilib  # noqa: E402
 
 from physics_core.mismatch.analysis import MismatchResult, analyse  # noqa: E402
 from physics_core.mismatch.baseline import identify_baseline  # noqa: E402
+from physics_core.mismatch.simulate import prepare, smoothing_gain  # noqa: E402
+
+NAMES_TARGET = 0.9
+PARAM_TOLERANCE = {"backlash.width": 0.25}
+DEFAULT_TOLERANCE = 0.15
+EXCESS_TARGET = 0.7
 
 
-def score_case(case: Case) -> tuple[MismatchResult, dict]:
-    result = analyse(case.real, identify_baseline(case.sim))
+def tolerance(parameter: str) -> float:
+    return PARAM_TOLERANCE.get(parameter, DEFAULT_TOLERANCE)
+
+
+def measurement_floor(case) -> float:
+    """The real recording's white velocity noise after the finder's smoothing: what nothing predicts."""
+    prep = prepare(case.real)
+    return prep.noise_white * math.sqrt(smoothing_gain(prep.half_width))
+
+
+def excess(rmse: float, floor: float) -> float:
+    return math.sqrt(max(0.0, rmse * rmse - floor * floor))
+
+
+def error_row(case, error: Exception) -> dict:
+    """A case the finder raised on: every target fails for it, and the error is printed."""
+    return {
+        "exact": False, "named": [], "lookalikes": [], "errors": {},
+        "expected_params": sum(len(v) for v in case.truth.values()), "params_ok": 0, "improvement": math.nan,
+        "floor": math.nan, "excess_before": math.nan, "excess_removed": math.nan if not case.truth else 0.0,
+        "false": 0 if case.truth else 1, "found": {}, "raised": f"{type(error).__name__}: {error}",
+    }
+
+
+def score_case(case) -> tuple[MismatchResult | None, dict]:
+    try:
+        result = analyse(case.real, identify_baseline(case.sim))
+    except Exception as error:  # noqa: BLE001 - a finder that raises fails the case, the run goes on
+        return None, error_row(case, error)
     named = {f.effect for f in result.findings}
     truth = set(case.truth)
     errors: dict[str, float] = {}
@@ -30,28 +77,41 @@ def score_case(case: Case) -> tuple[MismatchResult, dict]:
         if finding.effect in case.truth:
             for key, true_value in case.truth[finding.effect].items():
                 errors[f"{finding.effect}.{key}"] = abs(finding.parameters[key] - true_value) / abs(true_value)
+    floor = measurement_floor(case)
+    before = excess(result.baseline_heldout_rmse, floor)
+    after = excess(result.corrected_heldout_rmse, floor)
     row = {
         "exact": named == truth and not result.indistinguishable,
         "named": sorted(named),
         "lookalikes": [p.effects for p in result.indistinguishable],
         "errors": errors,
+        "expected_params": sum(len(v) for v in case.truth.values()),
+        "params_ok": sum(err <= tolerance(name) for name, err in errors.items()),
         "improvement": result.improvement,
+        "floor": floor,
+        "excess_before": before,
+        "excess_removed": (1.0 - after / before) if before > 0.0 else math.nan,
         "false": 0 if truth else len(result.findings) + len(result.indistinguishable),
+        "found": {f.effect: f.parameters for f in result.findings},
     }
     return result, row
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seed", type=int, default=6)
-    parser.add_argument("--only", nargs="*", default=None, help="case names (substrings) to run")
-    args = parser.parse_args(argv)
-    cases = build_cases(args.seed)
-    if args.only:
-        cases = [c for c in cases if any(o in c.name for o in args.only)]
+def family_of(case) -> str:
+    family = getattr(case, "family", None)
+    if family:
+        return family
+    return "control" if not case.truth else "concealed: " + (case.concealment.split(" (")[0] or "other")
+
+
+def _pct(x: float) -> str:
+    return "   n/a" if not math.isfinite(x) else f"{x:6.1%}"
+
+
+def print_cases(title: str, cases: list) -> list[tuple[object, dict]]:
+    print(f"== {title}: {len(cases)} cases")
+    print(f"{'case':42s} {'present':32s} {'named':32s} {'worst err':>9s} {'excess rm':>9s} {'heldout':>8s}")
     rows = []
-    started = time.perf_counter()
-    print(f"{'case':36s} {'present':34s} {'named':34s} {'param err':>10s} {'improve':>8s}")
     for case in cases:
         _result, row = score_case(case)
         rows.append((case, row))
@@ -59,37 +119,103 @@ def main(argv: list[str] | None = None) -> int:
         named = ", ".join(row["named"]) or "-"
         if row["lookalikes"]:
             named += " | twins " + "; ".join("/".join(p) for p in row["lookalikes"])
-        worst = max(row["errors"].values()) if row["errors"] else float("nan")
-        mark = "ok" if (row["exact"] if case.truth else row["false"] == 0) else "WRONG"
-        print(f"{case.name:36s} {present:34s} {named:34s} {worst:10.1%} {row['improvement']:8.1%}  {mark}")
-    elapsed = time.perf_counter() - started
+        worst = max(row["errors"].values()) if row["errors"] else math.nan
+        if case.truth:
+            ok = row["exact"] and row["params_ok"] == row["expected_params"]
+        else:
+            ok = row["false"] == 0
+        print(f"{case.name:42s} {present:32s} {named:32s} {_pct(worst):>9s} {_pct(row['excess_removed']):>9s} "
+              f"{_pct(row['improvement']):>8s}  {'ok' if ok else 'WRONG'}")
+        if "raised" in row:
+            print(f"    the finder raised {row['raised']}")
+        if not ok:
+            for effect, params in row["found"].items():
+                want = case.truth.get(effect)
+                shown = ", ".join(f"{k}={v:.4g}" for k, v in params.items())
+                print(f"    found {effect}: {shown}" + (f"  (truth {want})" if want else ""))
+            for effect, params in case.truth.items():
+                if effect not in row["found"]:
+                    print(f"    missed {effect}: truth {params}")
+    return rows
+
+
+def summarise(title: str, rows: list[tuple[object, dict]]) -> dict[str, bool]:
+    """Per-family rows, then the summary against the targets; returns each target's MET."""
+    families: dict[str, list] = {}
+    for case, row in rows:
+        families.setdefault(family_of(case), []).append((case, row))
+    print()
+    print(f"-- {title}: per family")
+    print(f"{'family':34s} {'cases':>5s} {'names ok':>9s} {'params ok':>10s} {'excess removed (min/mean)':>26s} "
+          f"{'false':>6s}")
+    for family, members in families.items():
+        effect = [(c, r) for c, r in members if c.truth]
+        controls = [(c, r) for c, r in members if not c.truth]
+        names = f"{sum(r['exact'] for _, r in effect)}/{len(effect)}" if effect else "-"
+        params = (f"{sum(r['params_ok'] for _, r in effect)}/{sum(r['expected_params'] for _, r in effect)}"
+                  if effect else "-")
+        removed = [r["excess_removed"] for _, r in effect if math.isfinite(r["excess_removed"])]
+        removed_text = f"{min(removed):.1%} / {sum(removed) / len(removed):.1%}" if removed else "-"
+        false = str(sum(r["false"] for _, r in controls)) if controls else "-"
+        print(f"{family:34s} {len(members):5d} {names:>9s} {params:>10s} {removed_text:>26s} {false:>6s}")
 
     effect_rows = [(c, r) for c, r in rows if c.truth]
     control_rows = [(c, r) for c, r in rows if not c.truth]
-    exact_share = sum(r["exact"] for _, r in effect_rows) / max(1, len(effect_rows))
-    errors = [(name, err) for _, r in effect_rows for name, err in r["errors"].items()]
-    within = sum(err <= 0.15 for _, err in errors)
-    expected_params = sum(len(keys) for c, _ in effect_rows for keys in c.truth.values())
-    improvements = [r["improvement"] for _, r in effect_rows]
-    false_findings = sum(r["false"] for _, r in control_rows)
-    kinds = sorted({c.kind for c, _ in rows})
+    met: dict[str, bool] = {}
     print()
-    print(f"cases: {len(effect_rows)} with a concealed effect, {len(control_rows)} controls; kinds: {', '.join(kinds)}")
-    print(f"named exactly right: {exact_share:.1%} of effect cases (target >= 90%)"
-          f"  {'MET' if exact_share >= 0.9 else 'NOT MET'}")
-    if errors:
-        worst = max(err for _, err in errors)
-        mean = sum(err for _, err in errors) / len(errors)
-        print(f"parameters within 15%: {within} of {expected_params} present (found {len(errors)}); "
-              f"mean error {mean:.1%}, worst {worst:.1%}  {'MET' if within == expected_params else 'NOT MET'}")
-        for name, err in sorted(errors):
-            print(f"    {name:36s} {err:6.1%}")
-    if improvements:
-        print(f"held-out RMSE improvement where an effect exists: min {min(improvements):.1%}, "
-              f"mean {sum(improvements) / len(improvements):.1%} (target >= 50%)"
-              f"  {'MET' if min(improvements) >= 0.5 else 'NOT MET'}")
-    print(f"false findings on controls: {false_findings} (target 0)  {'MET' if false_findings == 0 else 'NOT MET'}")
-    print(f"analysis time: {elapsed:.1f} s for {len(rows)} cases")
+    print(f"-- {title}: summary ({len(effect_rows)} effect cases, {len(control_rows)} controls; kinds "
+          f"{', '.join(sorted({c.kind for c, _ in rows}))})")
+    if effect_rows:
+        exact = sum(r["exact"] for _, r in effect_rows) / len(effect_rows)
+        met["names"] = exact >= NAMES_TARGET
+        print(f"named exactly right: {exact:.1%} of effect cases (target >= 90%)  {'MET' if met['names'] else 'NOT MET'}")
+        expected = sum(r["expected_params"] for _, r in effect_rows)
+        within = sum(r["params_ok"] for _, r in effect_rows)
+        met["params"] = within == expected
+        print(f"parameters within tolerance (15%, backlash 25%): {within} of {expected} present  "
+              f"{'MET' if met['params'] else 'NOT MET'}")
+        for case, row in effect_rows:
+            for name, err in sorted(row["errors"].items()):
+                print(f"    {case.name:42s} {name:28s} {err:6.1%}  {'ok' if err <= tolerance(name) else 'OUT'}")
+        removed = [r["excess_removed"] for _, r in effect_rows]
+        finite = [x for x in removed if math.isfinite(x)]
+        worst = min(finite) if finite else math.nan
+        met["excess"] = bool(finite) and len(finite) == len(removed) and worst >= EXCESS_TARGET
+        print(f"excess over the noise floor removed: min {_pct(worst).strip()}, "
+              f"mean {_pct(sum(finite) / len(finite) if finite else math.nan).strip()} "
+              f"({len(removed) - len(finite)} cases with no excess to remove; target >= 70% on every case)  "
+              f"{'MET' if met['excess'] else 'NOT MET'}")
+    if control_rows:
+        false = sum(r["false"] for _, r in control_rows)
+        met["controls"] = false == 0
+        failing = [c.name for c, r in control_rows if r["false"]]
+        print(f"findings on controls: {false} (target 0)  {'MET' if met['controls'] else 'NOT MET'}"
+              + (f"; on {', '.join(failing)}" if failing else ""))
+    return met
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--set", choices=("concealed", "wpilib", "all"), default="all")
+    parser.add_argument("--seed", type=int, default=None, help="seed (default: each set's own)")
+    parser.add_argument("--only", nargs="*", default=None, help="case names (substrings) to run")
+    args = parser.parse_args(argv)
+    sets = []
+    if args.set in ("concealed", "all"):
+        sets.append(("concealed", lambda: mismatch_cases.build_cases(6 if args.seed is None else args.seed)))
+    if args.set in ("wpilib", "all"):
+        sets.append(("wpilib", lambda: mismatch_cases_wpilib.build_cases(15 if args.seed is None else args.seed)))
+    for title, build in sets:
+        started = time.perf_counter()
+        cases = build()
+        if args.only:
+            cases = [c for c in cases if any(o in c.name for o in args.only)]
+        generated = time.perf_counter()
+        rows = print_cases(title, cases)
+        summarise(title, rows)
+        print(f"time: {generated - started:.1f} s generating, {time.perf_counter() - generated:.1f} s analysing "
+              f"{len(rows)} cases")
+        print()
     return 0
 
 

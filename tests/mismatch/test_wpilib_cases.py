@@ -1,0 +1,116 @@
+"""The WPILib-sim benchmark's generator (``bench/mismatch_cases_wpilib.py``) and its controls.
+
+The generator's invariants: the simulation side is WPILib's own sim, a control's real side has
+nothing the simulation lacks, each hidden effect really changes the real side, and a seed
+reproduces a case exactly. Then the finder on every control: it must find nothing. These control
+tests hold the finder to the benchmark's target and fail while it does not meet it.
+The full benchmark and its figures are ``python bench/mismatch_score.py --set wpilib``.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from physics_core.mismatch.analysis import analyse
+from physics_core.mismatch.baseline import identify_baseline
+
+_PATH = Path(__file__).resolve().parents[2] / "bench" / "mismatch_cases_wpilib.py"
+_spec = importlib.util.spec_from_file_location("mismatch_cases_wpilib", _PATH)
+assert _spec is not None and _spec.loader is not None
+W = importlib.util.module_from_spec(_spec)
+sys.modules.setdefault("mismatch_cases_wpilib", W)  # dataclasses look their module up by name
+_spec.loader.exec_module(W)
+
+CONTROLS = tuple(name for name, spec in W.SPECS.items() if spec[0] == "control")
+MECHANISMS = (W.ELEVATOR, W.ARM, W.FLYWHEEL, W.TURRET, W.DRIVE)
+
+
+@pytest.fixture(scope="module")
+def controls():
+    return {case.name: case for case in W.build_cases(names=CONTROLS)}
+
+
+def _short_case(mech, hidden=W.Hidden(), sensing=W.Sensing(), seed=3, t_end_s=6.0):
+    return W.make_case("short", "test", mech, hidden, t_end_s, seed, "test", sensing)
+
+
+@pytest.mark.parametrize("mech", MECHANISMS, ids=lambda m: m.kind)
+def test_the_sim_side_is_wpilibs_sim(mech):
+    """With its noise off, the sim side's rows are a fresh WPILib sim stepped on the logged voltage."""
+    case = _short_case(mech, sensing=W.Sensing(sim_noise=0.0))
+    start = float(case.sim.position[0]) if mech.kind != "flywheel" else 0.0
+    sim, read = W.wpilib_sim(mech, start)
+    replay = []
+    for u in case.sim.voltage_v:
+        replay.append(read()[1])
+        sim.setInputVoltage(float(u))
+        sim.update(W.LOOP_S)
+    np.testing.assert_allclose(case.sim.velocity, replay, rtol=0, atol=1e-12)
+    assert np.ptp(case.sim.velocity) > 0.1 * np.max(np.abs(case.sim.velocity)) > 0.0  # it moved
+
+
+@pytest.mark.parametrize("mech", MECHANISMS, ids=lambda m: m.kind)
+def test_the_real_plant_with_nothing_hidden_is_the_sims_physics(mech):
+    """The 1 kHz plant with nothing hidden, driven by the sim's logged voltage, tracks WPILib's velocity."""
+    case = _short_case(mech, sensing=W.Sensing(sim_noise=0.0))
+    start = float(case.sim.position[0]) if mech.kind != "flywheel" else 0.0
+    plant = W.RealPlant(mech, W.Hidden(), start)
+    velocity = []
+    for u in case.sim.voltage_v:
+        velocity.append(plant.v_l)
+        for _ in range(20):
+            plant.step(float(u), 1e-3)
+    # Open loop the two drift apart in position (and so in an arm's gravity); over the first second
+    # they agree to a few hundredths of the motion.
+    rows = int(1.0 / W.LOOP_S)
+    error = np.abs(np.asarray(velocity[:rows]) - case.sim.velocity[:rows])
+    assert float(np.max(error)) <= 0.03 * float(np.max(np.abs(case.sim.velocity))) + 1e-9
+
+
+def test_every_control_hides_nothing(controls):
+    for name in CONTROLS:
+        spec = W.SPECS[name]
+        assert spec[2] == W.Hidden(), name
+        assert controls[name].truth == {}, name
+    assert {c.kind for c in controls.values()} == {m.kind for m in MECHANISMS}
+
+
+@pytest.mark.parametrize(
+    "name, absent",
+    [
+        ("wpi_arm_backlash_pid", {"backlash": 0.0}),
+        ("wpi_elevator_current_limit", {"current_limit_a": float("inf")}),
+        ("wpi_flywheel_friction", {"kS_v": 0.0}),
+    ],
+)
+def test_a_hidden_effect_changes_only_the_real_side(name, absent):
+    case = W.with_hidden(name)
+    without = W.with_hidden(name, **absent)
+    np.testing.assert_array_equal(case.sim.velocity, without.sim.velocity)
+    moved = float(np.sqrt(np.mean((case.real.velocity - without.real.velocity) ** 2)))
+    assert moved > 3.0 * W.SPECS[name][1].velocity_noise
+    assert without.truth == {}
+
+
+def test_a_seed_reproduces_a_case_and_another_seed_does_not():
+    a = W.build_cases(seed=4, names=("wpi_turret_friction",))[0]
+    b = W.build_cases(seed=4, names=("wpi_turret_friction",))[0]
+    c = W.build_cases(seed=5, names=("wpi_turret_friction",))[0]
+    for side in ("sim", "real"):
+        for column in ("voltage_v", "position", "velocity", "current_a"):
+            np.testing.assert_array_equal(getattr(getattr(a, side), column), getattr(getattr(b, side), column))
+    assert not np.array_equal(a.real.velocity, c.real.velocity)
+    assert a.truth == c.truth == {"coulomb_friction": {"kS": 0.25}}
+
+
+@pytest.mark.parametrize("name", CONTROLS)
+def test_the_finder_finds_nothing_on_a_control(controls, name):
+    case = controls[name]
+    result = analyse(case.real, identify_baseline(case.sim))
+    assert result.findings == (), result.verdict
+    assert result.indistinguishable == (), result.verdict
