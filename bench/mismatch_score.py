@@ -101,7 +101,7 @@ def family_of(case) -> str:
     family = getattr(case, "family", None)
     if family:
         return family
-    return "control" if not case.truth else "concealed: " + (case.concealment.split(" (")[0] or "other")
+    return "control" if not case.truth else (case.concealment.split(" (")[0] or "other")
 
 
 def _pct(x: float) -> str:
@@ -146,7 +146,7 @@ def summarise(title: str, rows: list[tuple[object, dict]]) -> dict[str, bool]:
         families.setdefault(family_of(case), []).append((case, row))
     print()
     print(f"-- {title}: per family")
-    print(f"{'family':34s} {'cases':>5s} {'names ok':>9s} {'params ok':>10s} {'excess removed (min/mean)':>26s} "
+    print(f"{'family':52s} {'cases':>5s} {'names ok':>9s} {'params ok':>10s} {'excess removed (min/mean)':>26s} "
           f"{'false':>6s}")
     for family, members in families.items():
         effect = [(c, r) for c, r in members if c.truth]
@@ -157,7 +157,7 @@ def summarise(title: str, rows: list[tuple[object, dict]]) -> dict[str, bool]:
         removed = [r["excess_removed"] for _, r in effect if math.isfinite(r["excess_removed"])]
         removed_text = f"{min(removed):.1%} / {sum(removed) / len(removed):.1%}" if removed else "-"
         false = str(sum(r["false"] for _, r in controls)) if controls else "-"
-        print(f"{family:34s} {len(members):5d} {names:>9s} {params:>10s} {removed_text:>26s} {false:>6s}")
+        print(f"{family:52s} {len(members):5d} {names:>9s} {params:>10s} {removed_text:>26s} {false:>6s}")
 
     effect_rows = [(c, r) for c, r in rows if c.truth]
     control_rows = [(c, r) for c, r in rows if not c.truth]
