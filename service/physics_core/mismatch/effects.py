@@ -388,13 +388,18 @@ class CoulombFriction(_LinearEffect):
 
 
 class ViscousFriction(_LinearEffect):
-    """A force growing with speed: adds ``kV_extra`` volts per unit/s."""
+    """A force growing with speed: adds ``kV_extra`` volts per unit/s.
+
+    Friction only resists, so ``kV_extra`` is not negative: a mechanism that needs less voltage per
+    unit of speed than simulated is measuring its speed too large (``gain``: a wheel or ratio
+    constant off), which a negative friction would otherwise stand in for.
+    """
 
     name = "viscous_friction"
     key = "kV_extra"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("kV_extra", "V per unit/s", -0.9 * model.kV, 5.0 * model.kV, 0.0, negligible=0.02 * model.kV)
+        return Parameter("kV_extra", "V per unit/s", 0.0, 5.0 * model.kV, 0.0, negligible=0.02 * model.kV)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
         return replace(model, kV=model.kV + params["kV_extra"])

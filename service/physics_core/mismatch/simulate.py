@@ -306,7 +306,7 @@ def predict_acceleration(model: MechanismModel, prep: Prepared) -> np.ndarray:
     if math.isfinite(model.limit_v):
         torque_v = np.clip(torque_v, -model.limit_v, model.limit_v)
     resist = model.kS * np.sign(v_t) + model.kD * v_t * np.abs(v_t) + model.gravity_v(p_t, data.angle_rad_per_unit)
-    a_t = (torque_v - resist) / (model.kA * model.inertia_scale)
+    a_t = (torque_v - resist) / max(model.kA * model.inertia_scale, 1e-12)
     if math.isfinite(model.accel_limit):
         a_t = np.clip(a_t, -model.accel_limit, model.accel_limit)
     return a_t * scale
@@ -339,7 +339,9 @@ def simulate_velocity(
     pos_true = data.position[start:stop] / scale
     grav = model.gravity_v(pos_true, data.angle_rad_per_unit).tolist()
     kS, kV, kD = model.kS, model.kV, model.kD
-    kA = model.kA * model.inertia_scale
+    # A fit that drives kA to zero (a probe step of an identifier) is the no-inertia limit, not a
+    # division by zero: the velocity then follows the voltage at once.
+    kA = max(model.kA * model.inertia_scale, 1e-12)
     limit = model.limit_v
     a_lim = model.accel_limit
     has_limit = math.isfinite(limit)
@@ -379,7 +381,7 @@ def simulate_velocity(
                 v_new = v + dt * (math.copysign(limit, torque) - other) / kA
             elif kV > 0.0:
                 v_inf = (u - other) / kV
-                v_new = v_inf + (v - v_inf) * exp(-dt * kV / kA)
+                v_new = v_inf + (v - v_inf) * exp(-min(dt * kV / kA, 700.0))
             else:
                 v_new = v + dt * (u - other) / kA
             if direction * v_new < 0.0:
