@@ -25,6 +25,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from physics_core.mismatch.simulate import (
+    BACKLASH_WARMUP_S,
     MechanismModel,
     Prepared,
     input_voltage,
@@ -730,6 +731,11 @@ class Backlash(_SearchEffect):
 
     name = "backlash"
     key = "width"
+    #: Motor-side shares of the inertia tried: 1 is a load that stays where the motor left it
+    #: (all inertia and gravity on the motor side), below it a load with its own inertia and
+    #: weight that falls across the play when the motor lets go (a geared arm: rotor and first
+    #: stages a small share of the reflected inertia).
+    MOTOR_SHARES = (1.0, 0.5, 0.15)
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
         # Play under 0.2 % of the travel is a sensor's resolution, not a gearbox's.
@@ -751,9 +757,12 @@ class Backlash(_SearchEffect):
         return None
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
-        return replace(model, backlash_width=model.backlash_width + params["width"])
+        share = params.get("motor_share", model.backlash_motor_share)
+        return replace(model, backlash_width=model.backlash_width + params["width"], backlash_motor_share=share)
 
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        """The width by a search on the re-simulated training velocity, for each motor-side share
+        of the inertia in ``MOTOR_SHARES``; the pair that fits best."""
         train = ~prep.heldout
         if int(train.sum()) < 10:
             return None
@@ -761,21 +770,61 @@ class Backlash(_SearchEffect):
         reversals = max(1, self._reversals(prep))
         stroke = span / reversals if span > 0 else 1.0
         measured = prep.velocity_s
+        thinned = _reversal_blocks(thin_training(prep), model)
+        if not thinned.blocks:
+            return None
 
-        thinned = thin_training(prep)
+        def cost_for(share: float) -> Callable[[float], float]:
+            def cost(width: float) -> float:
+                trial = self.apply(model, {"width": max(0.0, width), "motor_share": share})
+                predicted = simulate_rows(trial, thinned, "train")
+                ok = train & np.isfinite(predicted)
+                r = measured[ok] - predicted[ok]
+                return float(np.mean(r * r)) if r.size else math.inf
 
-        def cost(width: float) -> float:
-            predicted = simulate_rows(self.apply(model, {"width": max(0.0, width)}), thinned, "train")
-            ok = train & np.isfinite(predicted)
-            r = measured[ok] - predicted[ok]
-            return float(np.mean(r * r)) if r.size else math.inf
+            return cost
 
         grid = np.concatenate([[0.0], np.geomspace(stroke * 1e-3, stroke, 20)])
-        value = fit_search(cost, grid, refine_steps=8)
-        return None if value is None else {"width": max(0.0, value)}
+        best: tuple[float, float, float] | None = None
+        for share in self.MOTOR_SHARES:
+            cost = cost_for(share)
+            value = fit_search(cost, grid, refine_steps=8)
+            if value is None:
+                continue
+            c = cost(value)
+            if best is None or c < best[0]:
+                best = (c, max(0.0, value), share)
+        if best is None:
+            return None
+        return {"width": best[1], "motor_share": best[2]}
 
     def describe(self, params: dict[str, float], units: str) -> str:
-        return f"a dead band at reversals: width = {params['width']:.4g} {units}"
+        text = f"a dead band at reversals: width = {params['width']:.3g} {units}"
+        share = params.get("motor_share", 1.0)
+        if share < 1.0:
+            text += f" (about {share:.0%} of the inertia on the motor's side of it)"
+        return text
+
+
+def _reversal_blocks(prep: Prepared, model: MechanismModel) -> Prepared:
+    """``prep`` with only the blocks (from the warm-up before them on) where the motion goes both
+    ways, or the force through the gears does (``kA a + gravity``, by a tenth of its largest: an
+    arm held against its weight that the motor then pulls down): elsewhere a play changes
+    nothing, so a width is fitted on these alone."""
+    clear = np.abs(prep.velocity_s) > 3.0 * prep.motion_floor
+    sign = np.sign(prep.velocity_s)
+    force = model.kA * prep.accel_s + model.gravity_v(prep.data.position / model.gain_scale, prep.data.angle_rad_per_unit)
+    big = np.abs(force) > 0.1 * max(float(np.max(np.abs(force))), 1e-12)
+    warm = max(1, int(round(BACKLASH_WARMUP_S / prep.dt_s)))
+    keep = []
+    for b0, b1, held in prep.blocks:
+        _, seg_start, _ = prep.data.segments[int(prep.segment_of_row[b0])]
+        rows = slice(max(seg_start, b0 - warm), b1)
+        signs = sign[rows][clear[rows]]
+        pushes = np.sign(force[rows][big[rows]])
+        if (signs.size and signs.min() < 0.0 < signs.max()) or (pushes.size and pushes.min() < 0.0 < pushes.max()):
+            keep.append((b0, b1, held))
+    return replace(prep, blocks=tuple(keep))
 
 
 class SampleAlignment(_SearchEffect):

@@ -110,6 +110,10 @@ class MechanismModel:
     sag_ohm: float = 0.0
     limit_v: float = math.inf
     backlash_width: float = 0.0
+    #: Share of the inertia on the motor's side of the play; 1 is a massless load that stays
+    #: where it is left (gravity then acts through the motor), below 1 the load has its own
+    #: inertia and gravity, and falls across the play when nothing holds it.
+    backlash_motor_share: float = 1.0
     accel_limit: float = math.inf
     inertia_scale: float = 1.0
     gain_scale: float = 1.0
@@ -333,6 +337,8 @@ def simulate_velocity(
     """
     if v_in_all is None:
         v_in_all = input_voltage(model, data, data.voltage_v, data.current_a)
+    if model.backlash_width > 0.0 and model.backlash_motor_share < 1.0:
+        return _simulate_two_inertia(model, data, start, stop, v0, v_in_all, engaged_side)
     t = data.time_s[start:stop].tolist()
     volts = v_in_all[start:stop].tolist()
     scale = model.gain_scale
@@ -406,6 +412,111 @@ def simulate_velocity(
             out[k + 1] = v_new * scale
         v = v_new
     return np.asarray(out)
+
+
+#: Sub-steps per row of the two-inertia play model (each side's linear part is integrated exactly,
+#: so this sets only how finely a crossing of the play is resolved).
+_PLAY_SUBSTEPS = 8
+
+
+def _simulate_two_inertia(
+    model: MechanismModel,
+    data: MechanismData,
+    start: int,
+    stop: int,
+    v0: float,
+    v_in_all: np.ndarray,
+    engaged_side: float,
+) -> np.ndarray:
+    """Backlash between a motor side (``backlash_motor_share`` of the inertia) and a load side
+    that carries the rest and the gravity, in sub-steps: inside the play each side moves on its
+    own (the motor under voltage, back-EMF and friction; the load under gravity); at either end
+    they meet inelastically and move as one until the force between them would pull. The sensor
+    reads the load. Returns the measured-frame velocity, each row's mean over its interval.
+    """
+    scale = model.gain_scale
+    width = model.backlash_width / scale
+    half = 0.5 * width
+    kA = max(model.kA * model.inertia_scale, 1e-12)
+    kA_m = kA * model.backlash_motor_share
+    kA_l = kA - kA_m
+    kS, kV, kD = model.kS, model.kV, model.kD
+    limit = model.limit_v
+    has_limit = math.isfinite(limit)
+    t = data.time_s[start:stop]
+    volts = v_in_all[start:stop]
+    pos0 = float(data.position[start]) / scale
+    arm = model.kind == "arm" and model.kG != 0.0
+    kG, offset, per_unit = model.kG, model.offset_rad, data.angle_rad_per_unit
+
+    def gravity(x: float) -> float:
+        if model.kG == 0.0:
+            return 0.0
+        return kG * math.cos(x * per_unit + offset) if arm else kG
+
+    n = stop - start
+    out = np.empty(n)
+    out[0] = v0
+    v_m = v_l = v0 / scale
+    x_l = pos0
+    side = engaged_side if engaged_side != 0.0 else (math.copysign(1.0, v_m) if v_m != 0.0 else 0.0)
+    if side == 0.0 and gravity(x_l) != 0.0:
+        side = math.copysign(1.0, gravity(x_l))  # at rest, the motor holds the load up
+    gap = side * half  # motor position minus load position
+    engaged = side != 0.0
+    exp = math.exp
+    for k in range(n - 1):
+        dt = float(t[k + 1] - t[k])
+        if dt <= 0.0:
+            out[k + 1] = out[k]
+            continue
+        u = float(volts[k])
+        steps = _PLAY_SUBSTEPS
+        h = dt / steps
+        x_start = x_l
+        for _ in range(steps):
+            g = gravity(x_l)
+            if engaged:
+                v = v_m
+                fr = kS * (math.copysign(1.0, v) if v != 0.0 else 0.0) + kD * v * abs(v)
+                torque = u - kV * v
+                if has_limit and abs(torque) > limit:
+                    torque = math.copysign(limit, torque)
+                a = (torque - fr - g) / kA
+                # The force the motor side puts on the load; it can only push across the play.
+                push = kA_l * a + g
+                if push * side < 0.0:
+                    engaged = False
+                else:
+                    if kV > 0.0 and not (has_limit and abs(u - kV * v) > limit):
+                        v_inf = (u - fr - g) / kV
+                        v_new = v_inf + (v - v_inf) * exp(-min(h * kV / kA, 700.0))
+                    else:
+                        v_new = v + h * a
+                    x_l += 0.5 * (v + v_new) * h
+                    v_m = v_l = v_new
+                    continue
+            # Inside the play: each side on its own.
+            fr = kS * (math.copysign(1.0, v_m) if v_m != 0.0 else 0.0) + kD * v_m * abs(v_m)
+            if has_limit:
+                torque = min(max(u - kV * v_m, -limit), limit)
+                v_m_new = v_m + h * (torque - fr) / kA_m
+            elif kV > 0.0:
+                v_inf = (u - fr) / kV
+                v_m_new = v_inf + (v_m - v_inf) * exp(-min(h * kV / kA_m, 700.0))
+            else:
+                v_m_new = v_m + h * (u - fr) / kA_m
+            v_l_new = v_l - h * g / kA_l if kA_l > 0.0 else v_l
+            x_l += 0.5 * (v_l + v_l_new) * h
+            gap += 0.5 * ((v_m + v_m_new) - (v_l + v_l_new)) * h
+            v_m, v_l = v_m_new, v_l_new
+            if abs(gap) >= half:
+                side = 1.0 if gap > 0.0 else -1.0
+                gap = side * half
+                v_m = v_l = (kA_m * v_m + kA_l * v_l) / kA  # they meet and move as one
+                engaged = True
+        out[k + 1] = (x_l - x_start) / dt * scale
+    return out
 
 
 def simulate_rows(model: MechanismModel, prep: Prepared, which: str = "all") -> np.ndarray:
