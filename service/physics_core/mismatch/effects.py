@@ -116,10 +116,13 @@ ONSET_WINDOW_S = 0.35
 BACKLASH_BAND_SHARE = 0.002
 #: The neutral band of a delay beyond the baseline's sample alignment (a team notices 15 ms).
 LATENCY_BAND_S = 0.010
+#: ... and at least this many rows: a logger's one-row skew (20 ms at 50 Hz) is not a delay.
+LATENCY_BAND_ROWS = 1.25
 #: Fewest steps in the training and in the held-out blocks for timing to be the judge.
 MIN_TIMING_EVENTS = 2
-#: What the fitted delay may leave of the held-out lateness, in standard errors.
+#: What the fitted delay may leave of the held-out lateness, in standard errors, or as a share.
 TIMING_RESIDUAL_Z = 2.0
+TIMING_RESIDUAL_SHARE = 0.25
 
 
 def step_events(prep: Prepared) -> np.ndarray:
@@ -558,7 +561,7 @@ class Latency(_SearchEffect):
     key = "delay_s"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        band = max(LATENCY_BAND_S, 1.5 * prep.dt_s)
+        band = max(LATENCY_BAND_S, LATENCY_BAND_ROWS * prep.dt_s)
         return Parameter("delay_s", "s", min(0.0, model.delay_s), 0.25, model.delay_s, negligible=band)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
@@ -616,7 +619,10 @@ class Latency(_SearchEffect):
         se = spread / math.sqrt(float(ok.sum()))
         z_before = float(np.mean(late_before[ok])) / se
         z_after = abs(float(np.mean(late_after[ok]))) / se
-        return z_before if z_after <= TIMING_RESIDUAL_Z else 0.0
+        # The fitted delay must account for the lateness: it leaves under two standard errors of
+        # it, or under a quarter (many sharp steps time a delay to a few ms, and the median of
+        # the training steps can then sit a few ms from the held-out mean).
+        return z_before if z_after <= max(TIMING_RESIDUAL_Z, TIMING_RESIDUAL_SHARE * z_before) else 0.0
 
 
     def describe(self, params: dict[str, float], units: str) -> str:
