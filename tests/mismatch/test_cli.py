@@ -73,7 +73,7 @@ def test_json_and_report_from_a_simulation_recording(gravity_case, capsys):
     assert "kG = 0.6" in finding["description"]
     assert set(doc["corrected"]) == {"rmse", "heldout_rmse", "improvement"}
     assert doc["corrected"]["improvement"] >= 0.5
-    assert doc["verdict"].startswith("one effect found: gravity. Together they explain")
+    assert doc["verdict"].startswith("one effect found: gravity. It explains")
     # Nothing in the JSON is NaN or infinite (json would write NaN, which is not JSON).
     assert "NaN" not in out.read_text() and "Infinity" not in out.read_text()
 

@@ -95,7 +95,8 @@ def verdict_text(
     text = "; ".join(parts)
     if findings:
         share = max(0.0, min(1.0, explained_excess))
-        text += f". Together they explain {share:.0%} of the error above the noise floor"
+        subject = "It explains" if len(findings) == 1 else "Together they explain"
+        text += f". {subject} {share:.0%} of the error above the noise floor"
         if share < EXPLAINED_ENOUGH:
             text += (
                 "; the rest is a difference these effects do not describe (a wrong motor, gear "

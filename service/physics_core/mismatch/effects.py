@@ -542,6 +542,18 @@ class GravityOffset(_SearchEffect):
     def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
         return np.linspace(-60.0, 60.0, 25)
 
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        """The equation-error search, then polished on the re-simulated training velocity (the
+        equation error weighs each row by a differentiated, lagging velocity; the WPILib arm's
+        15 deg came out 20.5 from it alone)."""
+        found = super().fit(prep, model)
+        if found is None:
+            return None
+        guess = found["offset_deg"]
+        grid = np.linspace(max(-60.0, guess - 8.0), min(60.0, guess + 8.0), 9)
+        polished = fit_search(lambda x: _velocity_cost(prep, self.apply(model, {"offset_deg": x})), grid, refine_steps=6)
+        return found if polished is None else {"offset_deg": polished}
+
 
     def describe(self, params: dict[str, float], units: str) -> str:
         return f"the arm's centre of mass sits {params['offset_deg']:.1f} deg off its assumed angle"

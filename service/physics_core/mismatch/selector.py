@@ -296,6 +296,8 @@ def select(
                 break  # its own evidence already told it from every velocity look-alike
             if other is best or _z(prep, other.predicted, best.predicted, floor) >= LOOKALIKE_Z:
                 continue
+            if getattr(best.effect, "nuisance", False) or getattr(other.effect, "nuisance", False):
+                continue  # a logger's skew is no effect to tell apart; the better one is used
             c_other = other.predicted[ok] - current_pred[ok]
             denom = float(np.linalg.norm(c_best) * np.linalg.norm(c_other))
             corr = float(c_best @ c_other) / denom if denom > 0 else 0.0
