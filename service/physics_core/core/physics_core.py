@@ -16,7 +16,7 @@ from physics_core.core import health as _health
 from physics_core.core.disturbance import CollisionDetector, DisturbanceEstimator
 from physics_core.core.advanced import AdvancedStateEstimator
 from physics_core.core.estimator import PhysicalStateEstimator
-from physics_core.core.health import InputWatch, PhysicsHealth, new_health, sample_age_s
+from physics_core.core.health import InputWatch, PhysicsHealth, sample_age_s
 from physics_core.core.numerics import Ema
 from physics_core.core.prediction import LaunchStatePredictor, StatePredictor
 from physics_core.core.slip import SlipEstimator, hold_distrust
@@ -34,7 +34,6 @@ from physics_core.core.types import (
     PoseObservation,
     Vector2,
     VelocityObservation,
-    new_analysis,
 )
 from physics_core.errors import ConfigurationError
 from physics_core.models.robot import DrivetrainModel, RobotModel
@@ -57,19 +56,7 @@ MAX_ABS_ANGLE_RAD = 1e6
 MAX_ABS_SPEED_MPS = 1e3
 MAX_ABS_TURN_RATE_RAD_PER_S = 1e3
 MAX_ABS_ACCELERATION_MPS2 = 1e4
-# Their negatives, named once: "-NAME" in a check negates (and allocates a float) on every call,
-# and a sample runs about 18 of these checks.
-_MIN_TIMESTAMP_S = -MAX_ABS_TIMESTAMP_S
-_MIN_POSITION_M = -MAX_ABS_POSITION_M
-_MIN_ANGLE_RAD = -MAX_ABS_ANGLE_RAD
-_MIN_SPEED_MPS = -MAX_ABS_SPEED_MPS
-_MIN_TURN_RATE_RAD_PER_S = -MAX_ABS_TURN_RATE_RAD_PER_S
-_MIN_ACCELERATION_MPS2 = -MAX_ABS_ACCELERATION_MPS2
-
-_DEG_PER_RAD = 180.0 / math.pi
 _INF = math.inf
-#: TelemetryValue without the namedtuple __new__'s Python frame (~0.3 us each, 21 a frame).
-_tuple_new = tuple.__new__
 
 
 class Profile(enum.Enum):
@@ -116,9 +103,9 @@ def _check_pose(pose: object) -> Pose2 | None:
     try:
         x, y, heading = pose  # type: ignore[misc]
         if (
-            _MIN_POSITION_M <= x <= MAX_ABS_POSITION_M
-            and _MIN_POSITION_M <= y <= MAX_ABS_POSITION_M
-            and _MIN_ANGLE_RAD <= heading <= MAX_ABS_ANGLE_RAD
+            -MAX_ABS_POSITION_M <= x <= MAX_ABS_POSITION_M
+            and -MAX_ABS_POSITION_M <= y <= MAX_ABS_POSITION_M
+            and -MAX_ABS_ANGLE_RAD <= heading <= MAX_ABS_ANGLE_RAD
         ):
             if type(pose) is Pose2:
                 return pose
@@ -133,9 +120,9 @@ def _check_speeds(speeds: object) -> ChassisSpeeds | None:
     try:
         vx, vy, omega = speeds  # type: ignore[misc]
         if (
-            _MIN_SPEED_MPS <= vx <= MAX_ABS_SPEED_MPS
-            and _MIN_SPEED_MPS <= vy <= MAX_ABS_SPEED_MPS
-            and _MIN_TURN_RATE_RAD_PER_S <= omega <= MAX_ABS_TURN_RATE_RAD_PER_S
+            -MAX_ABS_SPEED_MPS <= vx <= MAX_ABS_SPEED_MPS
+            and -MAX_ABS_SPEED_MPS <= vy <= MAX_ABS_SPEED_MPS
+            and -MAX_ABS_TURN_RATE_RAD_PER_S <= omega <= MAX_ABS_TURN_RATE_RAD_PER_S
         ):
             if type(speeds) is ChassisSpeeds:
                 return speeds
@@ -149,8 +136,8 @@ def _check_acceleration(accel: object) -> Vector2 | None:
     try:
         ax, ay = accel  # type: ignore[misc]
         if (
-            _MIN_ACCELERATION_MPS2 <= ax <= MAX_ABS_ACCELERATION_MPS2
-            and _MIN_ACCELERATION_MPS2 <= ay <= MAX_ABS_ACCELERATION_MPS2
+            -MAX_ABS_ACCELERATION_MPS2 <= ax <= MAX_ABS_ACCELERATION_MPS2
+            and -MAX_ABS_ACCELERATION_MPS2 <= ay <= MAX_ABS_ACCELERATION_MPS2
         ):
             if type(accel) is Vector2:
                 return accel
@@ -167,8 +154,8 @@ def _check_modules(modules: object, expected_count: int) -> Sequence[ModuleState
         count = 0
         for speed, angle in modules:  # type: ignore[union-attr, misc]
             if not (
-                _MIN_SPEED_MPS <= speed <= MAX_ABS_SPEED_MPS
-                and _MIN_ANGLE_RAD <= angle <= MAX_ABS_ANGLE_RAD
+                -MAX_ABS_SPEED_MPS <= speed <= MAX_ABS_SPEED_MPS
+                and -MAX_ABS_ANGLE_RAD <= angle <= MAX_ABS_ANGLE_RAD
             ):
                 return "invalid"
             count += 1
@@ -183,54 +170,6 @@ def _check_modules(modules: object, expected_count: int) -> Sequence[ModuleState
 
 class PhysicsCore:
     """The pure Physics Core pipeline; see ``docs/core.md`` for what each output means."""
-
-    # Slots: update() reads and writes about 40 of these every loop, and an instance dict this
-    # size takes Python 3.11's slower hinted lookup for each.
-    __slots__ = (
-        "_advanced",
-        "_analysis",
-        "_collision_event",
-        "_collision_values",
-        "_collisions",
-        "_disturbance",
-        "_drivetrain",
-        "_estimator",
-        "_evidence_to_distrust",
-        "_held_distrust",
-        "_last_diagnostics_t",
-        "_last_kin_x",
-        "_last_kin_y",
-        "_last_rejection_m",
-        "_last_sample_t",
-        "_launch_predictor",
-        "_level_value",
-        "_module_count",
-        "_named_profile",
-        "_notice_t",
-        "_predictor",
-        "_prev_kin_x",
-        "_prev_kin_y",
-        "_profile_name",
-        "_reason_value",
-        "_slip",
-        "_slip_factor",
-        "_static_tipping_limit_mps2",
-        "_status_analysis",
-        "_status_value",
-        "_tipping_limit_mps2",
-        "_traction_limit_mps2",
-        "_watch",
-        "_wheel_ax",
-        "_wheel_ay",
-        "clock_reset_count",
-        "dropped_sample_count",
-        "module_positions_m",
-        "pose_outlier_gate_m",
-        "profile",
-        "rejected_observation_count",
-        "release_delay_s",
-        "robot_model",
-    )
 
     def __init__(
         self,
@@ -310,22 +249,11 @@ class PhysicsCore:
         self._wheel_ay = Ema(0.25)
 
         self._watch = InputWatch(expected)
-        # telemetry()'s reused values: the string topics while their text holds, the collision
-        # topics while the event holds (each a TelemetryValue, immutable, safe to hand out again).
-        self._reason_value: TelemetryValue | None = None
-        self._level_value: TelemetryValue | None = None
-        self._status_value: TelemetryValue | None = None
-        self._status_analysis: PhysicsAnalysis | None = None
-        self._collision_event = None
-        self._collision_values: tuple[TelemetryValue, ...] = ()
         self.rejected_observation_count = 0
         self._last_rejection_m: float | None = None
         self.dropped_sample_count = 0
         self.clock_reset_count = 0
         self._notice_t: float | None = None
-        # health()'s (profile, detail) for a non-ADVANCED profile, and the profile it names.
-        self._named_profile: Profile | None = None
-        self._profile_name = ("", "")
         self._reset_pipeline()
 
     # --- lifecycle -------------------------------------------------------------------------
@@ -359,18 +287,69 @@ class PhysicsCore:
 
     def update(self, sample: PhysicsSample) -> PhysicalRobotState:
         """Run one loop; a bad sample is dropped (and named in health), never raised."""
-        watch = self._watch
+        checked = self._check_sample(sample)
+        if checked is None:
+            return self._estimator.state
+        t, pose, speeds, raw_modules, raw_accel, raw_yaw, last_t = checked
+        problems = self._watch.problems  # (read live below: the checks may add and clear entries)
+        if problems:
+            self._watch.sample_accepted()
+
+        heading = pose[2]
+        cos_h = math.cos(heading)
+        sin_h = math.sin(heading)
+        rvx, rvy, romega = speeds
+        kin_x = rvx * cos_h - rvy * sin_h  # the wheels' velocity, field frame
+        kin_y = rvx * sin_h + rvy * cos_h
+        wheel_dvx = kin_x - self._last_kin_x
+        wheel_dvy = kin_y - self._last_kin_y
+        self._last_kin_x = kin_x
+        self._last_kin_y = kin_y
+
+        modules = self._check_module_states(raw_modules, t, problems)
+        accel = self._check_accelerometer(raw_accel, t, last_t, wheel_dvx, wheel_dvy, problems)
+        yaw = self._check_yaw_rate(raw_yaw, t, romega, problems)
+
+        # Slip stage: scored against the raw sample speeds, as the reference does.
+        slip = self._slip
+        slip_factor = slip.update(modules, speeds) if slip is not None and modules is not None else 0.0
+        distrust = self._wheel_distrust(slip_factor)
+
+        # The IMU acceleration in the field frame, rotated once for the estimator and the diagnostics.
+        if accel is not None:
+            rax, ray = accel
+            mx = rax * cos_h - ray * sin_h
+            my = rax * sin_h + ray * cos_h
+        else:
+            mx = my = 0.0
+        if self._advanced:
+            state = self._estimator.update(t, pose, speeds, accel, yaw, distrust)
+        else:
+            state = self._estimator.update_field(  # type: ignore[union-attr]
+                t, pose, kin_x, kin_y, mx, my, accel is not None, yaw, distrust
+            )
+
+        event = None
+        if self._disturbance is not None and accel is not None:
+            event = self._update_diagnostics(t, kin_x, kin_y, mx, my, state)
+        self._analysis = self._analysis_of(state, slip_factor, event)
+        self._slip_factor = slip_factor
+        self._last_sample_t = t
+        return state
+
+    def _check_sample(self, sample: PhysicsSample) -> tuple | None:
+        """(time, pose, speeds, the three optional inputs unchecked, the last sample's time) of a
+        usable sample; None for one dropped (a bad time, pose or speeds, named in health) or
+        repeated. A robot clock that went back restarts the pipeline here."""
         try:
             t = sample.timestamp_s
             raw_pose = sample.pose
             raw_speeds = sample.robot_speeds
-            raw_modules = sample.module_states
-            raw_accel = sample.robot_acceleration_mps2
-            raw_yaw = sample.yaw_rate_rad_per_s
+            optional = (sample.module_states, sample.robot_acceleration_mps2, sample.yaw_rate_rad_per_s)
         except AttributeError:
             return self._drop(_health.TIMESTAMP)
         try:
-            if not (_MIN_TIMESTAMP_S <= t <= MAX_ABS_TIMESTAMP_S):  # False for NaN
+            if not (-MAX_ABS_TIMESTAMP_S <= t <= MAX_ABS_TIMESTAMP_S):  # False for NaN
                 return self._drop(_health.TIMESTAMP)
         except (TypeError, ValueError):
             return self._drop(_health.TIMESTAMP)
@@ -389,156 +368,143 @@ class PhysicsCore:
             elif gap < MIN_SAMPLE_SPACING_S:
                 # The same loop delivered twice: not a restart, just dropped and counted.
                 self.dropped_sample_count += 1
-                return self._estimator.state
-        problems = watch.problems
+                return None
+        return (t, pose, speeds, *optional, last_t)
+
+    def _check_module_states(self, raw: object, t: float, problems: dict) -> Sequence[ModuleState] | None:
+        """This loop's module states, or None (absent, empty or unusable: named in health)."""
+        if raw is None:
+            return None
+        watch = self._watch
+        modules = _check_modules(raw, self._module_count)
+        if modules is None:
+            return None  # an empty array: no module states this loop
+        if type(modules) is str:
+            watch.rejected(_health.MODULE_STATES, modules)
+            return None
+        watch.last_seen_s[_health.MODULE_STATES] = t
         if problems:
-            watch.sample_accepted()
+            watch.arrived(_health.MODULE_STATES, t)
+        return modules
 
-        heading = pose[2]
-        cos_h = math.cos(heading)
-        sin_h = math.sin(heading)
-        rvx, rvy, romega = speeds
-        kin_x = rvx * cos_h - rvy * sin_h
-        kin_y = rvx * sin_h + rvy * cos_h
-        last_kin_x = self._last_kin_x
-        last_kin_y = self._last_kin_y
-        self._last_kin_x = kin_x
-        self._last_kin_y = kin_y
+    def _check_accelerometer(self, raw: object, t: float, last_t: float | None, wheel_dvx: float,
+                             wheel_dvy: float, problems: dict) -> Vector2 | None:
+        """This loop's IMU acceleration (robot frame), or None (absent, invalid or frozen: named
+        in health). ``wheel_dv*`` is the wheels' velocity change since ``last_t``, field frame."""
+        if raw is None:
+            return None
+        watch = self._watch
+        accel = _check_acceleration(raw)
+        if accel is None:
+            watch.rejected(_health.ACCELEROMETER, "invalid")
+            return None
+        watch.last_seen_s[_health.ACCELEROMETER] = t
+        if problems:
+            watch.arrived(_health.ACCELEROMETER, t)
+        exactly_zero = accel[0] == 0.0 and accel[1] == 0.0
+        if exactly_zero or problems:
+            # The wheels' raw acceleration, for the frozen-input check only (the diagnostics
+            # smooth their own).
+            wheel_accel_mps2 = 0.0
+            if last_t is not None:
+                dt = t - last_t
+                if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
+                    wheel_accel_mps2 = math.hypot(wheel_dvx, wheel_dvy) / dt
+            if watch.check_accelerometer_frozen(exactly_zero, wheel_accel_mps2):
+                return None  # a frozen accelerometer would hold the estimate still
+        return accel
 
-        seen = watch.last_seen_s
-        modules = None
-        if raw_modules is not None:
-            modules = _check_modules(raw_modules, self._module_count)
-            if modules is None:
-                pass  # an empty array: no module states this loop
-            elif type(modules) is str:
-                watch.rejected(_health.MODULE_STATES, modules)
-                modules = None
-            else:
-                seen[_health.MODULE_STATES] = t
-                if problems:
-                    watch.arrived(_health.MODULE_STATES, t)
-        accel = None
-        if raw_accel is not None:
-            accel = _check_acceleration(raw_accel)
-            if accel is None:
-                watch.rejected(_health.ACCELEROMETER, "invalid")
-            else:
-                seen[_health.ACCELEROMETER] = t
-                if problems:
-                    watch.arrived(_health.ACCELEROMETER, t)
-                exactly_zero = accel[0] == 0.0 and accel[1] == 0.0
-                if exactly_zero or problems:
-                    # The wheels' raw acceleration, for the frozen-input check only (the
-                    # diagnostics smooth their own); worked out only when the check runs.
-                    wheel_accel_mps2 = 0.0
-                    if last_t is not None:
-                        dt = t - last_t
-                        if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
-                            wheel_accel_mps2 = math.hypot(kin_x - last_kin_x, kin_y - last_kin_y) / dt
-                    if watch.check_accelerometer_frozen(exactly_zero, wheel_accel_mps2):
-                        accel = None  # a frozen accelerometer would hold the estimate still
-        yaw = 0.0
-        if raw_yaw is not None:
-            try:
-                valid = _MIN_TURN_RATE_RAD_PER_S <= raw_yaw <= MAX_ABS_TURN_RATE_RAD_PER_S
-            except (TypeError, ValueError):
-                valid = False
-            if not valid:
-                watch.rejected(_health.YAW_RATE, "invalid")
-            else:
-                yaw = float(raw_yaw)
-                seen[_health.YAW_RATE] = t
-                if problems:
-                    watch.arrived(_health.YAW_RATE, t)
-                exactly_zero = yaw == 0.0
-                if (exactly_zero or problems) and watch.check_yaw_rate_frozen(exactly_zero, romega):
-                    yaw = romega  # the wheels' turn rate is a better guess than a stuck gyro
+    def _check_yaw_rate(self, raw: object, t: float, wheel_turn_rate_rad_per_s: float, problems: dict) -> float:
+        """This loop's yaw rate (rad/s): the gyro's, the wheels' turn rate while the gyro is
+        frozen, 0 when absent or invalid (named in health)."""
+        if raw is None:
+            return 0.0
+        watch = self._watch
+        try:
+            valid = -MAX_ABS_TURN_RATE_RAD_PER_S <= raw <= MAX_ABS_TURN_RATE_RAD_PER_S  # type: ignore[operator]
+        except (TypeError, ValueError):
+            valid = False
+        if not valid:
+            watch.rejected(_health.YAW_RATE, "invalid")
+            return 0.0
+        yaw = float(raw)  # type: ignore[arg-type]
+        watch.last_seen_s[_health.YAW_RATE] = t
+        if problems:
+            watch.arrived(_health.YAW_RATE, t)
+        exactly_zero = yaw == 0.0
+        if (exactly_zero or problems) and watch.check_yaw_rate_frozen(exactly_zero, wheel_turn_rate_rad_per_s):
+            return wheel_turn_rate_rad_per_s  # the wheels' turn rate is a better guess than a stuck gyro
+        return yaw
 
-        # Slip stage: scored against the raw sample speeds, as the reference does.
-        slip = self._slip
-        if slip is not None and modules is not None:
-            slip_factor = slip.update(modules, speeds)
-        else:
-            slip_factor = 0.0
+    def _wheel_distrust(self, slip_factor: float) -> float:
+        """How far (0-1) the estimator should distrust the wheels: the slip score or the
+        disturbance split's slip evidence, whichever is larger, re-trusted only as they rejoin."""
         disturbance = self._disturbance
         if disturbance is None:
-            distrust = slip_factor
-        else:
-            evidence = disturbance.slip_evidence * self._evidence_to_distrust
-            if evidence > 1.0:
-                evidence = 1.0
-            distrust = slip_factor if slip_factor >= evidence else evidence
-            held = self._held_distrust
-            if distrust < held and not self._advanced:
-                # Re-trust slipping wheels only as they rejoin the IMU (core/slip.py); ADVANCED
-                # judges the velocity mismatch itself and holds its BALANCED twin's distrust.
-                distrust = hold_distrust(distrust, held, self._estimator.sensor_disagreement_mps)
-            self._held_distrust = distrust
+            return slip_factor
+        evidence = disturbance.slip_evidence * self._evidence_to_distrust
+        if evidence > 1.0:
+            evidence = 1.0
+        distrust = slip_factor if slip_factor >= evidence else evidence
+        held = self._held_distrust
+        if distrust < held and not self._advanced:
+            # Re-trust slipping wheels only as they rejoin the IMU (core/slip.py); ADVANCED
+            # judges the velocity mismatch itself and holds its BALANCED twin's distrust.
+            distrust = hold_distrust(distrust, held, self._estimator.sensor_disagreement_mps)
+        self._held_distrust = distrust
+        return distrust
 
-        # The IMU acceleration in the field frame, rotated once for the estimator and the diagnostics.
-        if accel is not None:
-            rax, ray = accel
-            mx = rax * cos_h - ray * sin_h
-            my = rax * sin_h + ray * cos_h
-        else:
-            mx = my = 0.0
-        if self._advanced:
-            state = self._estimator.update(t, pose, speeds, accel, yaw, distrust)
-        else:
-            state = self._estimator.update_field(  # type: ignore[union-attr]
-                t, pose, kin_x, kin_y, mx, my, accel is not None, yaw, distrust
+    def _update_diagnostics(self, t: float, kin_x: float, kin_y: float, mx: float, my: float,
+                            state: PhysicalRobotState) -> object:
+        """Feed the disturbance split the wheels' and the IMU's field accelerations; the
+        collision detector's new event, if any."""
+        disturbance = self._disturbance
+        last_diag = self._last_diagnostics_t
+        has_history = False
+        if last_diag is not None:
+            dt = t - last_diag
+            if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
+                raw_ax = (kin_x - self._prev_kin_x) / dt
+                raw_ay = (kin_y - self._prev_kin_y) / dt
+                if self._advanced:
+                    # ADVANCED knows when slipping wheels are re-gaining grip (core/advanced.py).
+                    raw_ax, raw_ay = self._estimator.diagnostic_wheel_acceleration(raw_ax, raw_ay)  # type: ignore[union-attr]
+                wheel_ax = self._wheel_ax.update(raw_ax)
+                wheel_ay = self._wheel_ay.update(raw_ay)
+                has_history = True
+        if not has_history:
+            self._wheel_ax.reset()
+            self._wheel_ay.reset()
+        self._prev_kin_x = kin_x
+        self._prev_kin_y = kin_y
+        self._last_diagnostics_t = t
+        if has_history:
+            # Wheels running ahead of the fused velocity that now fall back toward it faster
+            # than the IMU says the chassis moves that way are re-gaining grip: their drop in
+            # speed is the tread catching the carpet, not the chassis braking, so the IMU's
+            # acceleration against it is no evidence of a hit. The reference counted it as
+            # impact evidence and reported a collision at the end of every hard launch.
+            gap_x = kin_x - state.field_velocity[0]
+            gap_y = kin_y - state.field_velocity[1]
+            resync = (
+                gap_x * gap_x + gap_y * gap_y > RESYNC_GAP_MPS * RESYNC_GAP_MPS
+                and wheel_ax * gap_x + wheel_ay * gap_y < mx * gap_x + my * gap_y
             )
+            disturbance.update_xy(wheel_ax, wheel_ay, mx, my, not resync)  # type: ignore[union-attr]
+        else:
+            # No wheel history (first IMU sample, or after a gap): nothing to compare the
+            # IMU against, so it is taken to agree with the wheels for this one loop. The
+            # reference compared it with zero, which reported a launch from rest as a hit.
+            disturbance.update_xy(mx, my, mx, my)  # type: ignore[union-attr]
+        return self._collisions.update(t)  # type: ignore[union-attr]
 
-        event = None
-        if disturbance is not None and accel is not None:
-            last_diag = self._last_diagnostics_t
-            has_history = False
-            if last_diag is not None:
-                dt = t - last_diag
-                if 0.0 < dt <= MAX_DIAGNOSTICS_GAP_S:
-                    raw_ax = (kin_x - self._prev_kin_x) / dt
-                    raw_ay = (kin_y - self._prev_kin_y) / dt
-                    if self._advanced:
-                        # ADVANCED knows when slipping wheels are re-gaining grip (core/advanced.py).
-                        raw_ax, raw_ay = self._estimator.diagnostic_wheel_acceleration(raw_ax, raw_ay)
-                    wheel_ax = self._wheel_ax.update(raw_ax)
-                    wheel_ay = self._wheel_ay.update(raw_ay)
-                    has_history = True
-            if not has_history:
-                self._wheel_ax.reset()
-                self._wheel_ay.reset()
-            self._prev_kin_x = kin_x
-            self._prev_kin_y = kin_y
-            self._last_diagnostics_t = t
-            if has_history:
-                # Wheels running ahead of the fused velocity that now fall back toward it faster
-                # than the IMU says the chassis moves that way are re-gaining grip: their drop in
-                # speed is the tread catching the carpet, not the chassis braking, so the IMU's
-                # acceleration against it is no evidence of a hit. The reference counted it as
-                # impact evidence and reported a collision at the end of every hard launch.
-                gap_x = kin_x - state.field_velocity[0]
-                gap_y = kin_y - state.field_velocity[1]
-                resync = (
-                    gap_x * gap_x + gap_y * gap_y > RESYNC_GAP_MPS * RESYNC_GAP_MPS
-                    and wheel_ax * gap_x + wheel_ay * gap_y < mx * gap_x + my * gap_y
-                )
-                disturbance.update_xy(wheel_ax, wheel_ay, mx, my, not resync)
-            else:
-                # No wheel history (first IMU sample, or after a gap): nothing to compare the
-                # IMU against, so it is taken to agree with the wheels for this one loop. The
-                # reference compared it with zero, which reported a launch from rest as a hit.
-                disturbance.update_xy(mx, my, mx, my)
-            event = self._collisions.update(t)  # type: ignore[union-attr]
-
+    def _analysis_of(self, state: PhysicalRobotState, slip_factor: float, event: object) -> PhysicsAnalysis:
+        """This loop's analysis: slip, the use of the traction and tipping limits, the push, the hit."""
         accel_vec = state.field_acceleration_mps2
         accel_norm = math.hypot(accel_vec[0], accel_vec[1])
-        if slip is not None:
-            peak = slip.peak_slip
-            worst = slip.worst_module
-        else:
-            peak = 0.0
-            worst = -1
+        slip = self._slip
+        peak, worst = (slip.peak_slip, slip.worst_module) if slip is not None else (0.0, -1)
+        disturbance = self._disturbance
         if disturbance is not None:
             magnitude = disturbance.magnitude_mps2
             direction = disturbance.direction_rad
@@ -547,7 +513,7 @@ class PhysicsCore:
             magnitude = 0.0
             direction = 0.0
             last_collision = None
-        self._analysis = new_analysis(
+        return PhysicsAnalysis(
             slip_factor,
             peak,
             worst,
@@ -558,16 +524,13 @@ class PhysicsCore:
             direction,
             last_collision,
         )
-        self._slip_factor = slip_factor
-        self._last_sample_t = t
-        return state
 
     # --- input checks (each drops only its own field) ---------------------------------------
 
-    def _drop(self, name: str) -> PhysicalRobotState:
+    def _drop(self, name: str) -> None:
+        """Count a dropped sample and name its bad part in health."""
         self.dropped_sample_count += 1
         self._watch.rejected(name, "invalid")
-        return self._estimator.state
 
     def _restart_after_clock_reset(self, t: float) -> None:
         """The robot clock went backwards (a reboot): start over from this sample, and say so."""
@@ -633,12 +596,9 @@ class PhysicsCore:
 
     def predict_launch_state(self, extra_delay_s: float = 0.0) -> LaunchState:
         """The state at release: the configured delay plus ``extra_delay_s`` (NaN means 0)."""
-        if type(extra_delay_s) is float and -_INF < extra_delay_s < _INF:
-            extra = extra_delay_s  # the daemon's case; what _bounded() would return
-        else:
-            extra = _bounded(extra_delay_s, _INF)
-            if extra is None:
-                extra = _INF if extra_delay_s == _INF else 0.0
+        extra = _bounded(extra_delay_s, _INF)
+        if extra is None:
+            extra = _INF if extra_delay_s == _INF else 0.0
         return self._launch_predictor.predict(self._estimator.state, extra)
 
     def health(self, now_s: float) -> PhysicsHealth:
@@ -648,21 +608,15 @@ class PhysicsCore:
         if self._notice_t is not None and last_t is not None:
             if last_t - self._notice_t < _health.NOTICE_HOLD_S:
                 notice = _health.CLOCK_WENT_BACK
-        # (a float goes straight to sample_age_s, which tells a non-finite one itself)
-        now = now_s if type(now_s) is float else _bounded(now_s, _INF)
+        now = _bounded(now_s, _INF)
         age = sample_age_s(math.nan if now is None else now, last_t)
         if self._advanced:
             profile, detail = self._estimator.health_profile()
+        elif self.profile is Profile.SYSTEMCORE:  # reserved, runs BALANCED: health names what runs
+            profile, detail = Profile.BALANCED.value, ", SYSTEMCORE is reserved"
         else:
-            if self.profile is not self._named_profile:  # named once: enum lookups cost ~1 us a frame
-                self._named_profile = self.profile
-                # SYSTEMCORE is reserved and runs BALANCED: health names what actually runs.
-                if self.profile is Profile.SYSTEMCORE:
-                    self._profile_name = (Profile.BALANCED.value, ", SYSTEMCORE is reserved")
-                else:
-                    self._profile_name = (self.profile.value, "")
-            profile, detail = self._profile_name
-        return new_health(
+            profile, detail = self.profile.value, ""
+        return PhysicsHealth(
             self._estimator.initialized,
             age,
             profile,
@@ -716,61 +670,43 @@ class PhysicsCore:
         vx = velocity[0]
         vy = velocity[1]
         accel = state.field_acceleration_mps2
-        tv = _tuple_new
-        TV = TelemetryValue
         pose_value = (pose[0], pose[1], pose[2])
-        # The three strings' values are reused while their text is unchanged (Status is built
-        # here only when the analysis changed; the reason comes formatted from the estimator).
-        reason = quality.reason
-        reason_value = self._reason_value
-        if reason_value is None or reason_value[2] != reason:
-            reason_value = self._reason_value = tv(TV, ("Quality/Reason", "string", reason, None))
-        level = quality.level._value_  # .value is an enum property, ~0.5 us
-        level_value = self._level_value
-        if level_value is None or level_value[2] != level:
-            level_value = self._level_value = tv(TV, ("Quality/Level", "string", level, None))
-        if analysis is not self._status_analysis:
-            status = analysis.describe()
-            if self._status_value is None or self._status_value[2] != status:
-                self._status_value = tv(TV, ("Status", "string", status, None))
-            self._status_analysis = analysis
         out = [
-            tv(TV, ("Pose", "struct:Pose2d", pose_value, None)),
-            tv(TV, ("PoseArray", "double[]", pose_value, None)),
-            tv(TV, ("Velocity/X", "double", vx, "mps")),
-            tv(TV, ("Velocity/Y", "double", vy, "mps")),
-            tv(TV, ("Speed", "double", math.hypot(vx, vy), "mps")),
-            tv(TV, ("Acceleration", "double", math.hypot(accel[0], accel[1]), "mps2")),
-            tv(TV, ("Quality/Confidence", "double", quality.confidence, None)),
-            level_value,
-            tv(TV, ("Quality/TranslationStdDev", "double", quality.translation_std_m, "m")),
-            reason_value,
-            tv(TV, ("Slip/Factor", "double", self._slip_factor, None)),
-            tv(TV, ("Slip/Peak", "double", analysis.peak_slip, None)),
-            tv(TV, ("Slip/WorstModule", "int", analysis.worst_module, None)),
+            TelemetryValue("Pose", "struct:Pose2d", pose_value),
+            TelemetryValue("PoseArray", "double[]", pose_value),
+            TelemetryValue("Velocity/X", "double", vx, "mps"),
+            TelemetryValue("Velocity/Y", "double", vy, "mps"),
+            TelemetryValue("Speed", "double", math.hypot(vx, vy), "mps"),
+            TelemetryValue("Acceleration", "double", math.hypot(accel[0], accel[1]), "mps2"),
+            TelemetryValue("Quality/Confidence", "double", quality.confidence),
+            TelemetryValue("Quality/Level", "string", quality.level.value),
+            TelemetryValue("Quality/TranslationStdDev", "double", quality.translation_std_m, "m"),
+            TelemetryValue("Quality/Reason", "string", quality.reason),
+            TelemetryValue("Slip/Factor", "double", self._slip_factor),
+            TelemetryValue("Slip/Peak", "double", analysis.peak_slip),
+            TelemetryValue("Slip/WorstModule", "int", analysis.worst_module),
         ]
-        append = out.append
         if self._slip is not None:
-            append(tv(TV, ("Slip/ModuleScores", "double[]", self._slip.module_scores, None)))
-        append(tv(TV, ("TractionUsage", "double", analysis.traction_usage, None)))
-        append(tv(TV, ("TippingUsage", "double", analysis.tipping_usage, None)))
-        append(tv(TV, ("Disturbance/MpsSq", "double", analysis.disturbance_mps2, "mps2")))
-        append(tv(TV, ("Disturbance/Fraction", "double", analysis.disturbance_fraction, None)))
-        append(tv(TV, ("Disturbance/Degrees", "double",
-                       analysis.disturbance_direction_rad * _DEG_PER_RAD, None)))
-        append(tv(TV, ("SensorDisagreement", "double", estimator.sensor_disagreement_mps, "mps")))
-        append(self._status_value)
+            out.append(TelemetryValue("Slip/ModuleScores", "double[]", self._slip.module_scores))
+        out += [
+            TelemetryValue("TractionUsage", "double", analysis.traction_usage),
+            TelemetryValue("TippingUsage", "double", analysis.tipping_usage),
+            TelemetryValue("Disturbance/MpsSq", "double", analysis.disturbance_mps2, "mps2"),
+            TelemetryValue("Disturbance/Fraction", "double", analysis.disturbance_fraction),
+            TelemetryValue("Disturbance/Degrees", "double", math.degrees(analysis.disturbance_direction_rad)),
+            TelemetryValue("SensorDisagreement", "double", estimator.sensor_disagreement_mps, "mps"),
+            TelemetryValue("Status", "string", analysis.describe()),
+        ]
         collision = self._collisions.last_event if self._collisions is not None else None
         if collision is not None:
-            if collision is not self._collision_event:
-                self._collision_event = collision
-                self._collision_values = (
-                    tv(TV, ("Collision/Timestamp", "double", collision.timestamp_s, "s")),
-                    tv(TV, ("Collision/MpsSq", "double", collision.magnitude_mps2, "mps2")),
-                    tv(TV, ("Collision/Newtons", "double", collision.peak_force_n, None)),
-                )
-            out.extend(self._collision_values)
+            out += [
+                TelemetryValue("Collision/Timestamp", "double", collision.timestamp_s, "s"),
+                TelemetryValue("Collision/MpsSq", "double", collision.magnitude_mps2, "mps2"),
+                TelemetryValue("Collision/Newtons", "double", collision.peak_force_n),
+            ]
         if self._last_rejection_m is not None:
-            append(tv(TV, ("RejectedObservations", "int", self.rejected_observation_count, None)))
-            append(tv(TV, ("LastRejectionMeters", "double", self._last_rejection_m, "m")))
+            out += [
+                TelemetryValue("RejectedObservations", "int", self.rejected_observation_count),
+                TelemetryValue("LastRejectionMeters", "double", self._last_rejection_m, "m"),
+            ]
         return out
