@@ -23,6 +23,7 @@ position unit. ``python bench/mismatch_cases_wpilib.py`` lists the cases.
 from __future__ import annotations
 
 import math
+import zlib
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -430,14 +431,16 @@ def _data(name: str, mech: Mechanism, rec: dict[str, np.ndarray]) -> MechanismDa
 
 
 def make_case(name: str, family: str, mech: Mechanism, hidden: Hidden, t_end_s: float, seed: int,
-              concealment: str, sensing: Sensing = Sensing(), routine: Routine | None = None,
-              with_rest_at_zero: bool = False) -> Case:
-    """Both sides of one case from its seed; the truth follows from ``hidden`` and the sensors' lag."""
+              concealment: str, sensing: Sensing = Sensing(), routine: Routine | None = None) -> Case:
+    """Both sides of one case from its seed; the truth follows from ``hidden`` and the sensors' lag.
+
+    A flywheel's goals rest at zero every third shot (spin up, shoot, idle), as a match asks.
+    """
     r = routine or ROUTINES[mech.kind]
     rng = np.random.default_rng(seed)
     start = 0.0 if mech.kind == "flywheel" else float(rng.uniform(r.low, r.high))
     schedule = match_schedule(rng, t_end_s, r, start)
-    if mech.kind == "flywheel" and with_rest_at_zero:
+    if mech.kind == "flywheel":
         schedule = [(t, 0.0 if i % 3 == 2 else g) for i, (t, g) in enumerate(schedule)]
 
     def code() -> RobotCode:
@@ -464,85 +467,113 @@ def make_case(name: str, family: str, mech: Mechanism, hidden: Hidden, t_end_s: 
                 _data(f"{name} (real)", mech, real), extra={"sensor_lag_s": lag_s, "schedule": schedule})
 
 
-# name -> (family, mechanism, hidden, seconds, concealment, sensing, flywheel rests at zero)
-SPECS: dict[str, tuple] = {
-    "wpi_arm_backlash_pid": ("backlash", ARM, Hidden(backlash=0.04), 40.0,
-                             "an arm held by a PID position loop; shows only where the gears' load reverses"),
-    "wpi_turret_backlash_pid": ("backlash", TURRET, Hidden(backlash=0.03), 40.0,
-                                "a turret under PID position control; at every reversal"),
-    "wpi_elevator_delay": ("delay", ELEVATOR, Hidden(delay_ms=40), 40.0,
-                           "measurement delay under closed-loop control"),
-    "wpi_flywheel_delay": ("delay", FLYWHEEL, Hidden(delay_ms=30), 40.0,
-                           "measurement delay on a velocity loop", Sensing(), True),
-    "wpi_flywheel_current_limit": ("current_limit", FLYWHEEL, Hidden(current_limit_a=35.0), 40.0,
-                                   "a stator limit binding only while spinning up", Sensing(), True),
-    "wpi_elevator_current_limit": ("current_limit", ELEVATOR, Hidden(current_limit_a=15.0), 40.0,
-                                   "a stator limit set low, binding on upward accelerations"),
-    "wpi_elevator_friction": ("friction", ELEVATOR, Hidden(kS_v=0.35), 40.0, "hidden by closed-loop control"),
-    "wpi_turret_friction": ("friction", TURRET, Hidden(kS_v=0.25), 40.0, "hidden by closed-loop control"),
-    "wpi_flywheel_friction": ("friction", FLYWHEEL, Hidden(kS_v=0.3), 40.0, "hidden by a velocity loop",
-                              Sensing(), True),
-    "wpi_arm_gravity_offset": ("gravity_offset", ARM, Hidden(offset_deg=15.0), 40.0,
-                               "a steady residual held down by the position loop"),
-    "wpi_drive_gain": ("gain", DRIVE, Hidden(gain=1.06), 40.0,
-                       "an encoder conversion 6% off (wrong wheel diameter or ratio constant)"),
-    "wpi_mixed_drive_friction_gain": ("mixed", DRIVE, Hidden(kS_v=0.3, gain=1.06), 40.0,
-                                      "friction with an encoder conversion off"),
-    "wpi_mixed_arm_delay_friction": ("mixed", ARM, Hidden(kS_v=0.3, delay_ms=30), 40.0,
-                                     "friction with a measurement delay"),
-    "wpi_match_drive_friction": ("match", DRIVE, Hidden(kS_v=0.25), 150.0,
+@dataclass(frozen=True)
+class Spec:
+    family: str
+    mech: Mechanism
+    hidden: Hidden
+    t_end_s: float
+    concealment: str
+    sensing: Sensing = Sensing()
+    routine: Routine | None = None
+
+
+#: An aggressive auto routine: a drive module accelerating at 8 m/s^2.
+HARD_DRIVE = replace(ROUTINES["drivetrain"], amax=8.0, vmax=4.0)
+#: A long arm on two NEOs, goals kept below vertical.
+ARM_NEO = Mechanism("arm", "rad", "NEO", 2, 80.0, 0.9, arm_length_m=0.7, min_position=-1.6, max_position=2.6,
+                    velocity_noise=0.01)
+ARM_NEO_ROUTINE = Routine(-1.0, 1.3, 0.3, 2.0, 6.0, 20.0, 0.5)
+
+EFFECT_SPECS: dict[str, Spec] = {
+    "wpi_arm_backlash_pid": Spec("backlash", ARM, Hidden(backlash=0.04), 40.0,
+                                 "an arm held by a PID position loop; shows only where the gears' load reverses"),
+    "wpi_arm_neo_backlash_pid": Spec("backlash", ARM_NEO, Hidden(backlash=0.025), 40.0,
+                                     "a long arm held by a PID position loop", routine=ARM_NEO_ROUTINE),
+    "wpi_turret_backlash_pid": Spec("backlash", TURRET, Hidden(backlash=0.03), 40.0,
+                                    "a turret under PID position control; at every reversal"),
+    "wpi_elevator_delay": Spec("delay", ELEVATOR, Hidden(delay_ms=40), 40.0, "measurement delay, closed loop"),
+    "wpi_flywheel_delay": Spec("delay", FLYWHEEL, Hidden(delay_ms=30), 40.0, "measurement delay on a velocity loop"),
+    "wpi_turret_delay": Spec("delay", TURRET, Hidden(delay_ms=25), 40.0, "measurement delay, closed loop"),
+    "wpi_drive_delay": Spec("delay", DRIVE, Hidden(delay_ms=35), 40.0, "CAN and filtering delay on a drive module"),
+    "wpi_flywheel_current_limit": Spec("current_limit", FLYWHEEL, Hidden(current_limit_a=35.0), 40.0,
+                                       "a stator limit binding only while spinning up"),
+    "wpi_elevator_current_limit": Spec("current_limit", ELEVATOR, Hidden(current_limit_a=15.0), 40.0,
+                                       "a stator limit set low, binding on upward accelerations"),
+    "wpi_drive_current_limit": Spec("current_limit", DRIVE, Hidden(current_limit_a=40.0), 40.0,
+                                    "a stator limit binding on an aggressive auto's accelerations",
+                                    routine=HARD_DRIVE),
+    "wpi_elevator_friction": Spec("friction", ELEVATOR, Hidden(kS_v=0.35), 40.0, "hidden by closed-loop control"),
+    "wpi_turret_friction": Spec("friction", TURRET, Hidden(kS_v=0.25), 40.0, "hidden by closed-loop control"),
+    "wpi_flywheel_friction": Spec("friction", FLYWHEEL, Hidden(kS_v=0.3), 40.0, "hidden by a velocity loop"),
+    "wpi_arm_friction": Spec("friction", ARM, Hidden(kS_v=0.2), 40.0, "hidden by the position loop and gravity"),
+    "wpi_drive_friction": Spec("friction", DRIVE, Hidden(kS_v=0.15), 40.0, "a small friction on a drive module"),
+    "wpi_arm_gravity_offset": Spec("gravity_offset", ARM, Hidden(offset_deg=15.0), 40.0,
+                                   "a steady residual held down by the position loop"),
+    "wpi_arm_neo_gravity_offset": Spec("gravity_offset", ARM_NEO, Hidden(offset_deg=-10.0), 40.0,
+                                       "a long arm's centre of mass 10 degrees below its line",
+                                       routine=ARM_NEO_ROUTINE),
+    "wpi_drive_gain": Spec("gain", DRIVE, Hidden(gain=1.06), 40.0,
+                           "an encoder conversion 6% off (wheel diameter or ratio constant)"),
+    "wpi_elevator_gain": Spec("gain", ELEVATOR, Hidden(gain=0.95), 40.0,
+                              "a drum diameter constant 5% small in the encoder conversion"),
+    "wpi_turret_gain": Spec("gain", TURRET, Hidden(gain=1.08), 40.0, "a turret ring ratio constant 8% off"),
+    "wpi_mixed_drive_friction_gain": Spec("mixed", DRIVE, Hidden(kS_v=0.3, gain=1.06), 40.0,
+                                          "friction with an encoder conversion off"),
+    "wpi_mixed_arm_delay_friction": Spec("mixed", ARM, Hidden(kS_v=0.3, delay_ms=30), 40.0,
+                                         "friction with a measurement delay"),
+    "wpi_mixed_elevator_limit_friction": Spec("mixed", ELEVATOR, Hidden(kS_v=0.25, current_limit_a=22.0), 40.0,
+                                              "friction with a low stator limit"),
+    "wpi_mixed_flywheel_friction_delay": Spec("mixed", FLYWHEEL, Hidden(kS_v=0.25, delay_ms=25), 40.0,
+                                              "friction with a measurement delay on a velocity loop"),
+    "wpi_match_drive_friction": Spec("match", DRIVE, Hidden(kS_v=0.25), 150.0,
+                                     "a 150 s match of profiled moves and rests"),
+    "wpi_match_elevator_delay": Spec("match", ELEVATOR, Hidden(delay_ms=25), 150.0,
+                                     "a 150 s match of profiled moves and rests"),
+    "wpi_match_flywheel_limit": Spec("match", FLYWHEEL, Hidden(current_limit_a=40.0), 150.0,
+                                     "a 150 s match of spin-ups, shots and idles"),
+    "wpi_match_arm_offset": Spec("match", ARM, Hidden(offset_deg=12.0), 150.0,
                                  "a 150 s match of profiled moves and rests"),
-    "wpi_match_elevator_delay": ("match", ELEVATOR, Hidden(delay_ms=25), 150.0,
-                                 "a 150 s match of profiled moves and rests"),
-    # Controls: nothing hidden.
-    "wpi_control_elevator": ("control", ELEVATOR, Hidden(), 40.0, "control"),
-    "wpi_control_arm": ("control", ARM, Hidden(), 40.0, "control"),
-    "wpi_control_flywheel": ("control", FLYWHEEL, Hidden(), 40.0, "control", Sensing(), True),
-    "wpi_control_turret": ("control", TURRET, Hidden(), 40.0, "control"),
-    "wpi_control_drive": ("control", DRIVE, Hidden(), 40.0, "control"),
-    "wpi_control_arm_volts_one_row_late": ("control", ARM, Hidden(), 40.0, "control: voltage one row late",
-                                          Sensing(volts_one_row_late=True)),
-    "wpi_control_flywheel_volts_one_row_late": ("control", FLYWHEEL, Hidden(), 40.0,
-                                               "control: voltage one row late", Sensing(volts_one_row_late=True),
-                                               True),
-    "wpi_control_elevator_noiseless_sim": ("control", ELEVATOR, Hidden(), 40.0,
-                                           "control: noiseless sim, real sensors 3x noisier",
-                                           Sensing(sim_noise=0.0, real_noise=3.0)),
-    "wpi_control_drive_noiseless_sim": ("control", DRIVE, Hidden(), 40.0,
-                                        "control: noiseless sim, real sensors 3x noisier",
-                                        Sensing(sim_noise=0.0, real_noise=3.0)),
-    "wpi_control_arm_integration": ("control", ARM, Hidden(), 40.0,
-                                    "control: only the sim's 20 ms step against 1 kHz RK4",
-                                    Sensing(sim_noise=0.5, real_noise=0.5, real_like_sim=True)),
-    "wpi_control_turret_integration": ("control", TURRET, Hidden(), 40.0,
-                                       "control: only the sim's 20 ms step against 1 kHz RK4",
-                                       Sensing(sim_noise=0.5, real_noise=0.5, real_like_sim=True)),
-    "wpi_control_match_drive": ("control", DRIVE, Hidden(), 150.0, "control: a 150 s match"),
 }
+
+#: Controls, nothing hidden, for every mechanism kind: as the real sensors read it, with the
+#: voltage logged one row late (the controller's read-back of what it applied, as AdvantageKit's
+#: AppliedVolts is), a noiseless simulation against sensors three times noisier, and the 20 ms
+#: sim step against the 1 kHz plant alone (the real side read like the sim).
+CONTROL_SENSING: dict[str, tuple[Sensing, str]] = {
+    "": (Sensing(), "control"),
+    "_volts_one_row_late": (Sensing(volts_one_row_late=True), "control: voltage one row late"),
+    "_noiseless_sim": (Sensing(sim_noise=0.0, real_noise=3.0), "control: noiseless sim, sensors 3x noisier"),
+    "_integration": (Sensing(sim_noise=0.5, real_noise=0.5, real_like_sim=True),
+                     "control: only the sim's 20 ms step against 1 kHz RK4"),
+}
+CONTROL_MECHANISMS = {"elevator": ELEVATOR, "arm": ARM, "flywheel": FLYWHEEL, "turret": TURRET, "drive": DRIVE}
+CONTROL_SPECS: dict[str, Spec] = {
+    f"wpi_control_{label}{suffix}": Spec("control", mech, Hidden(), 40.0, words, sensing)
+    for label, mech in CONTROL_MECHANISMS.items()
+    for suffix, (sensing, words) in CONTROL_SENSING.items()
+}
+CONTROL_SPECS["wpi_control_match_drive"] = Spec("control", DRIVE, Hidden(), 150.0, "control: a 150 s match")
+CONTROL_SPECS["wpi_control_arm_neo"] = Spec("control", ARM_NEO, Hidden(), 40.0, "control", routine=ARM_NEO_ROUTINE)
+
+SPECS: dict[str, Spec] = {**EFFECT_SPECS, **CONTROL_SPECS}
+
+
+def case_seed(seed: int, name: str) -> int:
+    """A case's own seed, from the run's seed and its name (adding a case changes no other)."""
+    return seed * 1_000_003 + zlib.crc32(name.encode()) % 1_000_000
+
+
+def build_case(name: str, seed: int = 15, **hidden) -> Case:
+    """One case by name; ``hidden`` replaces fields of its hidden effects (e.g. to remove one)."""
+    spec = SPECS[name]
+    return make_case(name, spec.family, spec.mech, replace(spec.hidden, **hidden), spec.t_end_s,
+                     case_seed(seed, name), spec.concealment, spec.sensing, spec.routine)
 
 
 def build_cases(seed: int = 15, names: tuple[str, ...] | None = None) -> list[Case]:
-    """Every case (or those in ``names``), deterministic for a seed; each case has its own sub-seed."""
-    out = []
-    for i, (name, spec) in enumerate(SPECS.items()):
-        if names is not None and name not in names:
-            continue
-        family, mech, hidden, t_end_s, concealment = spec[:5]
-        sensing = spec[5] if len(spec) > 5 else Sensing()
-        rests = spec[6] if len(spec) > 6 else False
-        out.append(make_case(name, family, mech, hidden, t_end_s, seed * 1000 + i * 10, concealment, sensing,
-                             with_rest_at_zero=rests))
-    return out
-
-
-def with_hidden(case_name: str, seed: int = 15, **hidden) -> Case:
-    """One case with its hidden effects replaced (e.g. none, to check a control's generator)."""
-    i = list(SPECS).index(case_name)
-    family, mech, base, t_end_s, concealment = SPECS[case_name][:5]
-    sensing = SPECS[case_name][5] if len(SPECS[case_name]) > 5 else Sensing()
-    rests = SPECS[case_name][6] if len(SPECS[case_name]) > 6 else False
-    return make_case(case_name, family, mech, replace(base, **hidden), t_end_s, seed * 1000 + i * 10, concealment,
-                     sensing, with_rest_at_zero=rests)
+    """Every case (or those in ``names``), deterministic for a seed."""
+    return [build_case(name, seed) for name in SPECS if names is None or name in names]
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -177,19 +177,25 @@ def summarise(title: str, rows: list[tuple[object, dict]]) -> dict[str, bool]:
         for case, row in effect_rows:
             for name, err in sorted(row["errors"].items()):
                 print(f"    {case.name:42s} {name:28s} {err:6.1%}  {'ok' if err <= tolerance(name) else 'OUT'}")
-        removed = [r["excess_removed"] for _, r in effect_rows]
-        finite = [x for x in removed if math.isfinite(x)]
-        worst = min(finite) if finite else math.nan
-        met["excess"] = bool(finite) and len(finite) == len(removed) and worst >= EXCESS_TARGET
+        # A case whose baseline leaves no excess over the floor has nothing to remove: it is listed,
+        # not scored (a case where the finder raised scores 0 %).
+        scored = [(c, r) for c, r in effect_rows if math.isfinite(r["excess_removed"])]
+        unscored = [c.name for c, r in effect_rows if not math.isfinite(r["excess_removed"])]
+        removed = [r["excess_removed"] for _, r in scored]
+        worst = min(removed) if removed else math.nan
+        met["excess"] = bool(removed) and worst >= EXCESS_TARGET
+        below = [c.name for c, r in scored if r["excess_removed"] < EXCESS_TARGET]
         print(f"excess over the noise floor removed: min {_pct(worst).strip()}, "
-              f"mean {_pct(sum(finite) / len(finite) if finite else math.nan).strip()} "
-              f"({len(removed) - len(finite)} cases with no excess to remove; target >= 70% on every case)  "
-              f"{'MET' if met['excess'] else 'NOT MET'}")
+              f"mean {_pct(sum(removed) / len(removed) if removed else math.nan).strip()} over {len(removed)} cases "
+              f"(target >= 70% on every case; {len(below)} below)  {'MET' if met['excess'] else 'NOT MET'}")
+        if unscored:
+            print(f"    no excess over the floor to remove (not scored): {', '.join(unscored)}")
     if control_rows:
         false = sum(r["false"] for _, r in control_rows)
         met["controls"] = false == 0
         failing = [c.name for c, r in control_rows if r["false"]]
-        print(f"findings on controls: {false} (target 0)  {'MET' if met['controls'] else 'NOT MET'}"
+        print(f"findings on controls: {false} on {len(failing)} of {len(control_rows)} controls (target 0)  "
+              f"{'MET' if met['controls'] else 'NOT MET'}"
               + (f"; on {', '.join(failing)}" if failing else ""))
     return met
 

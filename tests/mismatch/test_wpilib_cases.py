@@ -26,7 +26,21 @@ W = importlib.util.module_from_spec(_spec)
 sys.modules.setdefault("mismatch_cases_wpilib", W)  # dataclasses look their module up by name
 _spec.loader.exec_module(W)
 
-CONTROLS = tuple(name for name, spec in W.SPECS.items() if spec[0] == "control")
+#: A fast subset of the benchmark's controls: every mechanism kind as its sensors read it, and each
+#: harder control on two kinds (all 22 are in ``python bench/mismatch_score.py --set wpilib``).
+CONTROLS = (
+    "wpi_control_elevator",
+    "wpi_control_arm",
+    "wpi_control_flywheel",
+    "wpi_control_turret",
+    "wpi_control_drive",
+    "wpi_control_arm_volts_one_row_late",
+    "wpi_control_flywheel_volts_one_row_late",
+    "wpi_control_elevator_noiseless_sim",
+    "wpi_control_drive_noiseless_sim",
+    "wpi_control_arm_integration",
+    "wpi_control_turret_integration",
+)
 MECHANISMS = (W.ELEVATOR, W.ARM, W.FLYWHEEL, W.TURRET, W.DRIVE)
 
 
@@ -55,29 +69,35 @@ def test_the_sim_side_is_wpilibs_sim(mech):
 
 
 @pytest.mark.parametrize("mech", MECHANISMS, ids=lambda m: m.kind)
-def test_the_real_plant_with_nothing_hidden_is_the_sims_physics(mech):
-    """The 1 kHz plant with nothing hidden, driven by the sim's logged voltage, tracks WPILib's velocity."""
+def test_the_real_plant_with_nothing_hidden_is_wpilibs_physics_finely_stepped(mech):
+    """Driven by the sim's logged voltage, the 1 kHz plant with nothing hidden is WPILib's sim stepped at 1 ms.
+
+    So a control differs from its simulation only by the sim's own 20 ms step (which alone is 2 %
+    of an arm's velocity in a transient) and by the sensors, never by physics.
+    """
     case = _short_case(mech, sensing=W.Sensing(sim_noise=0.0))
     start = float(case.sim.position[0]) if mech.kind != "flywheel" else 0.0
     plant = W.RealPlant(mech, W.Hidden(), start)
-    velocity = []
+    fine, read = W.wpilib_sim(mech, start)
+    plant_v, fine_v = [], []
     for u in case.sim.voltage_v:
-        velocity.append(plant.v_l)
+        plant_v.append(plant.v_l)
+        fine_v.append(read()[1])
+        fine.setInputVoltage(float(u))
         for _ in range(20):
             plant.step(float(u), 1e-3)
-    # Open loop the two drift apart in position (and so in an arm's gravity); over the first second
-    # they agree to a few hundredths of the motion.
-    rows = int(1.0 / W.LOOP_S)
-    error = np.abs(np.asarray(velocity[:rows]) - case.sim.velocity[:rows])
-    assert float(np.max(error)) <= 0.03 * float(np.max(np.abs(case.sim.velocity))) + 1e-9
+            fine.update(1e-3)
+    scale = float(np.max(np.abs(fine_v)))
+    np.testing.assert_allclose(plant_v, fine_v, rtol=0, atol=1e-4 * scale)
 
 
 def test_every_control_hides_nothing(controls):
+    for name, spec in W.CONTROL_SPECS.items():
+        assert spec.hidden == W.Hidden(), name
     for name in CONTROLS:
-        spec = W.SPECS[name]
-        assert spec[2] == W.Hidden(), name
         assert controls[name].truth == {}, name
     assert {c.kind for c in controls.values()} == {m.kind for m in MECHANISMS}
+    assert {s.mech.kind for s in W.CONTROL_SPECS.values()} == {m.kind for m in MECHANISMS}
 
 
 @pytest.mark.parametrize(
@@ -89,11 +109,11 @@ def test_every_control_hides_nothing(controls):
     ],
 )
 def test_a_hidden_effect_changes_only_the_real_side(name, absent):
-    case = W.with_hidden(name)
-    without = W.with_hidden(name, **absent)
+    case = W.build_case(name)
+    without = W.build_case(name, **absent)
     np.testing.assert_array_equal(case.sim.velocity, without.sim.velocity)
     moved = float(np.sqrt(np.mean((case.real.velocity - without.real.velocity) ** 2)))
-    assert moved > 3.0 * W.SPECS[name][1].velocity_noise
+    assert moved > 3.0 * W.SPECS[name].mech.velocity_noise
     assert without.truth == {}
 
 
