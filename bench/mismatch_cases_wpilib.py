@@ -42,6 +42,9 @@ DUTY_STEPS = 1023  # duty-cycle resolution over 12 V
 CURRENT_STEP_A = 0.1  # stator current as reported
 BATTERY_V = 12.0
 GRAVITY_MPS2 = 9.8  # the figure WPILib's ElevatorSim and SingleJointedArmSim use
+#: Backlash contact stiffness as a natural frequency: stiff enough that its deflection under an
+#: arm's weight is about 1 % of the dead band, so the lost motion at a reversal is the width.
+CONTACT_HZ = 100.0
 
 
 @dataclass(frozen=True)
@@ -247,7 +250,7 @@ class RealPlant:
     """The motor and mechanism ODE in volts (``kA a = V_torque - kV v - kS sgn v - gravity``), RK4 at 1 kHz.
 
     With backlash the motor side (``motor_share`` of kA) and the load meet through a dead band of
-    the given width, a stiff damped contact (40 Hz) outside it; gravity acts on the load, the
+    the given width, a stiff damped contact (``CONTACT_HZ``) outside it; gravity acts on the load, the
     sensor reads the load. A stator current limit caps the torque-producing voltage at ``I R``.
     """
 
@@ -263,7 +266,7 @@ class RealPlant:
             self.kA_m = hidden.motor_share * self.kA
             self.kA_l = self.kA - self.kA_m
             reduced = self.kA_m * self.kA_l / self.kA
-            w = 2.0 * math.pi * 40.0
+            w = 2.0 * math.pi * CONTACT_HZ
             self.k_c, self.c_c = reduced * w * w, 2.0 * 0.4 * reduced * w
             self.x_l = start  # centred in the dead band
 
@@ -480,10 +483,10 @@ class Spec:
 
 #: An aggressive auto routine: a drive module accelerating at 8 m/s^2.
 HARD_DRIVE = replace(ROUTINES["drivetrain"], amax=8.0, vmax=4.0)
-#: A long arm on two NEOs, goals kept below vertical.
+#: A long arm on two NEOs.
 ARM_NEO = Mechanism("arm", "rad", "NEO", 2, 80.0, 0.9, arm_length_m=0.7, min_position=-1.6, max_position=2.6,
                     velocity_noise=0.01)
-ARM_NEO_ROUTINE = Routine(-1.0, 1.3, 0.3, 2.0, 6.0, 20.0, 0.5)
+ARM_NEO_ROUTINE = Routine(-1.0, 2.4, 0.3, 2.0, 6.0, 20.0, 0.5)  # goals past vertical: the load changes sides
 
 EFFECT_SPECS: dict[str, Spec] = {
     "wpi_arm_backlash_pid": Spec("backlash", ARM, Hidden(backlash=0.04), 40.0,
