@@ -170,13 +170,14 @@ class RobotCode:
         return goal
 
     def volts(self, t_s: float, position: float, velocity: float) -> float:
-        goal = self.goal(t_s)
+        """One 20 ms loop: advance the profile toward the goal, feedforward on it, PID on the reading.
+
+        A flywheel's profile is of its speed (its "position" is rad/s), so it limits spin-up's slope.
+        """
+        nxt = self.profile.calculate(LOOP_S, self.setpoint, TrapezoidProfile.State(self.goal(t_s), 0.0))
         if self.mech.kind == "flywheel":
-            # A velocity loop: the profile limits the speed setpoint's slope (position = speed).
-            nxt = self.profile.calculate(LOOP_S, self.setpoint, TrapezoidProfile.State(goal, 0.0))
             out = self.ff.calculate(self.setpoint.position, nxt.position) + self.pid.calculate(velocity, nxt.position)
         else:
-            nxt = self.profile.calculate(LOOP_S, self.setpoint, TrapezoidProfile.State(goal, 0.0))
             if self.mech.kind == "arm":
                 ff = self.ff.calculate(self.setpoint.position, self.setpoint.velocity, nxt.velocity)
             else:
@@ -230,7 +231,7 @@ def run_sim(mech: Mechanism, code: RobotCode, t_end_s: float, start: float, nois
     sim, read = wpilib_sim(mech, start)
     n = int(round(t_end_s / LOOP_S))
     rec = {k: np.zeros(n) for k in ("t", "V", "x", "v", "I")}
-    pos_noise = noise * LOOP_S * 0.5
+    pos_noise = noise * LOOP_S * 0.5  # an encoder's position noise: the velocity's over half a loop
     for k in range(n):
         x, v = read()
         x += pos_noise * rng.standard_normal() if mech.kind != "flywheel" else 0.0
