@@ -90,7 +90,9 @@ class Mechanism:
     def kA(self) -> float:
         """Volts per unit/s^2: R m r / (G Kt) for a carriage, R J / (G Kt) for a rotating load."""
         m = self.dc_motor
-        return m.R * self.load * self.unit_per_motor_rad / m.Kt if self.linear else m.R * self.load / (self.gearing * m.Kt)
+        if self.linear:
+            return m.R * self.load * self.unit_per_motor_rad / m.Kt
+        return m.R * self.load / (self.gearing * m.Kt)
 
     @property
     def kG(self) -> float:

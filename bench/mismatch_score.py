@@ -168,7 +168,8 @@ def summarise(title: str, rows: list[tuple[object, dict]]) -> dict[str, bool]:
     if effect_rows:
         exact = sum(r["exact"] for _, r in effect_rows) / len(effect_rows)
         met["names"] = exact >= NAMES_TARGET
-        print(f"named exactly right: {exact:.1%} of effect cases (target >= 90%)  {'MET' if met['names'] else 'NOT MET'}")
+        print(f"named exactly right: {exact:.1%} of effect cases (target >= 90%)  "
+              f"{'MET' if met['names'] else 'NOT MET'}")
         expected = sum(r["expected_params"] for _, r in effect_rows)
         within = sum(r["params_ok"] for _, r in effect_rows)
         met["params"] = within == expected
