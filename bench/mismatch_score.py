@@ -207,16 +207,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=None, help="seed (default: each set's own)")
     parser.add_argument("--only", nargs="*", default=None, help="case names (substrings) to run")
     args = parser.parse_args(argv)
+    def wanted(all_names) -> tuple[str, ...] | None:
+        """The case names ``--only`` asks for (substrings), so only those are generated."""
+        if not args.only:
+            return None
+        return tuple(n for n in all_names if any(o in n for o in args.only))
+
     sets = []
     if args.set in ("concealed", "all"):
-        sets.append(("concealed", lambda: mismatch_cases.build_cases(6 if args.seed is None else args.seed)))
+        concealed_names = [c.name for c in mismatch_cases.build_cases(6)] if args.only else []
+        sets.append(("concealed", lambda: mismatch_cases.build_cases(
+            6 if args.seed is None else args.seed, wanted(concealed_names))))
     if args.set in ("wpilib", "all"):
-        sets.append(("wpilib", lambda: mismatch_cases_wpilib.build_cases(15 if args.seed is None else args.seed)))
+        sets.append(("wpilib", lambda: mismatch_cases_wpilib.build_cases(
+            15 if args.seed is None else args.seed, wanted(mismatch_cases_wpilib.SPECS))))
     for title, build in sets:
         started = time.perf_counter()
         cases = build()
-        if args.only:
-            cases = [c for c in cases if any(o in c.name for o in args.only)]
         generated = time.perf_counter()
         rows = print_cases(title, cases)
         summarise(title, rows)
