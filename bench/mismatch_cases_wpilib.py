@@ -189,6 +189,28 @@ class RobotCode:
         return max(-BATTERY_V, min(BATTERY_V, out))
 
 
+class SysIdCode:
+    """Open loop, as WPILib's SysIdRoutine runs a mechanism: quasistatic ramps (1 V/s) and 7 V steps.
+
+    Each test both ways, with rests between; the cycle repeats until the run ends.
+    """
+
+    TESTS = ((4.5, 1.0, 0.0), (4.5, -1.0, 0.0), (1.5, 0.0, 7.0), (1.5, 0.0, -7.0))  # (s, V/s, step V)
+    REST_S = 1.5
+
+    def volts(self, t_s: float, position: float, velocity: float) -> float:
+        cycle = sum(length + self.REST_S for length, _, _ in self.TESTS)
+        tau = t_s % cycle
+        for length, ramp_v_per_s, step_v in self.TESTS:
+            if tau < length:
+                return ramp_v_per_s * tau + step_v
+            tau -= length
+            if tau < self.REST_S:
+                return 0.0
+            tau -= self.REST_S
+        return 0.0
+
+
 def match_schedule(rng: np.random.Generator, t_end_s: float, r: "Routine", start: float) -> list[tuple[float, float]]:
     """Goals a driver or an auto routine asks for: moves of varied size, each followed by a varied rest."""
     out = [(0.0, start)]
@@ -437,10 +459,12 @@ def _data(name: str, mech: Mechanism, rec: dict[str, np.ndarray]) -> MechanismDa
 
 
 def make_case(name: str, family: str, mech: Mechanism, hidden: Hidden, t_end_s: float, seed: int,
-              concealment: str, sensing: Sensing = Sensing(), routine: Routine | None = None) -> Case:
+              concealment: str, sensing: Sensing = Sensing(), routine: Routine | None = None,
+              open_loop: bool = False) -> Case:
     """Both sides of one case from its seed; the truth follows from ``hidden`` and the sensors' lag.
 
     A flywheel's goals rest at zero every third shot (spin up, shoot, idle), as a match asks.
+    ``open_loop`` runs a SysId routine instead of the closed-loop subsystem code.
     """
     r = routine or ROUTINES[mech.kind]
     rng = np.random.default_rng(seed)
@@ -449,8 +473,8 @@ def make_case(name: str, family: str, mech: Mechanism, hidden: Hidden, t_end_s: 
     if mech.kind == "flywheel":
         schedule = [(t, 0.0 if i % 3 == 2 else g) for i, (t, g) in enumerate(schedule)]
 
-    def code() -> RobotCode:
-        return RobotCode(mech, schedule, r.vmax, r.amax, r.kp, r.kd, start)
+    def code() -> RobotCode | SysIdCode:
+        return SysIdCode() if open_loop else RobotCode(mech, schedule, r.vmax, r.amax, r.kp, r.kd, start)
 
     sim_rng = np.random.default_rng(seed + 1)
     real_rng = np.random.default_rng(seed + 2)
@@ -482,6 +506,7 @@ class Spec:
     concealment: str
     sensing: Sensing = Sensing()
     routine: Routine | None = None
+    open_loop: bool = False
 
 
 #: An aggressive auto routine: a drive module accelerating at 8 m/s^2.
@@ -532,6 +557,8 @@ EFFECT_SPECS: dict[str, Spec] = {
                                               "friction with a low stator limit"),
     "wpi_mixed_flywheel_friction_delay": Spec("mixed", FLYWHEEL, Hidden(kS_v=0.25, delay_ms=25), 40.0,
                                               "friction with a measurement delay on a velocity loop"),
+    "wpi_sysid_drive_friction": Spec("friction", DRIVE, Hidden(kS_v=0.2), 40.0,
+                                     "an open-loop SysId routine on a drive module", open_loop=True),
     "wpi_match_drive_friction": Spec("match", DRIVE, Hidden(kS_v=0.25), 150.0,
                                      "a 150 s match of profiled moves and rests"),
     "wpi_match_elevator_delay": Spec("match", ELEVATOR, Hidden(delay_ms=25), 150.0,
@@ -560,6 +587,9 @@ CONTROL_SPECS: dict[str, Spec] = {
     for suffix, (sensing, words) in CONTROL_SENSING.items()
 }
 CONTROL_SPECS["wpi_control_match_drive"] = Spec("control", DRIVE, Hidden(), 150.0, "control: a 150 s match")
+CONTROL_SPECS["wpi_control_drive_sysid_quiet_sim"] = Spec(
+    "control", DRIVE, Hidden(), 40.0, "control: an open-loop SysId routine, sim sensors 3x quieter",
+    Sensing(sim_noise=1.0 / 3.0, real_noise=1.0), open_loop=True)
 CONTROL_SPECS["wpi_control_arm_neo"] = Spec("control", ARM_NEO, Hidden(), 40.0, "control", routine=ARM_NEO_ROUTINE)
 
 SPECS: dict[str, Spec] = {**EFFECT_SPECS, **CONTROL_SPECS}
@@ -574,7 +604,7 @@ def build_case(name: str, seed: int = 15, **hidden) -> Case:
     """One case by name; ``hidden`` replaces fields of its hidden effects (e.g. to remove one)."""
     spec = SPECS[name]
     return make_case(name, spec.family, spec.mech, replace(spec.hidden, **hidden), spec.t_end_s,
-                     case_seed(seed, name), spec.concealment, spec.sensing, spec.routine)
+                     case_seed(seed, name), spec.concealment, spec.sensing, spec.routine, spec.open_loop)
 
 
 def build_cases(seed: int = 15, names: tuple[str, ...] | None = None) -> list[Case]:

@@ -40,6 +40,7 @@ CONTROLS = (
     "wpi_control_drive_noiseless_sim",
     "wpi_control_arm_integration",
     "wpi_control_turret_integration",
+    "wpi_control_drive_sysid_quiet_sim",  # issue 15's open-loop drive side, sim sensors 3x quieter
 )
 MECHANISMS = (W.ELEVATOR, W.ARM, W.FLYWHEEL, W.TURRET, W.DRIVE)
 
