@@ -1,7 +1,8 @@
 """Seeded sim-versus-real cases as a team meets them: WPILib's own sims against a finely integrated plant.
 
 Each case is one mechanism run twice by the same robot-style code at 50 Hz (a ``TrapezoidProfile``
-motion profile, WPILib's feedforward for the mechanism, a ``PIDController``):
+motion profile, WPILib's feedforward for the mechanism, a ``PIDController``; or, for a SysId case,
+SysIdRoutine's open-loop ramps and steps):
 
 * the SIMULATION side steps WPILib's physics sim (``ElevatorSim``, ``SingleJointedArmSim``,
   ``FlywheelSim``, ``DCMotorSim``) once per 20 ms loop, and reads its state with a little white
@@ -250,8 +251,9 @@ def wpilib_sim(mech: Mechanism, start: float):
     return sim, lambda: (sim.getAngularPosition() * to_units, sim.getAngularVelocity() * to_units)
 
 
-def run_sim(mech: Mechanism, code: RobotCode, t_end_s: float, start: float, noise: float,
+def run_sim(mech: Mechanism, code: RobotCode | SysIdCode, t_end_s: float, start: float, noise: float,
             rng: np.random.Generator) -> dict[str, np.ndarray]:
+    """Run the robot code against WPILib's sim: read, command, log, step 20 ms; one row per loop."""
     sim, read = wpilib_sim(mech, start)
     n = int(round(t_end_s / LOOP_S))
     rec = {k: np.zeros(n) for k in ("t", "V", "x", "v", "I")}
@@ -369,8 +371,8 @@ class RealPlant:
             self.step_rigid(u, dt)
 
 
-def run_real(mech: Mechanism, hidden: Hidden, sensing: Sensing, code: RobotCode, t_end_s: float, start: float,
-             rng: np.random.Generator) -> tuple[dict[str, np.ndarray], float]:
+def run_real(mech: Mechanism, hidden: Hidden, sensing: Sensing, code: RobotCode | SysIdCode, t_end_s: float,
+             start: float, rng: np.random.Generator) -> tuple[dict[str, np.ndarray], float]:
     """Run the robot code against the real plant; returns the log and the sensor's mean velocity lag (s)."""
     plant = RealPlant(mech, hidden, start)
     n = int(round(t_end_s / LOOP_S))
