@@ -168,7 +168,8 @@ def summarise(title: str, rows: list[tuple[object, dict]]) -> dict[str, bool]:
     if effect_rows:
         exact = sum(r["exact"] for _, r in effect_rows) / len(effect_rows)
         met["names"] = exact >= NAMES_TARGET
-        print(f"named exactly right: {exact:.1%} of effect cases (target >= 90%)  {'MET' if met['names'] else 'NOT MET'}")
+        print(f"named exactly right: {exact:.1%} of effect cases (target >= 90%)  "
+              f"{'MET' if met['names'] else 'NOT MET'}")
         expected = sum(r["expected_params"] for _, r in effect_rows)
         within = sum(r["params_ok"] for _, r in effect_rows)
         met["params"] = within == expected
@@ -177,19 +178,25 @@ def summarise(title: str, rows: list[tuple[object, dict]]) -> dict[str, bool]:
         for case, row in effect_rows:
             for name, err in sorted(row["errors"].items()):
                 print(f"    {case.name:42s} {name:28s} {err:6.1%}  {'ok' if err <= tolerance(name) else 'OUT'}")
-        removed = [r["excess_removed"] for _, r in effect_rows]
-        finite = [x for x in removed if math.isfinite(x)]
-        worst = min(finite) if finite else math.nan
-        met["excess"] = bool(finite) and len(finite) == len(removed) and worst >= EXCESS_TARGET
+        # A case whose baseline leaves no excess over the floor has nothing to remove: it is listed,
+        # not scored (a case where the finder raised scores 0 %).
+        scored = [(c, r) for c, r in effect_rows if math.isfinite(r["excess_removed"])]
+        unscored = [c.name for c, r in effect_rows if not math.isfinite(r["excess_removed"])]
+        removed = [r["excess_removed"] for _, r in scored]
+        worst = min(removed) if removed else math.nan
+        met["excess"] = bool(removed) and worst >= EXCESS_TARGET
+        below = [c.name for c, r in scored if r["excess_removed"] < EXCESS_TARGET]
         print(f"excess over the noise floor removed: min {_pct(worst).strip()}, "
-              f"mean {_pct(sum(finite) / len(finite) if finite else math.nan).strip()} "
-              f"({len(removed) - len(finite)} cases with no excess to remove; target >= 70% on every case)  "
-              f"{'MET' if met['excess'] else 'NOT MET'}")
+              f"mean {_pct(sum(removed) / len(removed) if removed else math.nan).strip()} over {len(removed)} cases "
+              f"(target >= 70% on every case; {len(below)} below)  {'MET' if met['excess'] else 'NOT MET'}")
+        if unscored:
+            print(f"    no excess over the floor to remove (not scored): {', '.join(unscored)}")
     if control_rows:
         false = sum(r["false"] for _, r in control_rows)
         met["controls"] = false == 0
         failing = [c.name for c, r in control_rows if r["false"]]
-        print(f"findings on controls: {false} (target 0)  {'MET' if met['controls'] else 'NOT MET'}"
+        print(f"findings on controls: {false} on {len(failing)} of {len(control_rows)} controls (target 0)  "
+              f"{'MET' if met['controls'] else 'NOT MET'}"
               + (f"; on {', '.join(failing)}" if failing else ""))
     return met
 
@@ -200,16 +207,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=None, help="seed (default: each set's own)")
     parser.add_argument("--only", nargs="*", default=None, help="case names (substrings) to run")
     args = parser.parse_args(argv)
+    def wanted(all_names) -> tuple[str, ...] | None:
+        """The case names ``--only`` asks for (substrings), so only those are generated."""
+        if not args.only:
+            return None
+        return tuple(n for n in all_names if any(o in n for o in args.only))
+
     sets = []
     if args.set in ("concealed", "all"):
-        sets.append(("concealed", lambda: mismatch_cases.build_cases(6 if args.seed is None else args.seed)))
+        concealed_names = [c.name for c in mismatch_cases.build_cases(6)] if args.only else []
+        sets.append(("concealed", lambda: mismatch_cases.build_cases(
+            6 if args.seed is None else args.seed, wanted(concealed_names))))
     if args.set in ("wpilib", "all"):
-        sets.append(("wpilib", lambda: mismatch_cases_wpilib.build_cases(15 if args.seed is None else args.seed)))
+        sets.append(("wpilib", lambda: mismatch_cases_wpilib.build_cases(
+            15 if args.seed is None else args.seed, wanted(mismatch_cases_wpilib.SPECS))))
     for title, build in sets:
         started = time.perf_counter()
         cases = build()
-        if args.only:
-            cases = [c for c in cases if any(o in c.name for o in args.only)]
         generated = time.perf_counter()
         rows = print_cases(title, cases)
         summarise(title, rows)
