@@ -31,9 +31,22 @@ __all__ = [
     "separating_experiment",
     "Z_THRESHOLD",
     "MIN_RELATIVE_GAIN",
+    "MIN_EXCESS_SHARE",
+    "EXPLAINED_ENOUGH",
+    "excess_share",
 ]
 
 Z_THRESHOLD = 4.0
+#: A finding must remove at least this share of the held-out RMSE above the noise floor that is
+#: left when it is tried (the excess, ``rmse - floor``): smaller ones are noise, sample alignment
+#: and integration. (Team 581's real 0.03 V of friction removes 2 % of what the launches leave.)
+MIN_EXCESS_SHARE = 0.01
+#: Findings that together explain less than this share of the excess leave the verdict saying the
+#: simulation differs in a way the vocabulary does not hold.
+EXPLAINED_ENOUGH = 0.5
+#: Backfitting passes over the chosen effects after each is added (two correlated effects, such
+#: as friction and a wheel-radius gain, need a few to settle; one left friction 15 % off).
+JOINT_PASSES = 4
 MIN_RELATIVE_GAIN = 0.01
 #: Two corrections this correlated, whose held-out fits differ by fewer noise spreads than
 #: ``LOOKALIKE_Z``, are look-alikes: the data cannot say which one is there.
@@ -104,6 +117,7 @@ class EffectFit:
     heldout_rmse_after: float
     description: str
     z: float
+    explained_excess: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -127,6 +141,7 @@ class Selection:
     heldout_rmse: float
     considered: tuple[str, ...]
     not_applicable: dict[str, str]
+    explained_excess: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -167,9 +182,22 @@ def _own_evidence(effect: Effect, prep: Prepared, before: MechanismModel, after:
     return None if evidence is None else evidence(prep, before, after)
 
 
-def _passes(t: _Trial, current_rmse: float) -> bool:
+def excess_share(before_rmse: float, after_rmse: float, baseline_rmse: float, floor: NoiseFloor) -> float:
+    """The share of the baseline's held-out RMSE above the noise floor (``baseline - floor``) that
+    going from ``before_rmse`` to ``after_rmse`` removed (0 when the baseline is within the floor)."""
+    excess = baseline_rmse - floor.sigma
+    if not excess > 0.0 or not math.isfinite(after_rmse):
+        return 0.0
+    return (before_rmse - after_rmse) / excess
+
+
+def _passes(t: _Trial, current_rmse: float, baseline_rmse: float, floor: NoiseFloor) -> bool:
     if t.own_z is not None:
-        return t.own_z > Z_THRESHOLD
+        # Its own evidence decides, but a correction that makes the held-out velocity worse is
+        # something else moving the onsets (play at a reversal delays the load, not the command).
+        return t.own_z > Z_THRESHOLD and t.gain > 0.0
+    if excess_share(current_rmse, t.rmse, current_rmse, floor) < MIN_EXCESS_SHARE:
+        return False
     return t.z > Z_THRESHOLD and t.gain > MIN_RELATIVE_GAIN * current_rmse
 
 
@@ -252,7 +280,7 @@ def select(
                     _own_evidence(effect, prep, current, model),
                 )
             )
-        passing = [t for t in trials if _passes(t, current_rmse)]
+        passing = [t for t in trials if _passes(t, current_rmse, baseline_rmse, floor)]
         if not passing:
             break
         # An effect judged on evidence no other effect can produce (a delay moving the onsets
@@ -268,6 +296,8 @@ def select(
                 break  # its own evidence already told it from every velocity look-alike
             if other is best or _z(prep, other.predicted, best.predicted, floor) >= LOOKALIKE_Z:
                 continue
+            if getattr(best.effect, "nuisance", False) or getattr(other.effect, "nuisance", False):
+                continue  # a logger's skew is no effect to tell apart; the better one is used
             c_other = other.predicted[ok] - current_pred[ok]
             denom = float(np.linalg.norm(c_best) * np.linalg.norm(c_other))
             corr = float(c_best @ c_other) / denom if denom > 0 else 0.0
@@ -288,7 +318,7 @@ def select(
                     stand_in=best.effect.name,
                 )
             )
-        chosen = _joint_refit(baseline, chosen, prep, passes=1)
+        chosen = _joint_refit(baseline, chosen, prep, passes=JOINT_PASSES)
         current = _build(baseline, chosen)
         current_pred = simulate_rows(current, prep, "heldout")
         current_rmse = _heldout_rmse(prep, current_pred)
@@ -307,9 +337,11 @@ def select(
             rmse_without = _heldout_rmse(prep, without)
             gain = rmse_without - _heldout_rmse(prep, full_pred)
             if own is not None:
-                weak = own <= Z_THRESHOLD
+                weak = own <= Z_THRESHOLD or gain <= 0.0
             else:
                 weak = _z(prep, without, full_pred, floor) <= Z_THRESHOLD or gain <= MIN_RELATIVE_GAIN * rmse_without
+                share = excess_share(rmse_without, _heldout_rmse(prep, full_pred), rmse_without, floor)
+                weak = weak or share < MIN_EXCESS_SHARE
             if weak:
                 if chosen[i][0].name in stand_ins:
                     continue
@@ -328,7 +360,7 @@ def select(
         new_model = effect.apply(model, params)
         new_pred = simulate_rows(new_model, prep, "heldout")
         new_rmse = _heldout_rmse(prep, new_pred)
-        if effect.name not in stand_ins:
+        if effect.name not in stand_ins and not getattr(effect, "nuisance", False):
             findings.append(
                 EffectFit(
                     effect=effect.name,
@@ -338,6 +370,7 @@ def select(
                     heldout_rmse_after=new_rmse,
                     description=effect.describe(params, units),
                     z=_z(prep, pred, new_pred, floor),
+                    explained_excess=min(1.0, max(0.0, excess_share(rmse, new_rmse, baseline_rmse, floor))),
                 )
             )
         model, pred, rmse = new_model, new_pred, new_rmse
@@ -349,4 +382,5 @@ def select(
         heldout_rmse=current_rmse,
         considered=tuple(e.name for e in library if e.name not in not_applicable),
         not_applicable=not_applicable,
+        explained_excess=min(1.0, sum(f.explained_excess for f in findings)),
     )

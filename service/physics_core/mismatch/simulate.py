@@ -38,6 +38,8 @@ __all__ = [
     "thin_training",
 ]
 
+#: How long before each block a model with backlash is run in from the recorded voltage.
+BACKLASH_WARMUP_S = 0.5
 #: Most training rows a forward-simulated fit re-runs (evenly thinned blocks beyond this).
 FIT_ROWS = 6000
 
@@ -108,6 +110,10 @@ class MechanismModel:
     sag_ohm: float = 0.0
     limit_v: float = math.inf
     backlash_width: float = 0.0
+    #: Share of the inertia on the motor's side of the play; 1 is a massless load that stays
+    #: where it is left (gravity then acts through the motor), below 1 the load has its own
+    #: inertia and gravity, and falls across the play when nothing holds it.
+    backlash_motor_share: float = 1.0
     accel_limit: float = math.inf
     inertia_scale: float = 1.0
     gain_scale: float = 1.0
@@ -270,8 +276,11 @@ def _centred(x: np.ndarray) -> np.ndarray:
 
 
 def _delayed(model: MechanismModel, data: MechanismData, voltage: np.ndarray) -> np.ndarray:
-    """The voltage as the motor saw it: ``delay_s`` late, held at its first value before that."""
-    if model.delay_s <= 0.0:
+    """The voltage as the motor saw it: ``delay_s`` late, held at its first value before that.
+
+    A negative ``delay_s`` (at most a row: the baseline's sample alignment) reads it early.
+    """
+    if model.delay_s == 0.0:
         return voltage
     out = np.empty_like(voltage)
     for _, start, stop in data.segments:
@@ -301,7 +310,7 @@ def predict_acceleration(model: MechanismModel, prep: Prepared) -> np.ndarray:
     if math.isfinite(model.limit_v):
         torque_v = np.clip(torque_v, -model.limit_v, model.limit_v)
     resist = model.kS * np.sign(v_t) + model.kD * v_t * np.abs(v_t) + model.gravity_v(p_t, data.angle_rad_per_unit)
-    a_t = (torque_v - resist) / (model.kA * model.inertia_scale)
+    a_t = (torque_v - resist) / max(model.kA * model.inertia_scale, 1e-12)
     if math.isfinite(model.accel_limit):
         a_t = np.clip(a_t, -model.accel_limit, model.accel_limit)
     return a_t * scale
@@ -314,8 +323,13 @@ def simulate_velocity(
     stop: int,
     v0: float,
     v_in_all: np.ndarray | None = None,
+    engaged_side: float = 0.0,
 ) -> np.ndarray:
     """Run the model forward over rows ``start:stop`` of one segment from measured velocity ``v0``.
+
+    ``engaged_side`` (+1 or -1; 0: the sign of ``v0``) is the side a backlash band starts engaged
+    on: for a block that begins at rest, the way the mechanism last moved (the load is left where
+    the motor last pushed it), so the play shows at the block's first reversal.
 
     Each step holds the voltage and the nonlinear terms constant and integrates the linear part
     exactly (stable for any step length). Coulomb friction sticks at zero speed until the drive
@@ -323,13 +337,17 @@ def simulate_velocity(
     """
     if v_in_all is None:
         v_in_all = input_voltage(model, data, data.voltage_v, data.current_a)
+    if model.backlash_width > 0.0 and model.backlash_motor_share < 1.0:
+        return _simulate_two_inertia(model, data, start, stop, v0, v_in_all, engaged_side)
     t = data.time_s[start:stop].tolist()
     volts = v_in_all[start:stop].tolist()
     scale = model.gain_scale
     pos_true = data.position[start:stop] / scale
     grav = model.gravity_v(pos_true, data.angle_rad_per_unit).tolist()
     kS, kV, kD = model.kS, model.kV, model.kD
-    kA = model.kA * model.inertia_scale
+    # A fit that drives kA to zero (a probe step of an identifier) is the no-inertia limit, not a
+    # division by zero: the velocity then follows the voltage at once.
+    kA = max(model.kA * model.inertia_scale, 1e-12)
     limit = model.limit_v
     a_lim = model.accel_limit
     has_limit = math.isfinite(limit)
@@ -341,8 +359,9 @@ def simulate_velocity(
     motor_x = 0.0
     # Engaged on the side the motion pulls; from rest the side is unknown, so the load engages
     # with the first motion and the dead band acts only at reversals.
-    load_x = -math.copysign(0.5 * width, v) if v != 0.0 else 0.0
-    engaged = v != 0.0
+    side = engaged_side if engaged_side != 0.0 else v
+    load_x = -math.copysign(0.5 * width, side) if side != 0.0 else 0.0
+    engaged = side != 0.0
     out[0] = v0
     exp = math.exp
     for k in range(n - 1):
@@ -368,7 +387,7 @@ def simulate_velocity(
                 v_new = v + dt * (math.copysign(limit, torque) - other) / kA
             elif kV > 0.0:
                 v_inf = (u - other) / kV
-                v_new = v_inf + (v - v_inf) * exp(-dt * kV / kA)
+                v_new = v_inf + (v - v_inf) * exp(-min(dt * kV / kA, 700.0))
             else:
                 v_new = v + dt * (u - other) / kA
             if direction * v_new < 0.0:
@@ -395,6 +414,111 @@ def simulate_velocity(
     return np.asarray(out)
 
 
+#: Sub-steps per row of the two-inertia play model (each side's linear part is integrated exactly,
+#: so this sets only how finely a crossing of the play is resolved).
+_PLAY_SUBSTEPS = 8
+
+
+def _simulate_two_inertia(
+    model: MechanismModel,
+    data: MechanismData,
+    start: int,
+    stop: int,
+    v0: float,
+    v_in_all: np.ndarray,
+    engaged_side: float,
+) -> np.ndarray:
+    """Backlash between a motor side (``backlash_motor_share`` of the inertia) and a load side
+    that carries the rest and the gravity, in sub-steps: inside the play each side moves on its
+    own (the motor under voltage, back-EMF and friction; the load under gravity); at either end
+    they meet inelastically and move as one until the force between them would pull. The sensor
+    reads the load. Returns the measured-frame velocity, each row's mean over its interval.
+    """
+    scale = model.gain_scale
+    width = model.backlash_width / scale
+    half = 0.5 * width
+    kA = max(model.kA * model.inertia_scale, 1e-12)
+    kA_m = kA * model.backlash_motor_share
+    kA_l = kA - kA_m
+    kS, kV, kD = model.kS, model.kV, model.kD
+    limit = model.limit_v
+    has_limit = math.isfinite(limit)
+    t = data.time_s[start:stop]
+    volts = v_in_all[start:stop]
+    pos0 = float(data.position[start]) / scale
+    arm = model.kind == "arm" and model.kG != 0.0
+    kG, offset, per_unit = model.kG, model.offset_rad, data.angle_rad_per_unit
+
+    def gravity(x: float) -> float:
+        if model.kG == 0.0:
+            return 0.0
+        return kG * math.cos(x * per_unit + offset) if arm else kG
+
+    n = stop - start
+    out = np.empty(n)
+    out[0] = v0
+    v_m = v_l = v0 / scale
+    x_l = pos0
+    side = engaged_side if engaged_side != 0.0 else (math.copysign(1.0, v_m) if v_m != 0.0 else 0.0)
+    if side == 0.0 and gravity(x_l) != 0.0:
+        side = math.copysign(1.0, gravity(x_l))  # at rest, the motor holds the load up
+    gap = side * half  # motor position minus load position
+    engaged = side != 0.0
+    exp = math.exp
+    for k in range(n - 1):
+        dt = float(t[k + 1] - t[k])
+        if dt <= 0.0:
+            out[k + 1] = out[k]
+            continue
+        u = float(volts[k])
+        steps = _PLAY_SUBSTEPS
+        h = dt / steps
+        x_start = x_l
+        for _ in range(steps):
+            g = gravity(x_l)
+            if engaged:
+                v = v_m
+                fr = kS * (math.copysign(1.0, v) if v != 0.0 else 0.0) + kD * v * abs(v)
+                torque = u - kV * v
+                if has_limit and abs(torque) > limit:
+                    torque = math.copysign(limit, torque)
+                a = (torque - fr - g) / kA
+                # The force the motor side puts on the load; it can only push across the play.
+                push = kA_l * a + g
+                if push * side < 0.0:
+                    engaged = False
+                else:
+                    if kV > 0.0 and not (has_limit and abs(u - kV * v) > limit):
+                        v_inf = (u - fr - g) / kV
+                        v_new = v_inf + (v - v_inf) * exp(-min(h * kV / kA, 700.0))
+                    else:
+                        v_new = v + h * a
+                    x_l += 0.5 * (v + v_new) * h
+                    v_m = v_l = v_new
+                    continue
+            # Inside the play: each side on its own.
+            fr = kS * (math.copysign(1.0, v_m) if v_m != 0.0 else 0.0) + kD * v_m * abs(v_m)
+            if has_limit:
+                torque = min(max(u - kV * v_m, -limit), limit)
+                v_m_new = v_m + h * (torque - fr) / kA_m
+            elif kV > 0.0:
+                v_inf = (u - fr) / kV
+                v_m_new = v_inf + (v_m - v_inf) * exp(-min(h * kV / kA_m, 700.0))
+            else:
+                v_m_new = v_m + h * (u - fr) / kA_m
+            v_l_new = v_l - h * g / kA_l if kA_l > 0.0 else v_l
+            x_l += 0.5 * (v_l + v_l_new) * h
+            gap += 0.5 * ((v_m + v_m_new) - (v_l + v_l_new)) * h
+            v_m, v_l = v_m_new, v_l_new
+            if abs(gap) >= half:
+                side = 1.0 if gap > 0.0 else -1.0
+                gap = side * half
+                v_m = v_l = (kA_m * v_m + kA_l * v_l) / kA  # they meet and move as one
+                engaged = True
+        out[k + 1] = (x_l - x_start) / dt * scale
+    return out
+
+
 def simulate_rows(model: MechanismModel, prep: Prepared, which: str = "all") -> np.ndarray:
     """Simulated velocity, smoothed like the measurement, for the blocks in ``which``.
 
@@ -405,11 +529,39 @@ def simulate_rows(model: MechanismModel, prep: Prepared, which: str = "all") -> 
     data = prep.data
     out = np.full(len(data), np.nan)
     v_in_all = input_voltage(model, data, data.voltage_v, data.current_a)
+    play = model.backlash_width > 0.0
+    before = last_directions(prep) if play else None
+    warm = max(1, int(round(BACKLASH_WARMUP_S / prep.dt_s)))
     for b0, b1, held in prep.blocks:
         if which == "train" and held or which == "heldout" and not held:
             continue
-        raw = simulate_velocity(model, data, b0, b1, float(prep.velocity_s[b0]), v_in_all)
+        if play:
+            # Where the motor sits inside the play is not measured: run in from the recorded
+            # voltage over the warm-up before the block (its velocity is not used) to find it.
+            _, seg_start, _ = data.segments[int(prep.segment_of_row[b0])]
+            w0 = max(seg_start, b0 - warm)
+            v0 = float(prep.velocity_s[w0])
+            side = 0.0 if abs(v0) > 3.0 * prep.motion_floor else float(before[w0])
+            raw = simulate_velocity(model, data, w0, b1, v0, v_in_all, side)[b0 - w0 :]
+        else:
+            raw = simulate_velocity(model, data, b0, b1, float(prep.velocity_s[b0]), v_in_all)
         out[b0:b1] = smooth(raw, prep.half_width)
+    return out
+
+
+def last_directions(prep: Prepared) -> np.ndarray:
+    """Per row, the sign of the last clear motion (over three motion floors) before it in its segment; 0 if none."""
+    out = np.zeros(len(prep.data))
+    clear = np.abs(prep.velocity_s) > 3.0 * prep.motion_floor
+    for _, start, stop in prep.data.segments:
+        idx = np.flatnonzero(clear[start:stop])
+        if idx.size == 0:
+            continue
+        # Row r sees the last clear row strictly before it.
+        pos = np.searchsorted(idx, np.arange(stop - start), side="left") - 1
+        ok = pos >= 0
+        rows = np.arange(start, stop)[ok]
+        out[rows] = np.sign(prep.velocity_s[start + idx[pos[ok]]])
     return out
 
 
