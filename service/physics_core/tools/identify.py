@@ -4,8 +4,8 @@ Reads a ``.wpilog`` (our entry names or AdvantageKit's; a match log's enabled st
 WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) with WPILib SysId's discrete-time
 OLS (``--fit accel``: the acceleration form), and prints them with their uncertainty, whether each
 is pinned down, and the fit quality SysId users know. Gains are in volts per the recording's units;
-for a SysId file in radians that is V/(rad/s) and V/(rad/s^2), and the V per rotation/s figures
-are printed beside them. A drivetrain file is fitted with both sides together, and each side beside it.
+for a SysId file in radians that is V/(rad/s) and V/(rad/s^2), and the V per rotation/s figures are
+printed beside them. A drivetrain file is fitted with both sides together, and each side beside it.
 
 Exit status: 0 fitted; 1 the data cannot be fitted (no gains, one sentence per problem); 2 bad usage
 or a file that cannot be read as a recording.
@@ -196,8 +196,9 @@ def run(args: argparse.Namespace) -> int:
     if len(records) == 2 and all(r.side for r in records):
         fit = fit_drivetrain(records, args.motion_floor, name=args.mechanism, fit=args.fit)
     else:
-        fit = fit_feedforward(records, kind, args.motion_floor, _angle_scale(records), name=args.mechanism,
-                              fit=args.fit)
+        fit = fit_feedforward(
+            records, kind, args.motion_floor, _angle_scale(records), name=args.mechanism, fit=args.fit
+        )
 
     result = _fit_as_json(fit)
     if fit.sides:

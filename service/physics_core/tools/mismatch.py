@@ -38,7 +38,7 @@ from physics_core.mismatch.baseline import (
     spec_sheet_baseline,
 )
 from physics_core.mismatch.effects import default_library
-from physics_core.mismatch.report import ReportError, console_summary, to_json, wpilog_series, write_report
+from physics_core.adapters.reports.mismatch_report import ReportError, console_summary, to_json, wpilog_series, write_report
 from physics_core.mismatch.simulate import KINDS, MechanismData
 from physics_core.mismatch.swerve import ModuleComparison, compare_modules
 
