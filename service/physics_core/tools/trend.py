@@ -172,7 +172,7 @@ def _window_data(paths: list[Path], mechanism: str, kind: str, name: str) -> Any
 def name_physics(trend: MechanismTrend, kept: list[EventRecording], labels: list[str]) -> list[dict[str, Any]]:
     """For each recording a step in ``trend`` begins at, the mismatch analysis run real against
     real: the physics of the ``WINDOW_RECORDINGS`` recordings before it (identified as the
-    baseline) against those from it on, in the effect vocabulary with the fitted sizes. Steps of
+    baseline; of the same kind, match or not, where there are some) against those from it on, in the effect vocabulary with the fitted sizes. Steps of
     several figures at one recording are one analysis. A drift has no before and after window and
     is named by its figure alone."""
     from physics_core.mismatch.analysis import analyse
@@ -182,8 +182,12 @@ def name_physics(trend: MechanismTrend, kept: list[EventRecording], labels: list
     steps = sorted({labels.index(f.labels[f.change.index]) for f in trend.changes if f.change.kind == "step"})
     have = sorted({labels.index(label) for f in trend.figures for label in f.labels})
     for at in steps:
-        before = [kept[i].path for i in have if i < at][-WINDOW_RECORDINGS:]
-        after = [kept[i].path for i in have if i >= at][:WINDOW_RECORDINGS]
+        # like against like: the windows take recordings of one kind (matches, or pit tests) where
+        # both sides have one, since a fit reads what the driving excites
+        alike = [i for i in have if (kept[i].match is None) == (kept[at].match is None)]
+        pool = alike if any(i < at for i in alike) and any(i >= at for i in alike) else have
+        before = [kept[i].path for i in pool if i < at][-WINDOW_RECORDINGS:]
+        after = [kept[i].path for i in pool if i >= at][:WINDOW_RECORDINGS]
         kind = _kind_of(trend.mechanism, kept[at].mechanisms[trend.mechanism])
         entry: dict[str, Any] = {
             "recording": labels[at],
