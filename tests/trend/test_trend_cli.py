@@ -114,8 +114,9 @@ def test_the_match_is_read_from_fmsinfo_when_the_name_does_not_say(tmp_path, cap
         # only FMSInfo's match number can put them right
         path = trend_event.write_daemon(folder / f"log{3 - index}.wpilog", sig, match=index + 1)
         os.utime(path, (1_700_000_000, 1_700_000_000))
-    code, out = _run([str(folder), "--json", str(tmp_path / "f.json"), "--mechanism", "Flywheel"], capsys)
+    code, out = _run([str(folder), "--json", str(tmp_path / "f.json"), "--mechanism", "Flywheel", "--progress"], capsys)
     assert code == 0, out.err
+    assert "100% done" in out.err  # the progress bar over the files, on stderr
     result = json.loads((tmp_path / "f.json").read_text())
     assert [r["label"] for r in result["recordings"]] == ["Q1", "Q2", "Q3", "Q4"]
     assert [r["file"].rsplit("/", 1)[-1] for r in result["recordings"]] == ["log3.wpilog", "log2.wpilog", "log1.wpilog", "log0.wpilog"]
