@@ -119,9 +119,11 @@ def test_the_match_is_read_from_fmsinfo_when_the_name_does_not_say(tmp_path, cap
     assert "100% done" in out.err  # the progress bar over the files, on stderr
     result = json.loads((tmp_path / "f.json").read_text())
     assert [r["label"] for r in result["recordings"]] == ["Q1", "Q2", "Q3", "Q4"]
-    assert [r["file"].rsplit("/", 1)[-1] for r in result["recordings"]] == ["log3.wpilog", "log2.wpilog", "log1.wpilog", "log0.wpilog"]
+    files = [r["file"].rsplit("/", 1)[-1] for r in result["recordings"]]
+    assert files == ["log3.wpilog", "log2.wpilog", "log1.wpilog", "log0.wpilog"]
     assert [m["name"] for m in result["mechanisms"]] == ["Flywheel"]
-    assert "Flywheel: no step larger than the fits' uncertainties over 4 recordings (a drift needs at least 5)" in out.out
+    summary = "Flywheel: no step larger than the fits' uncertainties over 4 recordings (a drift needs at least 5)"
+    assert summary in out.out
 
 
 def test_a_real_log_with_nothing_to_trend_is_listed_and_the_exit_says_so(capsys):
