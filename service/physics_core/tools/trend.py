@@ -42,7 +42,7 @@ from physics_core.trend.event import (
     describe_change,
     trend_of,
 )
-from physics_core.trend.figures import battery_figures, drivetrain_figures
+from physics_core.trend.figures import SPEED_FLOOR_MPS, battery_figures, drivetrain_figures
 
 __all__ = ["add_arguments", "analyse_event", "run"]
 
@@ -133,7 +133,7 @@ def figures_of(rec: EventRecording, mechanism: str | None) -> tuple[RecordingFig
         if volts is not None and amps is not None:
             battery, reason = battery_figures(_hold_on(volts, amps[0]), amps[1])
             if battery:
-                figures[BATTERY] = battery
+                figures[BATTERY] = {**figures.get(BATTERY, {}), **battery}  # a mechanism may be named so
             else:
                 skipped.append((BATTERY, reason or "no fit"))
     if mechanism in (None, DRIVETRAIN) and SPEED_ENTRY in rec.series:
@@ -143,9 +143,10 @@ def figures_of(rec: EventRecording, mechanism: str | None) -> tuple[RecordingFig
         drive = drivetrain_figures(rec.series[SPEED_ENTRY][1], on[DISAGREEMENT_ENTRY], on[SLIP_ENTRY],
                                    on[TRACTION_ENTRY])
         if drive:
-            figures[DRIVETRAIN] = drive
+            figures[DRIVETRAIN] = {**figures.get(DRIVETRAIN, {}), **drive}
         else:
-            skipped.append((DRIVETRAIN, f"never faster than the {1.0:g} m/s the wheel-versus-IMU figures need"))
+            skipped.append((DRIVETRAIN, f"never faster than the {SPEED_FLOOR_MPS:g} m/s the wheel-versus-IMU "
+                                        "figures need"))
     return RecordingFigures(rec.label, figures, TEST_ROUTINE if rec.match is None else MATCH, units), skipped
 
 
