@@ -1,4 +1,4 @@
-"""The ADVANCED filter's arithmetic against a numpy EKF, and what it learns from a simulated robot."""
+"""The ADVANCED filter's arithmetic against a textbook EKF, and what it learns from a simulated robot."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ def _random_filter(rng: np.random.Generator) -> AdvancedStateEstimator:
     est = AdvancedStateEstimator(FilterTuning(warmup_readings=0))
     a = rng.normal(size=(5, 5)) * 0.05
     p = a @ a.T + np.diag([0.01, 0.01, 0.02, 0.02, 0.002])
-    est._p[:] = p.flatten().tolist()
+    est._p[:] = p
     est._x[:] = [1.5, -0.7, 0.05, -0.03, 1.02]
     return est
 

@@ -20,13 +20,15 @@ BALANCED runs beside it every loop (a few microseconds): its state is published 
 filter has nothing to offer (no accelerometer reading), has not yet earned it after a (re)start
 (the warm-up: enough accepted wheel readings, a small velocity sigma; then a 5-loop blend), or
 has diverged (the wheels rejected for longer than the slip budget, the accepted innovations
-inconsistent with the covariance over a window, or a non-finite number); health says so. Plain
-floats only: the 5x5 covariance is a flat list written out by hand.
+inconsistent with the covariance over a window, or a non-finite number); health says so. The
+state is five floats and the covariance a 5x5 numpy matrix.
 """
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 from physics_core.core.estimator import (
     DISAGREEMENT_PENALTY,
@@ -72,6 +74,8 @@ LEARN_DISTRUST_MAX = 0.2
 LEARN_ACCEL_MAX_MPS2 = 4.0
 #: A state variance below this is clamped (keeps the covariance positive definite).
 MIN_VARIANCE = 1e-12
+#: The bias and scale rows of the transition matrix: they carry over unchanged.
+_F2, _F3, _F4 = (0.0, 0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 0.0, 1.0)
 #: The slip evidence's extra wheel noise grows with this power of the core's distrust: the small
 #: distrust that accelerometer noise and the wheels' re-sync after a brake raise (0.02-0.3) is not
 #: slip, and linearly it made right wheels weigh up to 30x less; full evidence still costs 3 m/s.
@@ -187,9 +191,7 @@ class AdvancedStateEstimator:
         self._twin_distrust = 0.0
         t = self.tuning
         self._x = [0.0, 0.0, 0.0, 0.0, 1.0]
-        self._p = [0.0] * 25
-        self._p[12] = self._p[18] = t.initial_bias_mps2 * t.initial_bias_mps2
-        self._p[24] = t.initial_scale * t.initial_scale
+        self._p = np.diag([0.0, 0.0, t.initial_bias_mps2 ** 2, t.initial_bias_mps2 ** 2, t.initial_scale ** 2])
         self._live = False
         self._last_t = math.nan
         self._last_yaw = 0.0
@@ -246,7 +248,7 @@ class AdvancedStateEstimator:
 
     @property
     def wheel_scale_std(self) -> float:
-        return math.sqrt(self._p[24])
+        return math.sqrt(self._p[4, 4])
 
     @property
     def accelerometer_bias_mps2(self) -> Vector2:
@@ -326,12 +328,9 @@ class AdvancedStateEstimator:
         s = x[4]
         x[0] = zx / s
         x[1] = zy / s
-        for i in (0, 1):
-            for j in range(5):
-                p[5 * i + j] = 0.0
-                p[5 * j + i] = 0.0
-        var = self.tuning.anchor_velocity_mps ** 2
-        p[0] = p[6] = var
+        p[0:2, :] = 0.0
+        p[:, 0:2] = 0.0
+        p[0, 0] = p[1, 1] = self.tuning.anchor_velocity_mps ** 2
         self._live = True
         # Restarted wheels earn their weight again from the full wheel noise.
         self._wheel_var = self.tuning.wheel_noise_mps ** 2
@@ -341,69 +340,30 @@ class AdvancedStateEstimator:
         t = self.tuning
         p = self._p
         self._x[2] = self._x[3] = 0.0
-        for i in (2, 3):
-            for j in range(5):
-                p[5 * i + j] = 0.0
-                p[5 * j + i] = 0.0
-        p[12] = p[18] = t.initial_bias_mps2 * t.initial_bias_mps2
+        p[2:4, :] = 0.0
+        p[:, 2:4] = 0.0
+        p[2, 2] = p[3, 3] = t.initial_bias_mps2 ** 2
         s = self._x[4]
-        if not (0.5 < s < 2.0) or not (p[24] > 0.0) or not math.isfinite(p[24]):
+        if not (0.5 < s < 2.0) or not (p[4, 4] > 0.0) or not math.isfinite(p[4, 4]):
             self._x[4] = 1.0
-            for j in range(5):
-                p[20 + j] = 0.0
-                p[5 * j + 4] = 0.0
-            p[24] = t.initial_scale * t.initial_scale
+            p[4, :] = 0.0
+            p[:, 4] = 0.0
+            p[4, 4] = t.initial_scale ** 2
         self._anchor(zx, zy)
 
     def _predict(self, dt: float, ax_f: float, ay_f: float, cos_h: float, sin_h: float) -> None:
-        """v += R(h) (a_m - b) dt; P = F P F^T + Q, written out by blocks (F couples v to b only).
-
-        With G = dv/db = -R(h) dt: P_vv += P_vb G' + G P_bv + G P_bb G', P_vb += G P_bb,
-        P_vs += G P_bs; the bias and scale blocks only gain their random walks.
-        """
+        """v += R(h) (a_m - b) dt; P = F P F' + Q, where F is the identity but for dv/db = -R(h) dt."""
         x = self._x
-        p = self._p
         x[0] += ax_f * dt
         x[1] += ay_f * dt
         g00 = -cos_h * dt
         g01 = sin_h * dt
-        g10 = -sin_h * dt
-        g11 = g00
-        vb00 = p[2]
-        vb01 = p[3]
-        vb10 = p[7]
-        vb11 = p[8]
-        bb00 = p[12]
-        bb01 = p[13]
-        bb11 = p[18]
-        gb00 = g00 * bb00 + g01 * bb01
-        gb01 = g00 * bb01 + g01 * bb11
-        gb10 = g10 * bb00 + g11 * bb01
-        gb11 = g10 * bb01 + g11 * bb11
-        m00 = vb00 * g00 + vb01 * g01
-        m01 = vb00 * g10 + vb01 * g11
-        m10 = vb10 * g00 + vb11 * g01
-        m11 = vb10 * g10 + vb11 * g11
+        f = np.array([[1.0, 0.0, g00, g01, 0.0], [0.0, 1.0, -g01, g00, 0.0], _F2, _F3, _F4])
+        p = self._p = f @ self._p @ f.T
         t = self.tuning
-        a_norm_sq = ax_f * ax_f + ay_f * ay_f
-        q_v = (t.accel_noise_mps2 ** 2 + t.accel_scale_error ** 2 * a_norm_sq) * dt * dt
-        p[0] += 2.0 * m00 + gb00 * g00 + gb01 * g01 + q_v
-        cross = p[1] + m01 + m10 + gb00 * g10 + gb01 * g11
-        p[1] = cross
-        p[5] = cross
-        p[6] += 2.0 * m11 + gb10 * g10 + gb11 * g11 + q_v
-        p[2] = p[10] = vb00 + gb00
-        p[3] = p[15] = vb01 + gb01
-        p[7] = p[11] = vb10 + gb10
-        p[8] = p[16] = vb11 + gb11
-        bs0 = p[14]
-        bs1 = p[19]
-        p[4] = p[20] = p[4] + g00 * bs0 + g01 * bs1
-        p[9] = p[21] = p[9] + g10 * bs0 + g11 * bs1
+        q_v = (t.accel_noise_mps2 ** 2 + t.accel_scale_error ** 2 * (ax_f * ax_f + ay_f * ay_f)) * dt * dt
         q_b = t.bias_walk_mps2_per_sqrt_s ** 2 * dt
-        p[12] += q_b
-        p[18] += q_b
-        p[24] += t.scale_walk_per_sqrt_s ** 2 * dt
+        p.ravel()[::6] += (q_v, q_v, q_b, q_b, t.scale_walk_per_sqrt_s ** 2 * dt)  # the diagonal
 
     def _wheel_update(
         self, zx: float, zy: float, r: float, r_slip: float, learn: bool = True,
@@ -420,17 +380,17 @@ class AdvancedStateEstimator:
         gate and with ``learn`` set (the caller's judgement that the wheels grip).
         """
         x = self._x
-        p = self._p
         s = x[4]
         vx = x[0] - lag_x
         vy = x[1] - lag_y
         nux = zx - s * vx
         nuy = zy - s * vy
-        u = [s * p[i] + vx * p[i + 4] for i in range(0, 25, 5)]
-        w = [s * p[i + 1] + vy * p[i + 4] for i in range(0, 25, 5)]
-        s00 = s * u[0] + vx * u[4] + r
-        s01 = s * w[0] + vx * w[4]
-        s11 = s * w[1] + vy * w[4] + r
+        h = np.array([[s, 0.0, 0.0, 0.0, vx], [0.0, s, 0.0, 0.0, vy]])  # d(wheel reading)/dx
+        pht = self._p @ h.T
+        (u0, w0), (u1, w1), _, _, (u4, w4) = pht.tolist()
+        s00 = s * u0 + vx * u4 + r  # S = H P H' + R
+        s01 = s * w0 + vx * w4
+        s11 = s * w1 + vy * w4 + r
         det = s00 * s11 - s01 * s01
         if not (det > 0.0):
             return math.inf, math.inf
@@ -453,46 +413,34 @@ class AdvancedStateEstimator:
         # A warming filter learns neither bias nor scale: its velocity, anchored from the wheels
         # 0.3 m/s loose, cannot tell them from the first loops' slip or lag yet.
         learn = learn and not self._warming
-        self._rank2_update(u, w, s00, s01, s11, det, nux, nuy, 5 if learn else 2)
+        self._rank2_update(pht, s00, s01, s11, det, nux, nuy, 5 if learn else 2)
         return nis, factor
 
-    def _rank2_update(self, u, w, s00, s01, s11, det, nux, nuy, rows: int = 5) -> None:
-        """x += K nu, P -= K (H P) with K = [u w] S^-1; the upper triangle, mirrored.
+    def _rank2_update(self, pht: np.ndarray, s00: float, s01: float, s11: float, det: float,
+                      nux: float, nuy: float, rows: int = 5) -> None:
+        """x += K nu, P -= K (H P) with K = P H' S^-1 (``pht`` = P H', S = [[s00, s01], [s01, s11]]).
 
         ``rows`` = 2 is the Schmidt ("consider") update: only the velocity gains are applied,
         so a reading that is not clean grip corrects the velocity but teaches the bias and the
         scale nothing; their variances and their covariance with each other stay as they were.
         """
+        gain = pht[:rows] @ np.array([[s11 / det, -s01 / det], [-s01 / det, s00 / det]])
         x = self._x
-        p = self._p
-        inv00 = s11 / det
-        inv01 = -s01 / det
-        inv11 = s00 / det
-        k0s = []
-        k1s = []
-        for i in range(rows):
-            ui = u[i]
-            wi = w[i]
-            k0 = ui * inv00 + wi * inv01
-            k1 = ui * inv01 + wi * inv11
+        for i, (k0, k1) in enumerate(gain.tolist()):
             x[i] += k0 * nux + k1 * nuy
-            k0s.append(k0)
-            k1s.append(k1)
+        p = self._p
+        p[:rows] -= gain @ pht.T
+        top = p[:rows, :rows]
+        top += top.T  # symmetric again (the two triangles round apart) ...
+        top *= 0.5
+        p[rows:, :rows] = p[:rows, rows:].T  # ... and the rows left alone mirror the ones updated
         for i in range(rows):
-            k0 = k0s[i]
-            k1 = k1s[i]
-            row = 5 * i
-            for j in range(i, 5):
-                value = p[row + j] - (k0 * u[j] + k1 * w[j])
-                p[row + j] = value
-                p[5 * j + i] = value
-            if p[row + i] < MIN_VARIANCE:
-                p[row + i] = MIN_VARIANCE
+            if p[i, i] < MIN_VARIANCE:
+                p[i, i] = MIN_VARIANCE
 
     def _finite(self) -> bool:
         x = self._x
-        p = self._p
-        total = x[0] + x[1] + x[2] + x[3] + x[4] + p[0] + p[6] + p[12] + p[18] + p[24]
+        total = x[0] + x[1] + x[2] + x[3] + x[4] + float(np.trace(self._p))
         return math.isfinite(total) and 0.2 < x[4] < 5.0
 
     def _push_nis(self, nis: float, accepted: bool) -> None:
@@ -807,8 +755,9 @@ class AdvancedStateEstimator:
         s = x[4]
         vx = x[0]
         vy = x[1]
-        var_x = s * s * p[0] + vx * vx * p[24] + 2.0 * s * vx * p[4]
-        var_y = s * s * p[6] + vy * vy * p[24] + 2.0 * s * vy * p[9]
+        p00, p11, p44, p04, p14 = p[0, 0], p[1, 1], p[4, 4], p[0, 4], p[1, 4]
+        var_x = float(s * s * p00 + vx * vx * p44 + 2.0 * s * vx * p04)
+        var_y = float(s * s * p11 + vy * vy * p44 + 2.0 * s * vy * p14)
         var = 0.5 * (var_x + var_y)
         worst = self._balanced.velocity_std_range_mps[1]
         if not (var > 0.0):
@@ -873,15 +822,14 @@ class AdvancedStateEstimator:
         r = std_dev_mps * std_dev_mps
         nux = field_velocity_mps[0] - x[0]
         nuy = field_velocity_mps[1] - x[1]
-        u = [p[i] for i in range(0, 25, 5)]
-        w = [p[i + 1] for i in range(0, 25, 5)]
-        s00 = u[0] + r
-        s01 = w[0]
-        s11 = w[1] + r
+        pht = p[:, 0:2].copy()  # H = [I 0]: the velocity columns
+        s00 = float(p[0, 0]) + r
+        s01 = float(p[0, 1])
+        s11 = float(p[1, 1]) + r
         det = s00 * s11 - s01 * s01
         if not (det > 0.0):
             return True
-        self._rank2_update(u, w, s00, s01, s11, det, nux, nuy)
+        self._rank2_update(pht, s00, s01, s11, det, nux, nuy)
         if not self._finite():
             self._enter_fallback(self._last_t, "filter went non-finite", self._out_vx, self._out_vy)
             self._state = self._balanced.state
