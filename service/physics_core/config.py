@@ -398,12 +398,53 @@ _TOP_LEVEL = {
 
 
 def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
-    """Turn a parsed TOML document into a PhysicsConfig, or raise ConfigError with every problem."""
+    """Turn a parsed TOML document into a PhysicsConfig, or raise ConfigError with every problem.
+
+    One reader per table, in this order, so the problems come in the order of the tables."""
     rd = _Reader(source)
     rd.unknown(doc, _TOP_LEVEL, "(top level)")
-    defaults = RobotConfig()
+    robot, footprint_given = _robot(rd, doc)
+    drivetrain = _drivetrain(rd, doc, robot, footprint_given)
+    core = _core(rd, doc)
+    network = _network(rd, doc)
+    inputs, module_state_topics = _inputs(rd, doc, len(drivetrain.module_positions_m))
+    vision = _vision(rd, doc)
+    t = rd.table(doc, "launch", {"flight_time_s"})
+    launch = LaunchConfig(flight_time_s=rd.positive(t, "flight_time_s", "launch", None))
+    t = rd.table(doc, "chassis", {"com_m"})
+    chassis = ChassisConfig(com_m=rd.vector(t, "com_m", "chassis", None, 3))
+    mechanisms = _mechanisms(rd, doc, robot)
+    identifiers = _identifiers(rd, doc)
+    power = _power(rd, doc)
+    constraints = _constraints(rd, doc)
+    capability = _capability(rd, doc)
+    service = _service(rd, doc)
+    if rd.problems:
+        raise ConfigError(rd.problems)
+    return PhysicsConfig(
+        robot=robot,
+        drivetrain=drivetrain,
+        core=core,
+        network=network,
+        inputs=inputs,
+        module_state_topics=module_state_topics,
+        vision=vision,
+        launch=launch,
+        chassis=chassis,
+        mechanisms=mechanisms,
+        identifiers=identifiers,
+        power=power,
+        constraints=constraints,
+        capability=capability,
+        service=service,
+        source=source,
+    )
 
-    robot_table = t = rd.table(
+
+def _robot(rd: _Reader, doc: dict) -> tuple[RobotConfig, bool]:
+    """[robot], and whether it gave a footprint (the default module positions follow it)."""
+    defaults = RobotConfig()
+    t = rd.table(
         doc,
         "robot",
         {"mass_kg", "footprint_m", "wheel_radius_m", "com_height_m", "friction_coefficient",
@@ -425,7 +466,11 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
         release_delay_s=rd.non_negative(t, "release_delay_s", "robot", defaults.release_delay_s),
         moment_of_inertia_kg_m2=rd.non_negative(t, "moment_of_inertia_kg_m2", "robot", 0.0),
     )
+    return robot, "footprint_m" in t
 
+
+def _drivetrain(rd: _Reader, doc: dict, robot: RobotConfig, footprint_given: bool) -> DrivetrainConfig:
+    """[drivetrain]: the module positions given, else the corners of the robot footprint."""
     t = rd.table(doc, "drivetrain", {"module_positions_m"})
     modules = DrivetrainConfig().module_positions_m
     if "module_positions_m" in t:
@@ -445,11 +490,14 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
                 "drivetrain.module_positions_m",
                 f"must be a list of 1 to 8 [x, y] pairs in metres, got {_show(value)}",
             )
-    elif "footprint_m" in robot_table:
+    elif footprint_given:
         hx, hy = robot.wheelbase_m / 2.0, robot.track_width_m / 2.0
         modules = ((hx, hy), (hx, -hy), (-hx, hy), (-hx, -hy))
-    drivetrain = DrivetrainConfig(module_positions_m=modules)
+    return DrivetrainConfig(module_positions_m=modules)
 
+
+def _core(rd: _Reader, doc: dict) -> CoreConfig:
+    """[core]: the profile and the vision outlier gate."""
     t = rd.table(doc, "core", {"profile", "pose_outlier_gate_m"})
     profile = rd.string(t, "profile", "core", "BALANCED")
     if profile.upper() not in PROFILES:
@@ -459,7 +507,11 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
         profile=profile.upper(),
         pose_outlier_gate_m=rd.positive(t, "pose_outlier_gate_m", "core", 1.0),
     )
+    return core
 
+
+def _network(rd: _Reader, doc: dict) -> NetworkConfig:
+    """[network]: where the NT server is and what the service calls itself."""
     t = rd.table(doc, "network", {"team", "server", "port", "output_root", "identity"})
     output_root = rd.string(t, "output_root", "network", DEFAULT_OUTPUT_ROOT)
     if not output_root.startswith("/") or output_root.endswith("/") or len(output_root) < 2:
@@ -481,21 +533,25 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
     )
     if network.team is not None and network.server:
         rd.problem("network", "set team or server, not both")
+    return network
 
+
+def _inputs(rd: _Reader, doc: dict, module_count: int) -> tuple[dict[str, str], tuple[str, ...]]:
+    """[inputs]: the topic of each input ("" for off) and the per-module state topics."""
     t = rd.table(doc, "inputs", set(DEFAULT_INPUT_TOPICS) | {"module_state_topics"})
     module_state_topics: tuple[str, ...] = ()
     if "module_state_topics" in t:
         value = t["module_state_topics"]
         if (
             isinstance(value, list)
-            and len(value) == len(modules)
+            and len(value) == module_count
             and all(isinstance(v, str) and v.startswith("/") for v in value)
         ):
             module_state_topics = tuple(value)
         else:
             rd.problem(
                 "inputs.module_state_topics",
-                f"must be a list of {len(modules)} topics starting with '/' (one per module, "
+                f"must be a list of {module_count} topics starting with '/' (one per module, "
                 f"kinematics order), got {_show(value)}",
             )
     inputs = dict(DEFAULT_INPUT_TOPICS)
@@ -508,7 +564,11 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
             rd.problem(f"inputs.{key}", "is required and cannot be switched off")
             continue
         inputs[key] = topic
+    return inputs, module_state_topics
 
+
+def _vision(rd: _Reader, doc: dict) -> tuple[VisionConfig, ...]:
+    """[[vision]]: the cameras, one name each."""
     vision = []
     seen_cameras: set[str] = set()
     for i, cam in enumerate(rd.array_of_tables(doc, "vision")):
@@ -529,13 +589,11 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
         vision.append(
             VisionConfig(name=name, kind=kind, topic=topic, std_dev_m=rd.positive(cam, "std_dev_m", path, 0.05))
         )
+    return tuple(vision)
 
-    t = rd.table(doc, "launch", {"flight_time_s"})
-    launch = LaunchConfig(flight_time_s=rd.positive(t, "flight_time_s", "launch", None))
 
-    t = rd.table(doc, "chassis", {"com_m"})
-    chassis = ChassisConfig(com_m=rd.vector(t, "com_m", "chassis", None, 3))
-
+def _mechanisms(rd: _Reader, doc: dict, robot: RobotConfig) -> tuple[MechanismConfig, ...]:
+    """[[mechanism]]: the mass tree's moving links; their parents must exist and leave the chassis some mass."""
     mechanisms = []
     names: set[str] = set()
     for i, mech in enumerate(rd.array_of_tables(doc, "mechanism")):
@@ -586,7 +644,11 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
             f"the mechanisms weigh {moving_kg:g} kg in all, which leaves nothing for the chassis "
             f"of a {robot.mass_kg:g} kg robot (robot.mass_kg is the whole robot)",
         )
+    return tuple(mechanisms)
 
+
+def _identifiers(rd: _Reader, doc: dict) -> tuple[IdentifierConfig, ...]:
+    """[[identifier]]: the mechanisms to identify feedforward gains for."""
     identifiers = []
     for i, ident in enumerate(rd.array_of_tables(doc, "identifier")):
         path = f"identifier[{i}]"
@@ -619,14 +681,22 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
                 form=rd.string(ident, "form", path, "acceleration", choices=("acceleration", "voltage")),
             )
         )
+    return tuple(identifiers)
 
+
+def _power(rd: _Reader, doc: dict) -> PowerConfig:
+    """[power]: the battery model."""
     t = rd.table(doc, "power", {"internal_resistance_ohm", "minimum_voltage_v", "identify_battery"})
     power = PowerConfig(
         internal_resistance_ohm=rd.positive(t, "internal_resistance_ohm", "power", 0.020),
         minimum_voltage_v=rd.positive(t, "minimum_voltage_v", "power", 7.5),
         identify_battery=rd.boolean(t, "identify_battery", "power", True),
     )
+    return power
 
+
+def _constraints(rd: _Reader, doc: dict) -> ConstraintsConfig:
+    """[constraints]: the planning constraints."""
     t = rd.table(doc, "constraints", {"enabled", "max_speed_mps", "usable_fraction", "minimum_speed_scale"})
     constraints = ConstraintsConfig(
         enabled=rd.boolean(t, "enabled", "constraints", True),
@@ -638,7 +708,11 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
             t, "minimum_speed_scale", "constraints", 0.25, lambda v: 0 <= v <= 1, "a number in [0, 1]"
         ),
     )
+    return constraints
 
+
+def _capability(rd: _Reader, doc: dict) -> CapabilityConfig:
+    """[capability]: the capability answer."""
     t = rd.table(doc, "capability", {"enabled", "max_speed_mps", "usable_traction_fraction"})
     capability = CapabilityConfig(
         enabled=rd.boolean(t, "enabled", "capability", True),
@@ -647,7 +721,11 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
             t, "usable_traction_fraction", "capability", 0.8, lambda v: 0 < v <= 1, "a number in (0, 1]"
         ),
     )
+    return capability
 
+
+def _service(rd: _Reader, doc: dict) -> ServiceConfig:
+    """[service]: heartbeat, summary, staleness and logging."""
     t = rd.table(doc, "service", {"heartbeat_file", "summary_interval_s", "stale_after_s", "log_level"})
     service = ServiceConfig(
         heartbeat_file=rd.string(t, "heartbeat_file", "service", ServiceConfig.heartbeat_file),
@@ -657,27 +735,7 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
             t, "log_level", "service", "info", choices=("debug", "info", "warning", "error")
         ),
     )
-
-    if rd.problems:
-        raise ConfigError(rd.problems)
-    return PhysicsConfig(
-        robot=robot,
-        drivetrain=drivetrain,
-        core=core,
-        network=network,
-        inputs=inputs,
-        module_state_topics=module_state_topics,
-        vision=tuple(vision),
-        launch=launch,
-        chassis=chassis,
-        mechanisms=tuple(mechanisms),
-        identifiers=tuple(identifiers),
-        power=power,
-        constraints=constraints,
-        capability=capability,
-        service=service,
-        source=source,
-    )
+    return service
 
 
 def load_config(path: str | Path) -> PhysicsConfig:
