@@ -13,9 +13,8 @@ __all__ = ["one_shot_heap", "without_gc_passes"]
 def without_gc_passes() -> Iterator[None]:
     """Pause the cycle collector, restored after (also on an error). Reading, assembling and
     replaying a long recording make and keep hundreds of thousands of small objects (events,
-    frames, states) with almost no cycles among them (135 garbage cycles in a 15,000-loop read,
-    none in a core run): the collector's passes over that growing heap find nothing yet cost up
-    to a third of the time. Reference counting still frees everything else as usual."""
+    frames, states) with almost no cycles among them, so the collector's passes over that growing
+    heap find nothing. Reference counting still frees everything else as usual."""
     was_enabled = gc.isenabled()
     gc.disable()
     try:
@@ -31,10 +30,10 @@ def one_shot_heap() -> Iterator[None]:
     frees), with what it made handed to the oldest generation at the end without a pass over it.
 
     Re-enabling the collector after a load or a run is followed by a pass over every object made
-    while it was paused (the frames, states and analyses: ~250,000 on a 15,000-sample log, 35-50
-    ms, 2-3 us a sample) that finds no garbage. ``gc.freeze()`` then ``gc.unfreeze()`` moves them
-    all to the oldest generation unexamined instead; nothing stays frozen, and a garbage cycle
-    made inside is found by the next full collection rather than a young one. An application that
+    while it was paused (the frames, states and analyses) that finds no garbage. ``gc.freeze()``
+    then ``gc.unfreeze()`` moves them all to the oldest generation unexamined instead; nothing
+    stays frozen, and a garbage cycle made inside is found by the next full collection rather than
+    a young one. An application that
     froze objects itself (a freeze count) keeps them frozen: the collector is only paused then."""
     nothing_frozen = gc.get_freeze_count() == 0
     with without_gc_passes():

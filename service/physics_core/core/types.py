@@ -1,6 +1,6 @@
 """The values that flow through the pure core: samples in, estimates out.
 
-Everything here is plain floats and tuples so the hot path never touches a wpimath object;
+Everything here is plain floats and tuples, so the core never touches a wpimath object;
 conversions from and to WPILib geometry live in ``physics_core.adapters.wpimath_convert``.
 Field frame and robot frame follow WPILib: +x forward, +y left, counter-clockwise positive.
 """
@@ -96,27 +96,14 @@ class ConfidenceLevel(enum.Enum):
 
     @staticmethod
     def from_confidence(confidence: float) -> ConfidenceLevel:
-        return _confidence_level(confidence)
-
-
-_HIGH = ConfidenceLevel.HIGH
-_MODERATE = ConfidenceLevel.MODERATE
-_LOW = ConfidenceLevel.LOW
-_LOST = ConfidenceLevel.LOST
-
-
-def _confidence_level(confidence: float) -> ConfidenceLevel:
-    """``ConfidenceLevel.from_confidence``. A module function over module constants: anything
-    looked up on an enum class (a member, the static method) costs ~0.2 us, and Quality/Level
-    asks every frame."""
-    # Comparisons with NaN are false, so a NaN confidence falls through to LOST.
-    if confidence >= 0.75:
-        return _HIGH
-    if confidence >= 0.45:
-        return _MODERATE
-    if confidence >= 0.15:
-        return _LOW
-    return _LOST
+        # Comparisons with NaN are false, so a NaN confidence falls through to LOST.
+        if confidence >= 0.75:
+            return ConfidenceLevel.HIGH
+        if confidence >= 0.45:
+            return ConfidenceLevel.MODERATE
+        if confidence >= 0.15:
+            return ConfidenceLevel.LOW
+        return ConfidenceLevel.LOST
 
 
 @dataclass(frozen=True, slots=True)
@@ -132,7 +119,7 @@ class LocalizationQuality:
 
     @property
     def level(self) -> ConfidenceLevel:
-        return _confidence_level(self.confidence)
+        return ConfidenceLevel.from_confidence(self.confidence)
 
     @property
     def is_trustworthy(self) -> bool:
