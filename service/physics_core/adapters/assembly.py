@@ -107,6 +107,8 @@ class AssembledFrame:
 
 @dataclass(frozen=True, slots=True)
 class Assembly:
+    """What one ``assemble()`` gives: the robot loops completed, and the values dropped on the way."""
+
     frames: tuple[AssembledFrame, ...]
     problems: tuple[InputProblem, ...]
 
@@ -126,16 +128,11 @@ class _Loop:
     first_order: int = 1 << 62  # arrival order of its first drivetrain value
 
 
-def _as_tuple(value: Any, length: int) -> tuple | None:
-    if isinstance(value, (tuple, list)) and len(value) == length and finite(*value):
-        return tuple(float(v) for v in value)
-    return None
-
-
 def _as_kind(value: Any, kind: type, length: int) -> Any:
-    """``kind(*floats)`` for ``length`` finite numbers, else None."""
-    numbers = _as_tuple(value, length)
-    return kind(*numbers) if numbers else None
+    """``kind(*floats)`` of a tuple or list of ``length`` finite numbers, else None."""
+    if isinstance(value, (tuple, list)) and len(value) == length and finite(*value):
+        return kind(*map(float, value))
+    return None
 
 
 class SampleAssembler:
@@ -212,8 +209,8 @@ class SampleAssembler:
         self._last_value: dict[str, Any] = {}
         #: drivetrain key -> (values in a row behind its last accepted time, the latest of them)
         self._behind: dict[str, tuple[int, float]] = {}
-        #: key -> (reason, time of the bad value, whether the latest value is still bad)
-        self._invalid: dict[str, tuple[str, float, bool]] = {}
+        #: key -> (the bad value, its time, whether the latest value is still bad)
+        self._invalid: dict[str, tuple[Invalid, float, bool]] = {}
         self._problems: list[InputProblem] = []
         self._last_loop_s: float | None = None
         self._last_loop: _Loop | None = None
@@ -527,7 +524,7 @@ def _validate_declared(nt_type: str, value: Any) -> Any:
         return float(value) if finite(value) else Invalid(f"expected a finite number, got {show(value)}")
     if nt_type in ("double[]", "float[]", "int[]"):
         if isinstance(value, (tuple, list)) and finite(*value):
-            return tuple(float(v) for v in value)
+            return tuple(map(float, value))
         return Invalid(f"expected a list of finite numbers, got {show(value)}")
     if nt_type == "boolean":
         return value if isinstance(value, bool) else Invalid(f"expected true or false, got {show(value)}")
