@@ -150,6 +150,14 @@ class CapabilityConfig:
 
 
 @dataclass(frozen=True)
+class RecordingConfig:
+    """``[recording]``: how much of the disk ``run --record DIR`` may keep (docs/replay.md)."""
+
+    max_total_mb: float = 8000.0
+    min_free_mb: float = 1000.0
+
+
+@dataclass(frozen=True)
 class ServiceConfig:
     heartbeat_file: str = "/run/physics-core/heartbeat"
     summary_interval_s: float = 60.0
@@ -177,6 +185,7 @@ class PhysicsConfig:
     constraints: ConstraintsConfig = field(default_factory=ConstraintsConfig)
     capability: CapabilityConfig = field(default_factory=CapabilityConfig)
     service: ServiceConfig = field(default_factory=ServiceConfig)
+    recording: RecordingConfig = field(default_factory=RecordingConfig)
     source: str = "<defaults>"
 
     def robot_model(self):
@@ -393,7 +402,7 @@ def _show(value: Any) -> str:
 
 _TOP_LEVEL = {
     "robot", "drivetrain", "core", "network", "inputs", "vision", "launch", "chassis",
-    "mechanism", "identifier", "power", "constraints", "capability", "service",
+    "mechanism", "identifier", "power", "constraints", "capability", "service", "recording",
 }
 
 
@@ -419,6 +428,7 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
     constraints = _constraints(rd, doc)
     capability = _capability(rd, doc)
     service = _service(rd, doc)
+    recording = _recording(rd, doc)
     if rd.problems:
         raise ConfigError(rd.problems)
     return PhysicsConfig(
@@ -437,6 +447,7 @@ def parse_config(doc: dict, source: str = "<config>") -> PhysicsConfig:
         constraints=constraints,
         capability=capability,
         service=service,
+        recording=recording,
         source=source,
     )
 
@@ -736,6 +747,15 @@ def _service(rd: _Reader, doc: dict) -> ServiceConfig:
         ),
     )
     return service
+
+
+def _recording(rd: _Reader, doc: dict) -> RecordingConfig:
+    """[recording]: how much the recordings may take of the disk."""
+    t = rd.table(doc, "recording", {"max_total_mb", "min_free_mb"})
+    return RecordingConfig(
+        max_total_mb=rd.positive(t, "max_total_mb", "recording", RecordingConfig.max_total_mb),
+        min_free_mb=rd.non_negative(t, "min_free_mb", "recording", RecordingConfig.min_free_mb),
+    )
 
 
 def load_config(path: str | Path) -> PhysicsConfig:

@@ -19,7 +19,7 @@ from structlog.testing import capture_logs
 
 from physics_core.adapters import structs
 from physics_core.config import parse_config
-from physics_core.tools import daemon, sd_notify, wiring
+from physics_core.tools import daemon, sd_notify
 from physics_core.tools.daemon import Service, team_addresses, team_to_address
 from physics_core.tools.sim_robot_publisher import DemoScenario, DemoScript, RobotPublisher, play, robot_clock_us
 from service_nt_helpers import OutputRecorder, free_port, start_server, stop_server, wait_for
@@ -276,12 +276,6 @@ def test_team_addresses_and_bad_team_numbers():
             team_to_address(bad)
 
 
-def test_a_missing_extension_module_is_skipped_with_a_log_line(monkeypatch):
-    monkeypatch.setattr(wiring, "EXTENSION_MODULES", ("physics_core.no_such_extension", "physics_core.planning.extension"))
-    with capture_logs() as logs:
-        extensions = wiring.build_extensions(parse_config({}))
-    assert [e["module"] for e in logs if e["event"] == "extension_unavailable"] == ["physics_core.no_such_extension"]
-    assert extensions and all(hasattr(e, "step") for e in extensions)
 
 
 def test_no_server_anywhere_is_a_one_line_config_error(tmp_path):

@@ -1,5 +1,5 @@
 """What a config builds: the core, the sample assembler and the frame extensions, the same for
-the daemon and replay.
+the daemon, replay and check-config.
 
 One place decides which optional inputs a config says the robot sends (so health names the
 absent ones) and which the assembler accepts, so a recording replays through exactly the seam the
@@ -9,34 +9,31 @@ daemon ran.
 from __future__ import annotations
 
 import importlib
+from dataclasses import dataclass, field
 
 import structlog
 
 from physics_core.adapters.assembly import SampleAssembler
 from physics_core.config import PhysicsConfig
 from physics_core.core.physics_core import PhysicsCore
-from physics_core.extensions import InputTopic
+from physics_core.extensions import PARTS, InputTopic, UnavailablePart
+from physics_core.tools.platform_check import explain_import_failure
 
 __all__ = [
     "EXTENSION_FACTORIES",
-    "EXTENSION_MODULES",
+    "LoadedParts",
     "build_assembler",
     "build_core",
     "build_extensions",
     "expected_inputs",
     "extension_input_topics",
+    "load_parts",
     "optional_input_keys",
 ]
 
 log = structlog.get_logger(component="wiring")
 
-#: The extension modules the daemon runs when they are installed, in order.
-EXTENSION_MODULES = (
-    "physics_core.models.mass_extension",
-    "physics_core.identification.extension",
-    "physics_core.planning.extension",
-)
-#: The function names an extension module may expose: ``f(config) -> list[FrameExtension]``.
+#: The function names a part's module (extensions.PARTS) may expose: ``f(config) -> list[FrameExtension]``.
 EXTENSION_FACTORIES = ("extensions_from_config", "build_extensions", "from_config")
 
 
@@ -97,27 +94,49 @@ def build_assembler(
     )
 
 
-def build_extensions(config, logger=None) -> list:
-    """The frame extensions this config asks for; a module that is not installed is skipped with
-    a log line naming it, never a crash."""
-    logger = logger or log
-    extensions: list = []
-    for module_name in EXTENSION_MODULES:
+@dataclass
+class LoadedParts:
+    """The frame extensions a config's parts built, and the parts it asks for that cannot load."""
+
+    extensions: list = field(default_factory=list)
+    #: the names of the parts that loaded, in order
+    loaded: list[str] = field(default_factory=list)
+    unavailable: list[UnavailablePart] = field(default_factory=list)
+
+
+def load_parts(config: PhysicsConfig, logger=None, parts=PARTS) -> LoadedParts:
+    """Import and build every part ``config`` asks for (a part it does not ask for is not even
+    imported). A module that cannot load is logged as an ``error`` naming the part, the reason and
+    the fix, and returned in ``unavailable`` for health to name; it never stops the others."""
+    loaded = LoadedParts()
+    for part in parts:
+        if not part.asked_for(config):
+            continue
         try:
-            module = importlib.import_module(module_name)
-        except ImportError as error:
-            logger.info("extension_unavailable", module=module_name, reason=str(error))
-            continue
-        factory = next((getattr(module, n) for n in EXTENSION_FACTORIES if hasattr(module, n)), None)
-        if factory is None:
-            logger.warning(
-                "extension_unusable", module=module_name,
-                reason=f"defines none of {', '.join(EXTENSION_FACTORIES)}",
-            )
-            continue
-        built = factory(config)
-        extensions.extend(built or ())
-    return extensions
+            module = importlib.import_module(part.module)
+        except Exception as error:  # ImportError, or OSError from a library loaded by ctypes
+            short, fix = explain_import_failure(error)
+            missing = UnavailablePart(part, f"{type(error).__name__}: {error}", short, fix)
+        else:
+            factory = next((getattr(module, n) for n in EXTENSION_FACTORIES if hasattr(module, n)), None)
+            if factory is not None:
+                loaded.extensions.extend(factory(config) or ())
+                loaded.loaded.append(part.name)
+                continue
+            missing = UnavailablePart(part, f"{part.module} defines none of {', '.join(EXTENSION_FACTORIES)}",
+                                      "no extension factory", "reinstall Physics Core")
+        loaded.unavailable.append(missing)
+        if logger is not None:
+            logger.error("part_unavailable", part=part.name, module=part.module, reason=missing.reason,
+                         fix=missing.fix, asked_for_by=part.because,
+                         detail=f"runs without the {part.name}; Health/DegradedInputs names it")
+    return loaded
+
+
+def build_extensions(config, logger=None) -> list:
+    """The frame extensions this config asks for (replay, tests, the bench); a part that cannot
+    load is logged as an error (``load_parts``), never a crash."""
+    return load_parts(config, logger or log).extensions
 
 
 def extension_input_topics(extensions, logger=None) -> list[InputTopic]:
