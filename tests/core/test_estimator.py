@@ -47,7 +47,7 @@ def test_a_long_slip_eventually_re_anchors_to_the_wheels():
 
 def test_the_budget_floor_ramps_linearly_over_the_last_forty_percent():
     est = PhysicalStateEstimator()  # 2 s budget: floor 0.005 until 1.2 s, 0.98 at 2.0 s
-    est.slip_seconds = 1.6  # exhaustion 0.8, half-way up the ramp
+    est.slip_spent_s = 1.6  # exhaustion 0.8, half-way up the ramp
     assert est.kinematic_weight(1.0) == pytest.approx(0.005 + 0.975 * 0.5, abs=1e-12)
 
 
@@ -55,10 +55,10 @@ def test_the_slip_budget_refills_while_the_wheels_grip():
     est = PhysicalStateEstimator()
     for i in range(60):
         step(est, i * 0.02, 2.0, slip=1.0)
-    assert est.slip_seconds > 0.5
+    assert est.slip_spent_s > 0.5
     for i in range(60, 200):
         step(est, i * 0.02, 2.0, slip=0.0)
-    assert est.slip_seconds == 0.0
+    assert est.slip_spent_s == 0.0
 
 
 def test_a_slipping_wheel_is_largely_ignored_in_favour_of_the_imu():
@@ -125,7 +125,7 @@ def test_a_robot_that_has_never_seen_a_tag_says_so():
     q = step(PhysicalStateEstimator(), 0.0, 3.0).quality
     assert q.confidence == pytest.approx(0.60)
     assert q.reason == "no absolute fix yet"
-    assert q.seconds_since_absolute_fix == math.inf
+    assert q.time_since_absolute_fix_s == math.inf
     assert q.translation_std_m == pytest.approx(0.412, abs=1e-9)
     assert q.rotation_std_rad == pytest.approx(0.150098, abs=1e-6)
     assert q.velocity_std_mps == pytest.approx(0.63, abs=1e-9)
@@ -187,10 +187,10 @@ def test_reset_keeps_the_slip_budget_as_the_reference_does():
     est = PhysicalStateEstimator()
     for i in range(10):
         step(est, i * 0.02, 2.0, slip=1.0)
-    spent = est.slip_seconds
+    spent = est.slip_spent_s
     assert spent > 0.0
     est.reset()
-    assert est.slip_seconds == spent
+    assert est.slip_spent_s == spent
 
 
 @pytest.mark.parametrize(

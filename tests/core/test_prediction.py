@@ -104,7 +104,7 @@ def test_the_degraded_quality_numbers():
     assert q.confidence == pytest.approx(0.670320, abs=1e-6)
     assert q.translation_std_m == pytest.approx(0.035, abs=1e-9)
     assert q.velocity_std_mps == pytest.approx(0.35, abs=1e-9)
-    assert q.seconds_since_absolute_fix == pytest.approx(0.3)
+    assert q.time_since_absolute_fix_s == pytest.approx(0.3)
 
 
 def test_launch_state_advances_the_robot_by_the_release_delay():

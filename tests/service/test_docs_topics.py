@@ -113,7 +113,7 @@ def published(tmp_path_factory):
     def extras(step, t_us: int) -> None:
         # Stamped for the next robot loop and sent ahead of its drivetrain values, as robot code
         # that publishes these early in robotPeriodic() does.
-        t = step.t_s + PERIOD_S
+        t = step.timestamp_s + PERIOD_S
         next_us = t_us + int(PERIOD_S * 1e6)
         volts.set(4.0 + 3.0 * math.sin(3.0 * t), next_us)  # a mechanism that moves, for the identifier
         velocity.set(0.5 + 0.4 * math.sin(3.0 * t - 0.3), next_us)

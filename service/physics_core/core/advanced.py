@@ -862,7 +862,7 @@ class AdvancedStateEstimator:
                 q.translation_std_m,
                 q.rotation_std_rad,
                 self._velocity_std(),
-                q.seconds_since_absolute_fix,
+                q.time_since_absolute_fix_s,
                 q.reason,
             ),
         )

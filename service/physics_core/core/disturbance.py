@@ -120,14 +120,14 @@ class CollisionDetector:
         if disturbance is None:
             raise ConfigurationError("CollisionDetector.disturbance: a DisturbanceEstimator is required")
         if not (threshold > 0.0):
-            raise ConfigurationError(f"CollisionDetector.threshold must be > 0, got {threshold}")
+            raise ConfigurationError(f"CollisionDetector.threshold: must be > 0, got {threshold}")
         if not (required_loops >= 1):
             raise ConfigurationError(
-                f"CollisionDetector.requiredLoops must be >= 1, got {required_loops}"
+                f"CollisionDetector.required_loops: must be >= 1, got {required_loops}"
             )
         if not (refractory_s >= 0.0):
             raise ConfigurationError(
-                f"CollisionDetector.refractoryPeriod must be >= 0 s, got {refractory_s}"
+                f"CollisionDetector.refractory_s: must be >= 0 s, got {refractory_s}"
             )
         self.disturbance = disturbance
         self.threshold = threshold

@@ -54,21 +54,21 @@ class PhysicalStateEstimator:
     ) -> None:
         if not (0.0 < kinematic_trust <= 1.0):
             raise ConfigurationError(
-                f"kinematicTrust must be in (0, 1], got {kinematic_trust}"
+                f"PhysicalStateEstimator.kinematic_trust: must be in (0, 1], got {kinematic_trust}"
             )
         if not (0.0 < minimum_kinematic_trust <= kinematic_trust):
             raise ConfigurationError(
-                "minimumKinematicTrust must be in (0, kinematicTrust], "
-                f"got {minimum_kinematic_trust} with kinematicTrust {kinematic_trust}"
+                "PhysicalStateEstimator.minimum_kinematic_trust: must be in (0, kinematic_trust], "
+                f"got {minimum_kinematic_trust} with kinematic_trust {kinematic_trust}"
             )
         for name, value in (
-            ("absoluteFixHalfLife", absolute_fix_half_life_s),
-            ("residualScale", residual_scale_mps),
-            ("maxSampleGap", max_sample_gap_s),
-            ("slipBudget", slip_budget_s),
+            ("absolute_fix_half_life_s", absolute_fix_half_life_s),
+            ("residual_scale_mps", residual_scale_mps),
+            ("max_sample_gap_s", max_sample_gap_s),
+            ("slip_budget_s", slip_budget_s),
         ):
             if not (value > 0.0):
-                raise ConfigurationError(f"{name} must be > 0, got {value}")
+                raise ConfigurationError(f"PhysicalStateEstimator.{name}: must be > 0, got {value}")
         self.kinematic_trust = kinematic_trust
         self.minimum_kinematic_trust = minimum_kinematic_trust
         self.absolute_fix_half_life_s = absolute_fix_half_life_s
@@ -83,7 +83,7 @@ class PhysicalStateEstimator:
         # The three acceleration EMAs (x, y, angular) share alpha and always restart together.
         self._smoothing = min(1.0, max(0.001, acceleration_smoothing))
         # Survives reset() on purpose (the reference does not clear it either).
-        self.slip_seconds = 0.0
+        self.slip_spent_s = 0.0
         self.reset()
 
     # --- state ---------------------------------------------------------------------------
@@ -113,7 +113,7 @@ class PhysicalStateEstimator:
 
     @property
     def slip_budget_exhaustion(self) -> float:
-        return clamp01(self.slip_seconds / self.slip_budget_s)
+        return clamp01(self.slip_spent_s / self.slip_budget_s)
 
     def record_absolute_fix(self, timestamp_s: float) -> None:
         """An absolute observation was accepted; ``timestamp_s`` is its capture time."""
@@ -128,7 +128,7 @@ class PhysicalStateEstimator:
             return full
         # clamp01() twice, written out (this runs every loop): NaN passes through.
         s = slip if slip != slip else (0.0 if slip < 0.0 else (1.0 if slip > 1.0 else slip))
-        exhaustion = self.slip_seconds / self.slip_budget_s
+        exhaustion = self.slip_spent_s / self.slip_budget_s
         if exhaustion == exhaustion:
             exhaustion = 0.0 if exhaustion < 0.0 else (1.0 if exhaustion > 1.0 else exhaustion)
         if exhaustion <= BUDGET_RAMP_START:
@@ -197,14 +197,14 @@ class PhysicalStateEstimator:
         initialized = self.initialized
         dt = timestamp_s - self._last_t if initialized else math.nan
         if initialized and 0.0 < dt <= self.max_sample_gap_s:
-            budget = self.slip_seconds + (dt if slip > SLIP_DRAIN_THRESHOLD else -dt)
+            budget = self.slip_spent_s + (dt if slip > SLIP_DRAIN_THRESHOLD else -dt)
             if budget < 0.0:
                 budget = 0.0
             elif budget > self.slip_budget_s:
                 budget = self.slip_budget_s
             elif budget != budget:
-                budget = self.slip_seconds
-            self.slip_seconds = budget
+                budget = self.slip_spent_s
+            self.slip_spent_s = budget
             prev_x = self._vx
             prev_y = self._vy
             imu_x = prev_x + amx * dt
@@ -342,7 +342,7 @@ class PhysicalStateEstimator:
                 q.translation_std_m,
                 q.rotation_std_rad,
                 velocity_std,
-                q.seconds_since_absolute_fix,
+                q.time_since_absolute_fix_s,
                 q.reason,
             ),
         )

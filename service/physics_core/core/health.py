@@ -152,9 +152,9 @@ class InputWatch:
         self._zero_accel_loops = 0
         self._zero_yaw_loops = 0
 
-    def arrived(self, name: str, t_s: float) -> None:
-        """A good value of ``name`` arrived with the sample at ``t_s``."""
-        self.last_seen_s[name] = t_s
+    def arrived(self, name: str, timestamp_s: float) -> None:
+        """A good value of ``name`` arrived with the sample at ``timestamp_s``."""
+        self.last_seen_s[name] = timestamp_s
         problem = self.problems.get(name)
         if problem is not None and problem != "frozen":
             del self.problems[name]
@@ -194,10 +194,10 @@ class InputWatch:
                 self.problems[YAW_RATE] = "frozen"
         return self.problems.get(YAW_RATE) == "frozen"
 
-    def clock_restarted(self, t_s: float) -> None:
+    def clock_restarted(self, timestamp_s: float) -> None:
         """The robot clock went back: old arrival times mean nothing; restart the stopwatches."""
         for name in self.last_seen_s:
-            self.last_seen_s[name] = t_s
+            self.last_seen_s[name] = timestamp_s
         self._zero_accel_loops = 0
         self._zero_yaw_loops = 0
         for name in [n for n, q in self.problems.items() if q == "frozen"]:

@@ -33,14 +33,14 @@ class StatePredictor:
     ) -> None:
         if not (acceleration_time_constant_s > 0.0):
             raise ConfigurationError(
-                "StatePredictor.accelerationTimeConstant must be > 0 s (or inf for constant "
+                "StatePredictor.acceleration_time_constant_s: must be > 0 s (or inf for constant "
                 f"acceleration), got {acceleration_time_constant_s}"
             )
         if not (max_horizon_s > 0.0):
-            raise ConfigurationError(f"StatePredictor.maxHorizon must be > 0 s, got {max_horizon_s}")
+            raise ConfigurationError(f"StatePredictor.max_horizon_s: must be > 0 s, got {max_horizon_s}")
         if not (confidence_time_constant_s > 0.0):
             raise ConfigurationError(
-                f"StatePredictor.confidenceHalfLife must be > 0 s, got {confidence_time_constant_s}"
+                f"StatePredictor.confidence_time_constant_s: must be > 0 s, got {confidence_time_constant_s}"
             )
         self.acceleration_time_constant_s = acceleration_time_constant_s
         self.max_horizon_s = max_horizon_s
@@ -117,7 +117,7 @@ class StatePredictor:
             q.translation_std_m + q.velocity_std_mps * h,
             q.rotation_std_rad + self.heading_drift_fraction * abs(omega0) * h,
             q.velocity_std_mps + self.acceleration_uncertainty_fraction * accel_norm * h,
-            q.seconds_since_absolute_fix + h,
+            q.time_since_absolute_fix_s + h,
             reason,
         )
         return (

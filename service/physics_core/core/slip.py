@@ -51,15 +51,15 @@ class SlipEstimator:
     ) -> None:
         if not module_positions_m:
             raise ConfigurationError(
-                "SlipEstimator.kinematics: module positions are required, got none"
+                "SlipEstimator.module_positions_m: module positions are required, got none"
             )
         if not (slip_threshold_mps > 0.0):
             raise ConfigurationError(
-                f"SlipEstimator.slipThreshold must be > 0 m/s, got {slip_threshold_mps}"
+                f"SlipEstimator.slip_threshold_mps: must be > 0 m/s, got {slip_threshold_mps}"
             )
         if not (minimum_speed_mps >= 0.0):
             raise ConfigurationError(
-                f"SlipEstimator.minimumSpeed must be >= 0 m/s, got {minimum_speed_mps}"
+                f"SlipEstimator.minimum_speed_mps: must be >= 0 m/s, got {minimum_speed_mps}"
             )
         self.module_positions_m = tuple((float(x), float(y)) for x, y in module_positions_m)
         self.slip_threshold_mps = slip_threshold_mps

@@ -114,7 +114,7 @@ class LocalizationQuality:
     translation_std_m: float
     rotation_std_rad: float
     velocity_std_mps: float
-    seconds_since_absolute_fix: float
+    time_since_absolute_fix_s: float
     reason: str = ""
 
     @property

@@ -49,7 +49,7 @@ class JamDetector:
         self._hold_s = float(hold_s)
         self._has_sensor = bool(has_piece_sensor)
         self._stall_start_s: float | None = None
-        self._last_t_s = 0.0
+        self._last_timestamp_s = 0.0
         self._state = JamState.OK
 
     @property
@@ -57,13 +57,13 @@ class JamDetector:
         return self._name
 
     def update(
-        self, t_s: float, current_a: float, velocity: float, commanded: bool, piece_held: bool | None = None
+        self, timestamp_s: float, current_a: float, velocity: float, commanded: bool, piece_held: bool | None = None
     ) -> JamState:
         """One loop: robot time (s), current (A), velocity, whether it is being driven, and the
         piece sensor's reading (required when the detector has a sensor)."""
         if self._has_sensor and piece_held is None:
             raise ValueError(f"JamDetector({self._name}).update: this detector has a piece sensor; pass piece_held")
-        self._last_t_s = t_s
+        self._last_timestamp_s = timestamp_s
         stalling = (
             bool(commanded)
             and math.isfinite(current_a)
@@ -76,8 +76,8 @@ class JamDetector:
             self._state = JamState.OK
             return self._state
         if self._stall_start_s is None:
-            self._stall_start_s = t_s
-        if t_s - self._stall_start_s < self._hold_s:
+            self._stall_start_s = timestamp_s
+        if timestamp_s - self._stall_start_s < self._hold_s:
             self._state = JamState.OK  # a start-up current spike, not a stall yet
         elif not self._has_sensor:
             self._state = JamState.STALLED
@@ -97,7 +97,7 @@ class JamDetector:
     def stall_duration_s(self) -> float:
         if self._stall_start_s is None:
             return 0.0
-        return max(0.0, self._last_t_s - self._stall_start_s)
+        return max(0.0, self._last_timestamp_s - self._stall_start_s)
 
     def reset(self) -> None:
         """Clear the stall and the state; the last timestamp is kept."""

@@ -69,7 +69,7 @@ class _Narrator:
         print(text, flush=True)
 
     def watch(self, step) -> None:
-        t = step.t_s
+        t = step.timestamp_s
         if step.event:
             self.say(f"  t={t:5.2f} s  robot: {step.event}")
             if step.event.startswith("camera goes dark"):

@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
 
     def narrate(step, _t_us) -> None:
         if step.event:
-            log.info("sim_event", t_s=round(step.t_s, 2), what=step.event)
+            log.info("sim_event", t_s=round(step.timestamp_s, 2), what=step.event)
 
     try:
         play(scenario, robot, base_us=robot_clock_us(), stop_event=stop, on_step=narrate)

@@ -160,7 +160,7 @@ class RobotPublisher:
 class ScenarioStep:
     """What the scenario did this loop, for the demo's narration."""
 
-    t_s: float
+    timestamp_s: float
     sample: PhysicsSample
     vision: Pose2 | None
     event: str | None
@@ -272,16 +272,16 @@ def play(
         if until_s is not None and scenario.sim.timestamp_s >= until_s - 1e-9:
             return
         step = scenario.step()
-        t_us = base_us + int(round(step.t_s * 1e6))
+        t_us = base_us + int(round(step.timestamp_s * 1e6))
         battery_v, current_a = battery_model(step.sample)
         if step.vision is not None:  # first, so it travels ahead of the loop it belongs to
             for camera in cameras:
                 publisher.publish_vision(camera, step.vision, t_us - int(latency_s * 1e6), latency_s * 1000)
         publisher.publish(step.sample, t_us, battery_v=battery_v, current_a=current_a)
-        publisher.publish_mechanisms(step.t_s, t_us)
+        publisher.publish_mechanisms(step.timestamp_s, t_us)
         publisher.flush()
         if on_step is not None:
             on_step(step, t_us)
-        delay = start_mono + (step.t_s - start_t) - time.monotonic()
+        delay = start_mono + (step.timestamp_s - start_t) - time.monotonic()
         if delay > 0:
             time.sleep(delay)
