@@ -9,9 +9,10 @@ is how ``--without accelerometer`` asks what a sensor was worth.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
+from physics_core.core.health import merge_degraded
 from physics_core.core.numerics import java_format
 from physics_core.core.telemetry import TelemetryValue
 from physics_core.frame_step import FrameStep
@@ -88,7 +89,8 @@ class ReplayResult:
     collisions: int
     #: the core's telemetry of every frame (empty unless the run asked for it)
     telemetry: tuple[tuple[TelemetryValue, ...], ...] = ()
-    #: the core's health line and degraded inputs after the last frame
+    #: the health line and degraded inputs after the last frame: the core's, with the extensions'
+    #: merged in as the daemon merges them
     health_status: str = ""
     degraded_inputs: tuple[str, ...] = ()
 
@@ -203,6 +205,7 @@ class PhysicsReplay:
         total = len(self.frames)
         every = max(1, total // 200)
         step = FrameStep(core, extensions, flight_time_s=flight_time_s, publish=keep_telemetry)
+        extension_degraded: tuple = ()
         for index, frame in enumerate(self.frames):
             if transform is not None:
                 frame = transform(frame)
@@ -216,12 +219,16 @@ class PhysicsReplay:
                 collisions += 1
             if keep_telemetry:
                 telemetry.append(tuple(result.telemetry))
+            extension_degraded = result.extension_degraded
             if progress is not None and index % every == 0:
                 progress(index, total)
         if progress is not None:
             progress(total, total)
         last_t = self.frames[-1].sample.timestamp_s
         health = core.health(last_t)
+        merged = merge_degraded(health.degraded, extension_degraded)
+        if merged != health.degraded:
+            health = replace(health, degraded=merged)
         return ReplayResult(
             tuple(states),
             tuple(analyses),
