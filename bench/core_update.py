@@ -3,12 +3,12 @@
 Builds a seeded synthetic stream of 50,000 samples at 50 Hz (about 17 minutes of driving: swerve
 module states, robot-relative IMU acceleration with noise, yaw rate, a turning figure-of-eight
 with speed changes, now and then a slipping module and a hit), times each ``update()`` with
-``perf_counter_ns`` and prints the median and p99 against the targets (median <= 30 us,
+``perf_counter_ns`` and prints the median and p99 against the budgets (median <= 30 us,
 p99 <= 100 us) and the ratio to the Java reference's ~0.9 us per update (JIT-compiled).
 Then it times what the daemon pays per frame: ``update`` + ``analyze()`` + ``telemetry()`` +
-``health(now)`` + ``predict_launch_state()``, each part and the whole frame, against the same
-targets and the same ~0.9 us (the reference publishes from inside its update). The parts are
-timed back to back, so the frame figure includes four extra clock reads (~0.1 us each).
+``health(now)`` + ``predict_launch_state()``, each part and the whole frame (budget: median
+<= 50 us, p99 <= 100 us), against the same ~0.9 us (the reference publishes from inside its
+update). The parts are timed back to back, so the frame figure includes four extra clock reads.
 
     python bench/core_update.py [--samples N] [--seed S] [--passes P]
 
@@ -35,7 +35,9 @@ from physics_core.core.types import ChassisSpeeds, ModuleState, PhysicsSample, P
 from physics_core.models.robot import RobotModel
 
 MODULES = ((0.37, 0.37), (0.37, -0.37), (-0.37, 0.37), (-0.37, -0.37))
+#: issue 17's budgets: update() median <= 30 us, the whole daemon frame median <= 50 us
 TARGET_MEDIAN_US = 30.0
+TARGET_FRAME_MEDIAN_US = 50.0
 TARGET_P99_US = 100.0
 JAVA_REFERENCE_US = 0.9
 
@@ -186,8 +188,8 @@ def report_frame(label: str, parts: list[list[float]]) -> None:
     whole = sorted(parts[-1])
     median = statistics.median(whole)
     p99 = percentile_99(whole)
-    print(f"    whole frame: median {'OK' if median <= TARGET_MEDIAN_US else 'OVER'} "
-          f"(<= {TARGET_MEDIAN_US:.0f} us), p99 {'OK' if p99 <= TARGET_P99_US else 'OVER'} "
+    print(f"    whole frame: median {'OK' if median <= TARGET_FRAME_MEDIAN_US else 'OVER'} "
+          f"(<= {TARGET_FRAME_MEDIAN_US:.0f} us), p99 {'OK' if p99 <= TARGET_P99_US else 'OVER'} "
           f"(<= {TARGET_P99_US:.0f} us); {median / 20_000 * 100:.3f}% of a 20 ms robot loop")
 
 

@@ -130,7 +130,7 @@ def _demo_frames(loops: int, with_extensions: bool, gap_s: float = 0.0) -> tuple
             time.sleep(gap_s)
         step = scenario.step()
         volts, amps = battery_model(step.sample)
-        wave = math.sin(0.8 * step.t_s)  # what RobotPublisher.publish_mechanisms sends
+        wave = math.sin(0.8 * step.timestamp_s)  # what RobotPublisher.publish_mechanisms sends
         inputs = {"battery_voltage": volts, "total_current": amps}
         for mech in config.mechanisms:
             inputs[f"{mech.name} position"] = 0.4 + 0.3 * wave if mech.name in linear else 45.0 * wave

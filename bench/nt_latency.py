@@ -28,7 +28,9 @@ service's NT work and nothing else (the same inputs read, the same outputs set w
 beforehand, one flush; ``floor_main``). Its CPU per sample is what any Python client of this
 contract pays on the machine; the service's figure over it is Physics Core's own.
 
-Targets (issue 3): added latency over the echo <= 1 ms at p99; CPU per sample <= 0.3 ms at p99;
+Targets: added latency over the echo <= 1 ms at p99 (issue 3); CPU per sample no more than 10%
+above f02dd47's (issue 17, which retired issue 3's 0.3 ms at p99: the bare NT floor alone costs
+about that here), so run this with the old code and the new in one session, close together;
 memory after 100,000 samples within 5 MB of its value after 10,000. Figures are printed, never
 asserted.
 """
@@ -113,7 +115,7 @@ def robot_main(args) -> int:
             t_us = robot_clock_us()
             volts, amps = battery_model(step.sample)
             robot.publish(step.sample, t_us, battery_v=volts, current_a=amps)
-            robot.publish_mechanisms(step.t_s, t_us)
+            robot.publish_mechanisms(step.timestamp_s, t_us)
             server.flush()
             sent[t_us] = 0
             loops += 1
@@ -356,7 +358,7 @@ def _measure(args, label: str, extensions, memory: bool) -> None:
           f"p99 {added_p99:+.3f} ms (target <= 1 ms at p99: {added_p99 / 1.0:.2f}x the target)")
     cpu_p99 = _pct(cpu, 0.99)
     print(f"  service CPU per sample (loop thread): median {statistics.median(cpu):.3f} ms, "
-          f"p99 {cpu_p99:.3f} ms (target <= 0.3 ms at p99: {cpu_p99 / 0.3:.2f}x the target)")
+          f"p99 {cpu_p99:.3f} ms (budget: within 10% of f02dd47's, run both in one session)")
     print(f"  loop thread CPU over the phase: {loop_cpu_s * 1000.0 / max(1, phase_frames):.3f} ms per frame "
           f"({phase_frames} frames; every step: drains that completed no loop, the settle waits, idle refreshes)")
     floor = _measure_floor(args, floor_plan)
@@ -364,7 +366,7 @@ def _measure(args, label: str, extensions, memory: bool) -> None:
     floor_p99 = _pct(floor_cpu, 0.99)
     print(f"  the bare NT floor (the same inputs read, the same {len(floor_plan['outputs'])} outputs set and one flush, "
           f"no Physics Core code; {len(floor_cpu)} loops, {floor['settled']} waited for the rest of theirs): CPU per sample median {statistics.median(floor_cpu):.3f} ms, "
-          f"p99 {floor_p99:.3f} ms ({floor_p99 / 0.3:.2f}x the target on its own); "
+          f"p99 {floor_p99:.3f} ms; "
           f"the service over it: median {statistics.median(cpu) - statistics.median(floor_cpu):+.3f} ms, "
           f"p99 {cpu_p99 - floor_p99:+.3f} ms")
     if memory:
