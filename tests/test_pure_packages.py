@@ -16,9 +16,8 @@ PURE = ("core", "models", "identification", "diagnostics", "planning", "mismatch
 BANNED_MODULES = {"ntcore", "wpimath", "wpiutil", "wpilib", "structlog", "time", "datetime", "os",
                   "pathlib", "io", "shutil", "tempfile", "glob", "socket"}
 BANNED_PACKAGES = ("physics_core.adapters", "physics_core.tools")
-#: mismatch/report.py writes the report files; another branch (i15-finder) moves it out of
-#: mismatch/, after which this exemption goes
-EXEMPT = {"mismatch/report.py"}
+#: none: the mismatch report writer lives in adapters/reports/mismatch_report.py
+EXEMPT: set[str] = set()
 
 
 def pure_modules() -> list[Path]:

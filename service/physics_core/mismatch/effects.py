@@ -25,6 +25,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from physics_core.mismatch.simulate import (
+    BACKLASH_WARMUP_S,
     MechanismModel,
     Prepared,
     input_voltage,
@@ -52,6 +53,7 @@ __all__ = [
     "TractionLimit",
     "step_events",
     "onset_lags",
+    "SampleAlignment",
 ]
 
 
@@ -110,10 +112,17 @@ STEP_QUIET_S = 0.05
 MIN_QUIET_ROWS = 2
 #: How long after a step its response onset is looked for (longer than the largest delay fitted).
 ONSET_WINDOW_S = 0.35
+#: The neutral band of a backlash width, as a share of the recording's position span.
+BACKLASH_BAND_SHARE = 0.002
+#: The neutral band of a delay beyond the baseline's sample alignment (a team notices 15 ms).
+LATENCY_BAND_S = 0.010
+#: ... and at least this many rows: a logger's one-row skew (20 ms at 50 Hz) is not a delay.
+LATENCY_BAND_ROWS = 1.25
 #: Fewest steps in the training and in the held-out blocks for timing to be the judge.
 MIN_TIMING_EVENTS = 2
-#: What the fitted delay may leave of the held-out lateness, in standard errors.
+#: What the fitted delay may leave of the held-out lateness, in standard errors, or as a share.
 TIMING_RESIDUAL_Z = 2.0
+TIMING_RESIDUAL_SHARE = 0.25
 
 
 def step_events(prep: Prepared) -> np.ndarray:
@@ -383,13 +392,18 @@ class CoulombFriction(_LinearEffect):
 
 
 class ViscousFriction(_LinearEffect):
-    """A force growing with speed: adds ``kV_extra`` volts per unit/s."""
+    """A force growing with speed: adds ``kV_extra`` volts per unit/s.
+
+    Friction only resists, so ``kV_extra`` is not negative: a mechanism that needs less voltage per
+    unit of speed than simulated is measuring its speed too large (``gain``: a wheel or ratio
+    constant off), which a negative friction would otherwise stand in for.
+    """
 
     name = "viscous_friction"
     key = "kV_extra"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("kV_extra", "V per unit/s", -0.9 * model.kV, 5.0 * model.kV, 0.0, negligible=0.02 * model.kV)
+        return Parameter("kV_extra", "V per unit/s", 0.0, 5.0 * model.kV, 0.0, negligible=0.02 * model.kV)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
         return replace(model, kV=model.kV + params["kV_extra"])
@@ -528,6 +542,18 @@ class GravityOffset(_SearchEffect):
     def grid(self, prep: Prepared, model: MechanismModel) -> np.ndarray:
         return np.linspace(-60.0, 60.0, 25)
 
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        """The equation-error search, then polished on the re-simulated training velocity (the
+        equation error weighs each row by a differentiated, lagging velocity; the WPILib arm's
+        15 deg came out 20.5 from it alone)."""
+        found = super().fit(prep, model)
+        if found is None:
+            return None
+        guess = found["offset_deg"]
+        grid = np.linspace(max(-60.0, guess - 8.0), min(60.0, guess + 8.0), 9)
+        polished = fit_search(lambda x: _velocity_cost(prep, self.apply(model, {"offset_deg": x})), grid, refine_steps=6)
+        return found if polished is None else {"offset_deg": polished}
+
 
     def describe(self, params: dict[str, float], units: str) -> str:
         return f"the arm's centre of mass sits {params['offset_deg']:.1f} deg off its assumed angle"
@@ -536,18 +562,22 @@ class GravityOffset(_SearchEffect):
 class Latency(_SearchEffect):
     """A delay between command and response: the motor sees the voltage ``delay_s`` late.
 
-    A delay shorter than 1.5 recording periods cannot be told from the sampling itself, so that
-    is its ``negligible`` size.
+    ``delay_s`` is the whole delay, a sample alignment (``SampleAlignment``: a logger's skew of
+    up to one row) included; it is a finding only when it exceeds that alignment by more
+    than ``LATENCY_BAND_S`` (or 1.5 rows, whichever is longer), so a one-sample skew never is.
+    A lagging measurement (a motor controller's velocity averaged over a window) and a late
+    command look the same on a recorded run; both are this delay.
     """
 
     name = "latency"
     key = "delay_s"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("delay_s", "s", 0.0, 0.25, 0.0, negligible=1.5 * prep.dt_s)
+        band = max(LATENCY_BAND_S, LATENCY_BAND_ROWS * prep.dt_s)
+        return Parameter("delay_s", "s", min(0.0, model.delay_s), 0.25, model.delay_s, negligible=band)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
-        return replace(model, delay_s=model.delay_s + params["delay_s"])
+        return replace(model, delay_s=params["delay_s"])
 
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
         """From response timing when the recording has steps; else equation error, then velocity.
@@ -564,7 +594,7 @@ class Latency(_SearchEffect):
             lags = onset_lags(prep, model, split[0])
             lags = lags[np.isfinite(lags)]
             if lags.size >= MIN_TIMING_EVENTS:
-                return {"delay_s": min(0.25, max(0.0, float(np.median(lags))))}
+                return {"delay_s": min(0.25, max(0.0, model.delay_s + float(np.median(lags))))}
         found = super().fit(prep, model)
         if found is None:
             return None
@@ -588,7 +618,9 @@ class Latency(_SearchEffect):
         if split is None:
             return None
         train, test = split
-        late_before = onset_lags(prep, before, test)
+        # Lateness against no delay at all: a sample alignment is itself a delay, and
+        # the band (``parameter``) already keeps a delay no longer than it from being a finding.
+        late_before = onset_lags(prep, replace(before, delay_s=min(0.0, before.delay_s)), test)
         every = onset_lags(prep, after, np.concatenate([train, test]))  # each step's lag on its own
         late_after = every[train.size:]
         ok = np.isfinite(late_before) & np.isfinite(late_after)
@@ -599,7 +631,10 @@ class Latency(_SearchEffect):
         se = spread / math.sqrt(float(ok.sum()))
         z_before = float(np.mean(late_before[ok])) / se
         z_after = abs(float(np.mean(late_after[ok]))) / se
-        return z_before if z_after <= TIMING_RESIDUAL_Z else 0.0
+        # The fitted delay must account for the lateness: it leaves under two standard errors of
+        # it, or under a quarter (many sharp steps time a delay to a few ms, and the median of
+        # the training steps can then sit a few ms from the held-out mean).
+        return z_before if z_after <= max(TIMING_RESIDUAL_Z, TIMING_RESIDUAL_SHARE * z_before) else 0.0
 
 
     def describe(self, params: dict[str, float], units: str) -> str:
@@ -714,9 +749,16 @@ class Backlash(_SearchEffect):
 
     name = "backlash"
     key = "width"
+    #: Motor-side shares of the inertia tried: 1 is a load that stays where the motor left it
+    #: (all inertia and gravity on the motor side), below it a load with its own inertia and
+    #: weight that falls across the play when the motor lets go (a geared arm: rotor and first
+    #: stages a small share of the reflected inertia).
+    MOTOR_SHARES = (1.0, 0.5, 0.15)
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        return Parameter("width", "unit", 0.0, math.inf, 0.0)
+        # Play under 0.2 % of the travel is a sensor's resolution, not a gearbox's.
+        span = float(np.ptp(prep.data.position)) if len(prep.data) else 0.0
+        return Parameter("width", "unit", 0.0, math.inf, 0.0, negligible=BACKLASH_BAND_SHARE * span)
 
     def _reversals(self, prep: Prepared) -> int:
         """Sign changes of the clearly-moving velocity, counted inside each segment."""
@@ -733,9 +775,12 @@ class Backlash(_SearchEffect):
         return None
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
-        return replace(model, backlash_width=model.backlash_width + params["width"])
+        share = params.get("motor_share", model.backlash_motor_share)
+        return replace(model, backlash_width=model.backlash_width + params["width"], backlash_motor_share=share)
 
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        """The width by a search on the re-simulated training velocity, for each motor-side share
+        of the inertia in ``MOTOR_SHARES``; the pair that fits best."""
         train = ~prep.heldout
         if int(train.sum()) < 10:
             return None
@@ -743,25 +788,99 @@ class Backlash(_SearchEffect):
         reversals = max(1, self._reversals(prep))
         stroke = span / reversals if span > 0 else 1.0
         measured = prep.velocity_s
+        thinned = _reversal_blocks(thin_training(prep), model)
+        if not thinned.blocks:
+            return None
 
-        thinned = thin_training(prep)
+        def cost_for(share: float) -> Callable[[float], float]:
+            def cost(width: float) -> float:
+                trial = self.apply(model, {"width": max(0.0, width), "motor_share": share})
+                predicted = simulate_rows(trial, thinned, "train")
+                ok = train & np.isfinite(predicted)
+                r = measured[ok] - predicted[ok]
+                return float(np.mean(r * r)) if r.size else math.inf
 
-        def cost(width: float) -> float:
-            predicted = simulate_rows(self.apply(model, {"width": max(0.0, width)}), thinned, "train")
-            ok = train & np.isfinite(predicted)
-            r = measured[ok] - predicted[ok]
-            return float(np.mean(r * r)) if r.size else math.inf
+            return cost
 
         grid = np.concatenate([[0.0], np.geomspace(stroke * 1e-3, stroke, 20)])
-        value = fit_search(cost, grid, refine_steps=8)
-        return None if value is None else {"width": max(0.0, value)}
+        best: tuple[float, float, float] | None = None
+        for share in self.MOTOR_SHARES:
+            cost = cost_for(share)
+            value = fit_search(cost, grid, refine_steps=8)
+            if value is None:
+                continue
+            c = cost(value)
+            if best is None or c < best[0]:
+                best = (c, max(0.0, value), share)
+        if best is None:
+            return None
+        return {"width": best[1], "motor_share": best[2]}
 
     def describe(self, params: dict[str, float], units: str) -> str:
-        return f"a dead band at reversals: width = {params['width']:.4g} {units}"
+        text = f"a dead band at reversals: width = {params['width']:.3g} {units}"
+        share = params.get("motor_share", 1.0)
+        if share < 1.0:
+            text += f" (about {share:.0%} of the inertia on the motor's side of it)"
+        return text
+
+
+def _reversal_blocks(prep: Prepared, model: MechanismModel) -> Prepared:
+    """``prep`` with only the blocks (from the warm-up before them on) where the motion goes both
+    ways, or the force through the gears does (``kA a + gravity``, by a tenth of its largest: an
+    arm held against its weight that the motor then pulls down): elsewhere a play changes
+    nothing, so a width is fitted on these alone."""
+    clear = np.abs(prep.velocity_s) > 3.0 * prep.motion_floor
+    sign = np.sign(prep.velocity_s)
+    force = model.kA * prep.accel_s + model.gravity_v(prep.data.position / model.gain_scale, prep.data.angle_rad_per_unit)
+    big = np.abs(force) > 0.1 * max(float(np.max(np.abs(force))), 1e-12)
+    warm = max(1, int(round(BACKLASH_WARMUP_S / prep.dt_s)))
+    keep = []
+    for b0, b1, held in prep.blocks:
+        _, seg_start, _ = prep.data.segments[int(prep.segment_of_row[b0])]
+        rows = slice(max(seg_start, b0 - warm), b1)
+        signs = sign[rows][clear[rows]]
+        pushes = np.sign(force[rows][big[rows]])
+        if (signs.size and signs.min() < 0.0 < signs.max()) or (pushes.size and pushes.min() < 0.0 < pushes.max()):
+            keep.append((b0, b1, held))
+    return replace(prep, blocks=tuple(keep))
+
+
+class SampleAlignment(_SearchEffect):
+    """A logger that stamps the voltage up to one row off its measurements: ``shift_s`` of delay.
+
+    Not physics the simulation left out, so never a finding (``nuisance``): it is in the library so
+    that a one-row skew is corrected by what it is rather than by an inertia or a friction standing
+    in for it, and a delay is a finding only beyond it.
+    """
+
+    name = "sample_alignment"
+    key = "shift_s"
+    nuisance = True
+
+    def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
+        return Parameter("shift_s", "s", -prep.dt_s, prep.dt_s, 0.0)
+
+    def applicable(self, prep: Prepared, model: MechanismModel) -> str | None:
+        if model.delay_s != 0.0:
+            return "the model already has a delay"
+        return None
+
+    def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
+        return replace(model, delay_s=model.delay_s + params["shift_s"])
+
+    def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
+        if int((~prep.heldout).sum()) < 10:
+            return None
+        grid = np.linspace(-prep.dt_s, prep.dt_s, 9)
+        shift = fit_search(lambda d: _velocity_cost(prep, self.apply(model, {"shift_s": d})), grid, refine_steps=6)
+        return None if shift is None else {"shift_s": shift}
+
+    def describe(self, params: dict[str, float], units: str) -> str:
+        return f"the voltage stamped {params['shift_s'] * 1e3:.1f} ms off the measurements (not physics)"
 
 
 def default_library() -> tuple[Effect, ...]:
-    """Every effect of the contract's vocabulary, sorted by name."""
+    """Every effect of the contract's vocabulary (and the sample alignment, never a finding), sorted by name."""
     effects: list[Effect] = [
         Backlash(),
         BatterySag(),
@@ -773,6 +892,7 @@ def default_library() -> tuple[Effect, ...]:
         Inertia(),
         Latency(),
         QuadraticDrag(),
+        SampleAlignment(),
         TractionLimit(),
         ViscousFriction(),
     ]

@@ -1,13 +1,14 @@
 """``physics-core identify LOG``: feedforward gains (and battery resistance) from a recording.
 
-Reads a ``.wpilog``, a WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) the way
-SysId does, and prints them with their uncertainty, whether each is pinned down, and the fit
-quality SysId users know. Gains are in volts per the recording's units; for a SysId file in radians
-that is V/(rad/s) and V/(rad/s^2), and the V per rotation/s figures are printed beside them. A
-drivetrain file is fitted with both sides together, and each side beside it.
+Reads a ``.wpilog`` (our entry names or AdvantageKit's; a match log's enabled stretches only), a
+WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) with WPILib SysId's discrete-time
+OLS (``--fit accel``: the acceleration form), and prints them with their uncertainty, whether each
+is pinned down, and the fit quality SysId users know. Gains are in volts per the recording's units;
+for a SysId file in radians that is V/(rad/s) and V/(rad/s^2), and the V per rotation/s figures are
+printed beside them. A drivetrain file is fitted with both sides together, and each side beside it.
 
-Exit status: 0 fitted; 1 the data cannot be fitted (no gains, one sentence per problem); 2 bad
-usage or a file that cannot be read as a recording.
+Exit status: 0 fitted; 1 the data cannot be fitted (no gains, one sentence per problem); 2 bad usage
+or a file that cannot be read as a recording.
 """
 
 from __future__ import annotations
@@ -19,10 +20,14 @@ import sys
 from typing import Any
 
 from physics_core.adapters.recordings.mechanism_log import (
+    ANGLE_UNITS,
+    MechanismRecording,
     RecordingError,
     load_mechanism_recordings,
+    with_kind_units,
 )
 from physics_core.identification.offline import (
+    FITS,
     KINDS,
     FeedforwardFit,
     fit_battery,
@@ -36,8 +41,15 @@ EXIT_USAGE = 2
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("log", metavar="LOG", help="a .wpilog, a WPILib SysId JSON or a CSV (time,voltage,position,velocity[,current])")
-    parser.add_argument("--mechanism", metavar="NAME", help="the mechanism in a .wpilog (entries /NAME/Voltage, /NAME/Velocity, /NAME/Position)")
+    parser.add_argument("log", metavar="LOG", help="a .wpilog, a WPILib SysId JSON or a CSV (time, voltage, velocity[, position, current] columns)")
+    parser.add_argument("--mechanism", metavar="NAME",
+                        help="the mechanism in a .wpilog (entries /NAME/Voltage, /NAME/Velocity ... or AdvantageKit's "
+                             "NAME/AppliedVolts, NAME/VelocityRadPerSec ...); see mismatch --list-mechanisms")
+    for signal in ("voltage", "velocity", "position", "current"):
+        parser.add_argument(f"--{signal}-entry", metavar="ENTRY",
+                            help=f"the {signal} entry of a .wpilog, named outright (unit read from the name)")
+    parser.add_argument("--all-rows", action="store_true",
+                        help="a match log: keep disabled rows and rests (default: enabled stretches only)")
     parser.add_argument("--json", metavar="OUT", help="also write the result as JSON to OUT")
     parser.add_argument(
         "--kind",
@@ -52,10 +64,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="leave out rows slower than this (velocity units/s); default by unit, 0.5 rad/s for radians",
     )
     parser.add_argument(
+        "--fit",
+        choices=FITS,
+        default="sysid",
+        help="sysid: WPILib SysId's discrete-time OLS (the default); accel: the acceleration form with "
+        "a central-difference acceleration, better when the velocity carries white noise at 5-10 ms rows",
+    )
+    parser.add_argument(
         "--angle-units",
-        choices=("rad", "deg"),
-        help="an arm's position units; default: the SysId file's, degrees for a .wpilog "
-        "(Catalyst publishes degrees), radians for a CSV",
+        choices=sorted(ANGLE_UNITS),
+        help="the angle unit of entries or columns whose names do not say (converted to rad); default for an "
+        "arm: the SysId file's, degrees for a .wpilog (Catalyst publishes degrees), radians for a CSV",
     )
 
 
@@ -71,16 +90,31 @@ def _kind_of(records, requested: str | None) -> str:
     return "simple"
 
 
-def _angle_scale(records, path: str, requested: str | None) -> float:
-    units = requested
-    if units is None:
-        if records[0].units in ("rad", "deg"):
-            units = records[0].units
-        elif records[0].units == "rot":
-            return 2.0 * math.pi
-        else:
-            units = "deg" if path.lower().endswith(".wpilog") else "rad"
-    return math.pi / 180.0 if units == "deg" else 1.0
+def _angle_scale(records) -> float:
+    """Radians per position unit, for an arm's gravity term."""
+    return ANGLE_UNITS.get(records[0].units, 1.0)
+
+
+def _ready(
+    records: tuple[MechanismRecording, ...], kind: str, path: str
+) -> tuple[tuple[MechanismRecording, ...], list[str]]:
+    """Units for recordings whose names did not say them, and a position where one is missing
+    (the velocity's integral; an arm needs its real angle: ``ValueError``)."""
+    arm_units = "deg" if path.lower().endswith(".wpilog") else "rad"
+    out, notes = [], []
+    for rec in records:
+        rec, note = with_kind_units(rec, kind, arm_units)
+        if note:
+            notes.append(note)
+        if rec.position is None:
+            if kind == "arm":
+                raise ValueError(
+                    f"{path}: {rec.name} has no position, and an arm's gravity depends on its angle; log the "
+                    "position (PositionRad, PositionDeg ...) or name it with --position-entry"
+                )
+            rec = rec.with_position_from_velocity()
+        out.append(rec)
+    return tuple(out), notes
 
 
 def _fit_as_json(fit: FeedforwardFit) -> dict[str, Any]:
@@ -89,6 +123,7 @@ def _fit_as_json(fit: FeedforwardFit) -> dict[str, Any]:
         "kind": fit.kind,
         "units": fit.units,
         "gain_units": _gain_units(fit.units),
+        "fit": fit.fit,
     }
     if fit.fitted:
         out.update({k: v for k, v in fit.gains.items()})
@@ -99,6 +134,8 @@ def _fit_as_json(fit: FeedforwardFit) -> dict[str, Any]:
     out["r2_accel"] = fit.r2_accel
     out["r2_velocity"] = fit.r2_velocity
     out["rmse_velocity"] = fit.rmse_velocity
+    out["rmse_one_step"] = fit.rmse_one_step
+    out["period_s"] = fit.period_s
     out["samples"] = fit.sample_count
     out["motion_floor"] = fit.motion_floor
     out["warnings"] = list(fit.warnings)
@@ -133,17 +170,23 @@ def _quality_line(fit: FeedforwardFit, indent: str = "  ") -> str:
     def show(value: float | None, digits: int = 3) -> str:
         return "n/a" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
 
+    period = "n/a" if fit.period_s is None else f"{fit.period_s * 1000:.3g} ms"
     return (
-        f"{indent}fit: acceleration R^2 {show(fit.r2_accel)}, simulated velocity R^2 "
-        f"{show(fit.r2_velocity)}, RMSE {show(fit.rmse_velocity)} {fit.units}/s"
+        f"{indent}fit: one-step RMSE {show(fit.rmse_one_step)} {fit.units}/s, acceleration R^2 "
+        f"{show(fit.r2_accel)}, simulated velocity R^2 {show(fit.r2_velocity)}, RMSE "
+        f"{show(fit.rmse_velocity)} {fit.units}/s (period {period})"
     )
 
 
 def run(args: argparse.Namespace) -> int:
     path = str(args.log)
+    entries = {signal: getattr(args, f"{signal}_entry") for signal in ("voltage", "velocity", "position", "current")}
     try:
-        records = load_mechanism_recordings(path, args.mechanism)
-    except RecordingError as exc:
+        records = load_mechanism_recordings(path, args.mechanism, entries=entries, angle_units=args.angle_units,
+                                            all_rows=args.all_rows)
+        kind = "simple" if len(records) == 2 and all(r.side for r in records) else _kind_of(records, args.kind)
+        records, notes = _ready(records, kind, path)
+    except (RecordingError, ValueError) as exc:
         print(f"physics-core identify: {exc}", file=sys.stderr)
         return EXIT_USAGE
     if args.motion_floor is not None and not (args.motion_floor >= 0.0 and math.isfinite(args.motion_floor)):
@@ -151,11 +194,10 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
 
     if len(records) == 2 and all(r.side for r in records):
-        fit = fit_drivetrain(records, args.motion_floor, name=args.mechanism)
+        fit = fit_drivetrain(records, args.motion_floor, name=args.mechanism, fit=args.fit)
     else:
-        kind = _kind_of(records, args.kind)
         fit = fit_feedforward(
-            records, kind, args.motion_floor, _angle_scale(records, path, args.angle_units), name=args.mechanism
+            records, kind, args.motion_floor, _angle_scale(records), name=args.mechanism, fit=args.fit
         )
 
     result = _fit_as_json(fit)
@@ -173,11 +215,14 @@ def run(args: argparse.Namespace) -> int:
             "note": battery.note,
         }
 
+    for note in notes:
+        print(note)
     floor_text = f"{fit.motion_floor:g} {fit.units}/s"
     scope = "both sides together" if fit.sides else fit.kind
     print(f"{fit.mechanism} ({scope}, {fit.sample_count} samples faster than {floor_text}), from {path}")
     if fit.fitted:
-        print(f"  gains in volts per {fit.units}, {fit.units}/s, {fit.units}/s^2 (SysId OLS, acceleration as the dependent variable):")
+        method = "WPILib SysId's discrete-time OLS" if fit.fit == "sysid" else "acceleration form, --fit accel"
+        print(f"  gains in volts per {fit.units}, {fit.units}/s, {fit.units}/s^2 ({method}):")
         for line in _gain_lines(fit):
             print(line)
         print(_quality_line(fit))
