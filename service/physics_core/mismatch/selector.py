@@ -201,6 +201,16 @@ def _passes(t: _Trial, current_rmse: float, baseline_rmse: float, floor: NoiseFl
     return t.z > Z_THRESHOLD and t.gain > MIN_RELATIVE_GAIN * current_rmse
 
 
+def _lookalike(prep: Prepared, a: _Trial, b: _Trial, current_pred: np.ndarray, floor: NoiseFloor, ok: np.ndarray) -> bool:
+    """``b``'s correction looks like ``a``'s (correlation ``LOOKALIKE_CORRELATION`` or more) and fits
+    the held-out rows as well within ``LOOKALIKE_Z`` noise spreads."""
+    if _z(prep, b.predicted, a.predicted, floor) >= LOOKALIKE_Z:
+        return False
+    ca, cb = a.predicted[ok] - current_pred[ok], b.predicted[ok] - current_pred[ok]
+    denom = float(np.linalg.norm(ca) * np.linalg.norm(cb))
+    return denom > 0 and float(ca @ cb) / denom >= LOOKALIKE_CORRELATION
+
+
 def _build(base: MechanismModel, chosen: list[tuple[Effect, dict[str, float]]], skip: int = -1) -> MechanismModel:
     model = base
     for i, (effect, params) in enumerate(chosen):
@@ -289,6 +299,14 @@ def select(
         best = max(passing, key=lambda t: (t.own_z is not None, t.gain))
         ok = prep.heldout & np.isfinite(best.predicted) & np.isfinite(current_pred)
         c_best = best.predicted[ok] - current_pred[ok]
+        if best.own_z is None and not getattr(best.effect, "nuisance", False):
+            # A logger's skew (or a sensor's few-ms lag) that does what the best effect does, as
+            # well within noise, is taken instead: it is no physics, and the data cannot say more.
+            for other in passing:
+                if getattr(other.effect, "nuisance", False) and _lookalike(prep, best, other, current_pred, floor, ok):
+                    best = other
+                    c_best = best.predicted[ok] - current_pred[ok]
+                    break
         twin: _Trial | None = None
         twin_corr = 0.0
         for other in passing:
