@@ -594,16 +594,7 @@ class Latency(_SearchEffect):
             lags = onset_lags(prep, model, split[0])
             lags = lags[np.isfinite(lags)]
             if lags.size >= MIN_TIMING_EVENTS:
-                timed = min(0.25, max(0.0, model.delay_s + float(np.median(lags))))
-                # Polished on the training velocity up to a row later than the timing: an onset is
-                # where the reading first moves, which a sensor's averaging window makes early, so
-                # the timing alone reads a delay short by part of the window (and inertia then
-                # makes up the rest); it never makes it late.
-                grid = np.linspace(timed, min(0.25, timed + prep.dt_s), 5)
-                polished = fit_search(
-                    lambda x: _velocity_cost(prep, self.apply(model, {"delay_s": x})), grid, refine_steps=5
-                )
-                return {"delay_s": timed if polished is None else polished}
+                return {"delay_s": min(0.25, max(0.0, model.delay_s + float(np.median(lags))))}
         found = super().fit(prep, model)
         if found is None:
             return None
