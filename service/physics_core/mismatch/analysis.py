@@ -7,7 +7,7 @@ HTML, PNG and wpilog views are in ``report.py``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -52,6 +52,8 @@ class MismatchResult:
     explained_excess: float = 0.0
     signatures: tuple[Signature, ...] = ()
     position_units: str = ""
+    #: Corrections applied that are not physics (a logger's sample skew), by name.
+    nuisances: dict[str, dict[str, float]] = field(default_factory=dict)
 
     @property
     def improvement(self) -> float:
@@ -156,4 +158,5 @@ def analyse(
         explained_excess=selection.explained_excess,
         signatures=signatures,
         position_units=real.units,
+        nuisances=selection.nuisances,
     )

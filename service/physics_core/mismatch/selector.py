@@ -14,7 +14,7 @@ that would separate them.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -142,6 +142,8 @@ class Selection:
     considered: tuple[str, ...]
     not_applicable: dict[str, str]
     explained_excess: float = 0.0
+    #: The nuisance corrections applied but never named (``{"sample_alignment": {"shift_s": ...}}``).
+    nuisances: dict[str, dict[str, float]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -401,4 +403,5 @@ def select(
         considered=tuple(e.name for e in library if e.name not in not_applicable),
         not_applicable=not_applicable,
         explained_excess=min(1.0, sum(f.explained_excess for f in findings)),
+        nuisances={e.name: dict(p) for e, p in chosen if getattr(e, "nuisance", False)},
     )

@@ -81,6 +81,7 @@ def to_json(result: MismatchResult) -> dict:
             "heldout_rmse": _num(result.baseline_heldout_rmse),
             "source": result.baseline_source,
         },
+        "not_physics": {name: _params(v) for name, v in sorted(result.nuisances.items())},
         "noise_floor": {
             "rmse": _num(result.floor.sigma),
             "correlation_rows": _num(result.floor.correlation_rows, 3),
@@ -130,6 +131,11 @@ def _signatures_for(result: MismatchResult) -> list[Signature | None]:
     return [by_effect.get(f.effect) for f in result.findings]
 
 
+def _skew_words(shift_s: float) -> str:
+    side = "the voltage logged early" if shift_s > 0 else "the voltage logged late"
+    return f"the log's voltage and measurements are {abs(shift_s) * 1e3:.3g} ms out of step ({side}), a logger's skew"
+
+
 def console_summary(result: MismatchResult) -> str:
     """A few lines for the terminal."""
     vel = _units(result)["velocity"]
@@ -146,6 +152,9 @@ def console_summary(result: MismatchResult) -> str:
         )
     for p in result.indistinguishable:
         lines.append(f"  cannot tell {p.effects[0]} from {p.effects[1]}: {p.experiment}")
+    shift = result.nuisances.get("sample_alignment", {}).get("shift_s")
+    if shift is not None:
+        lines.append(f"  (not physics: {_skew_words(shift)})")
     if result.windows:
         lines.append(f"  {len(result.windows)} mismatch windows; shared condition: {result.shared_condition}")
     lines.append(
@@ -310,6 +319,8 @@ def write_report(result: MismatchResult, directory: str | Path) -> list[str]:
         f"<p><img src='{esc(name)}' alt='{esc(name)}' style='max-width:100%'></p>"
         for name in pngs if not name.startswith("signature_")
     )
+    shift = result.nuisances.get("sample_alignment", {}).get("shift_s")
+    skew = "" if shift is None else f" Corrected as no physics: {esc(_skew_words(shift))}."
     verdict = esc(result.verdict[0].upper() + result.verdict[1:]) + ("" if result.verdict.endswith(".") else ".")
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>Mismatch: {esc(result.mechanism)}</title>
@@ -321,7 +332,7 @@ table{{border-collapse:collapse}}</style></head><body>
 rows the fit never saw); the real sensor's noise alone accounts for {_g3(result.floor.sigma)} {vel}. With the
 findings added the simulation is off by {_g3(result.corrected_heldout_rmse)} {vel},
 {result.improvement:.0%} better.</p>
-<p>Baseline ({esc(result.baseline_source)}): {terms}. Noise floor: {esc(result.floor.source)}.</p>
+<p>Baseline ({esc(result.baseline_source)}): {terms}. Noise floor: {esc(result.floor.source)}.{skew}</p>
 <h2>Findings</h2>
 <table><tr><th>effect</th><th>parameters</th><th>held-out RMSE</th><th>share of the error above noise</th><th>what it means</th></tr>{rows}</table>
 {f'<h2>Signatures</h2>{signatures}' if signatures else ''}
