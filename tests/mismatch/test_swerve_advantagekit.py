@@ -8,6 +8,7 @@ real log module 2 has 0.3 V more friction than the simulation (and the other thr
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -70,7 +71,8 @@ def test_one_module_by_its_short_name_is_its_drive_motor_in_rad(match_logs, caps
     sim, real = match_logs
     assert main(["mismatch", "--sim", str(sim), "--real", str(real), "--mechanism", "Module2"]) == 0
     text = capsys.readouterr().out
-    assert "coulomb_friction" in text and "kS = 0.3" in text
+    found = re.search(r"coulomb_friction: .* kS = ([0-9.]+) V", text)
+    assert found and float(found.group(1)) == pytest.approx(0.3, rel=0.05), text
     assert "rad/s" in text and "units" not in text
 
 

@@ -1,14 +1,14 @@
 """``physics-core identify LOG``: feedforward gains (and battery resistance) from a recording.
 
 Reads a ``.wpilog`` (our entry names or AdvantageKit's; a match log's enabled stretches only), a
-WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) the way
-SysId does, and prints them with their uncertainty, whether each is pinned down, and the fit
-quality SysId users know. Gains are in volts per the recording's units; for a SysId file in radians
-that is V/(rad/s) and V/(rad/s^2), and the V per rotation/s figures are printed beside them. A
-drivetrain file is fitted with both sides together, and each side beside it.
+WPILib SysId JSON (2022-2023) or a CSV, fits kS, kV, kA (and kG) with WPILib SysId's discrete-time
+OLS (``--fit accel``: the acceleration form), and prints them with their uncertainty, whether each
+is pinned down, and the fit quality SysId users know. Gains are in volts per the recording's units;
+for a SysId file in radians that is V/(rad/s) and V/(rad/s^2), and the V per rotation/s figures are
+printed beside them. A drivetrain file is fitted with both sides together, and each side beside it.
 
-Exit status: 0 fitted; 1 the data cannot be fitted (no gains, one sentence per problem); 2 bad
-usage or a file that cannot be read as a recording.
+Exit status: 0 fitted; 1 the data cannot be fitted (no gains, one sentence per problem); 2 bad usage
+or a file that cannot be read as a recording.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from physics_core.adapters.recordings.mechanism_log import (
     with_kind_units,
 )
 from physics_core.identification.offline import (
+    FITS,
     KINDS,
     FeedforwardFit,
     fit_battery,
@@ -61,6 +62,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         metavar="SPEED",
         help="leave out rows slower than this (velocity units/s); default by unit, 0.5 rad/s for radians",
+    )
+    parser.add_argument(
+        "--fit",
+        choices=FITS,
+        default="sysid",
+        help="sysid: WPILib SysId's discrete-time OLS (the default); accel: the acceleration form with "
+        "a central-difference acceleration, better when the velocity carries white noise at 5-10 ms rows",
     )
     parser.add_argument(
         "--angle-units",
@@ -115,6 +123,7 @@ def _fit_as_json(fit: FeedforwardFit) -> dict[str, Any]:
         "kind": fit.kind,
         "units": fit.units,
         "gain_units": _gain_units(fit.units),
+        "fit": fit.fit,
     }
     if fit.fitted:
         out.update({k: v for k, v in fit.gains.items()})
@@ -125,6 +134,8 @@ def _fit_as_json(fit: FeedforwardFit) -> dict[str, Any]:
     out["r2_accel"] = fit.r2_accel
     out["r2_velocity"] = fit.r2_velocity
     out["rmse_velocity"] = fit.rmse_velocity
+    out["rmse_one_step"] = fit.rmse_one_step
+    out["period_s"] = fit.period_s
     out["samples"] = fit.sample_count
     out["motion_floor"] = fit.motion_floor
     out["warnings"] = list(fit.warnings)
@@ -159,9 +170,11 @@ def _quality_line(fit: FeedforwardFit, indent: str = "  ") -> str:
     def show(value: float | None, digits: int = 3) -> str:
         return "n/a" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
 
+    period = "n/a" if fit.period_s is None else f"{fit.period_s * 1000:.3g} ms"
     return (
-        f"{indent}fit: acceleration R^2 {show(fit.r2_accel)}, simulated velocity R^2 "
-        f"{show(fit.r2_velocity)}, RMSE {show(fit.rmse_velocity)} {fit.units}/s"
+        f"{indent}fit: one-step RMSE {show(fit.rmse_one_step)} {fit.units}/s, acceleration R^2 "
+        f"{show(fit.r2_accel)}, simulated velocity R^2 {show(fit.r2_velocity)}, RMSE "
+        f"{show(fit.rmse_velocity)} {fit.units}/s (period {period})"
     )
 
 
@@ -181,9 +194,11 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
 
     if len(records) == 2 and all(r.side for r in records):
-        fit = fit_drivetrain(records, args.motion_floor, name=args.mechanism)
+        fit = fit_drivetrain(records, args.motion_floor, name=args.mechanism, fit=args.fit)
     else:
-        fit = fit_feedforward(records, kind, args.motion_floor, _angle_scale(records), name=args.mechanism)
+        fit = fit_feedforward(
+            records, kind, args.motion_floor, _angle_scale(records), name=args.mechanism, fit=args.fit
+        )
 
     result = _fit_as_json(fit)
     if fit.sides:
@@ -206,7 +221,8 @@ def run(args: argparse.Namespace) -> int:
     scope = "both sides together" if fit.sides else fit.kind
     print(f"{fit.mechanism} ({scope}, {fit.sample_count} samples faster than {floor_text}), from {path}")
     if fit.fitted:
-        print(f"  gains in volts per {fit.units}, {fit.units}/s, {fit.units}/s^2 (SysId OLS, acceleration as the dependent variable):")
+        method = "WPILib SysId's discrete-time OLS" if fit.fit == "sysid" else "acceleration form, --fit accel"
+        print(f"  gains in volts per {fit.units}, {fit.units}/s, {fit.units}/s^2 ({method}):")
         for line in _gain_lines(fit):
             print(line)
         print(_quality_line(fit))
