@@ -8,6 +8,7 @@ import pytest
 
 from physics_core.adapters.recordings.mechanism_log import load_mechanism_recordings
 from physics_core.tools import mismatch
+from physics_core.tools.recording_data import mechanism_data
 
 
 def _kind_help() -> str:
@@ -38,7 +39,7 @@ def _csv(path) -> str:
 )
 def test_the_default_kind_is_guessed_from_the_name(tmp_path, file_name, mechanism, kind):
     path = _csv(tmp_path / file_name)
-    data = mismatch._to_data(load_mechanism_recordings(path, mechanism), "both", None, None, mechanism)
+    data = mechanism_data(load_mechanism_recordings(path, mechanism), "both", None, None, mechanism)
     assert data.kind == kind
 
 
@@ -51,4 +52,4 @@ def test_the_kind_help_says_the_name_decides_and_which_words():
 
 def test_an_explicit_kind_overrides_the_name(tmp_path):
     path = _csv(tmp_path / "elevator.csv")
-    assert mismatch._to_data(load_mechanism_recordings(path), "both", "arm", None, None).kind == "arm"
+    assert mechanism_data(load_mechanism_recordings(path), "both", "arm", None, None).kind == "arm"

@@ -17,8 +17,6 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from physics_core.adapters.recordings.mechanism_log import (
     ANGLE_UNITS,
     LogContents,
@@ -27,7 +25,6 @@ from physics_core.adapters.recordings.mechanism_log import (
     list_mechanisms,
     load_mechanism_recordings,
     load_swerve_recordings,
-    with_kind_units,
 )
 from physics_core.mismatch.analysis import analyse
 from physics_core.mismatch.baseline import (
@@ -41,6 +38,7 @@ from physics_core.mismatch.effects import default_library
 from physics_core.adapters.reports.mismatch_report import ReportError, console_summary, to_json, wpilog_series, write_report
 from physics_core.mismatch.simulate import KINDS, MechanismData
 from physics_core.mismatch.swerve import ModuleComparison, compare_modules
+from physics_core.tools.recording_data import ProgressBar, mechanism_data
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
@@ -99,101 +97,6 @@ def _fail(message: str, code: int = EXIT_USAGE) -> int:
     return code
 
 
-def _kind_from_name(name: str) -> str:
-    lowered = name.lower()
-    for word, kind in (("drivetrain", "drivetrain"), ("drive", "drivetrain"), ("arm", "arm"),
-                       ("elevator", "elevator"), ("flywheel", "flywheel"), ("shooter", "flywheel")):
-        if word in lowered:
-            return kind
-    return "simple"
-
-
-def _to_data(recordings: tuple[MechanismRecording, ...], side: str, kind: str | None,
-             angle_units: str | None, name: str | None, notes: list[str] | None = None) -> MechanismData:
-    """Pick or pool drivetrain sides, and turn a recording into the analysis's plain arrays.
-
-    A recording without a position gets the integral of its velocity, unless the kind needs where
-    the mechanism is (an arm's gravity): then ``RecordingError``.
-    """
-    if len(recordings) == 2 and side in ("left", "right"):
-        recordings = tuple(r for r in recordings if r.side == side)
-    first = recordings[0]
-    inferred = kind or ("drivetrain" if first.side is not None or first.module is not None
-                        else _kind_from_name(name or first.name))
-    resolved = []
-    for rec in recordings:
-        rec, note = with_kind_units(rec, inferred)
-        if note and notes is not None and note not in notes:
-            notes.append(note)
-        if rec.position is None:
-            if inferred == "arm":
-                raise RecordingError(
-                    rec.source, f"{rec.name} has no position, and an arm's gravity depends on its angle; "
-                    "log the position (PositionRad, PositionDeg ...) or name it with --position-entry"
-                )
-            rec = rec.with_position_from_velocity()
-        resolved.append(rec)
-    recordings = tuple(resolved)
-    first = recordings[0]
-    segments: list[tuple[str, int, int]] = []
-    offset = 0
-    for rec in recordings:
-        prefix = f"{rec.side} " if rec.side and len(recordings) > 1 else ""
-        for seg_name, start, stop in rec.segments:
-            segments.append((prefix + seg_name, start + offset, stop + offset))
-        offset += len(rec)
-
-    def column(attr: str) -> np.ndarray | None:
-        parts = [getattr(r, attr) for r in recordings]
-        return None if any(p is None for p in parts) else np.concatenate(parts)
-
-    units = first.units
-    angle = 1.0
-    if inferred == "arm":
-        angle = _ANGLE_RAD_PER_UNIT.get(units, 1.0)
-    base_name = name or (first.name.rsplit(" ", 1)[0] if first.side and len(recordings) > 1 else first.name)
-    return MechanismData(
-        name=base_name,
-        kind=inferred,
-        units=units,
-        time_s=np.concatenate([r.time_s for r in recordings]),
-        voltage_v=np.concatenate([r.voltage_v for r in recordings]),
-        position=np.concatenate([r.position for r in recordings]),
-        velocity=np.concatenate([r.velocity for r in recordings]),
-        current_a=column("current_a"),
-        battery_v=column("battery_v"),
-        segments=tuple(segments),
-        angle_rad_per_unit=angle,
-    )
-
-
-class _ProgressBar:
-    """A text bar on stderr, redrawn in place; silent unless enabled."""
-
-    def __init__(self, total: int, enabled: bool) -> None:
-        self.total = max(1, total)
-        self.done = 0
-        self.enabled = enabled
-
-    def step(self, label: str) -> None:
-        self.done = min(self.total - 1, self.done + 1)
-        self._draw(label)
-
-    def finish(self) -> None:
-        self.done = self.total
-        self._draw("done")
-        if self.enabled:
-            sys.stderr.write("\n")
-
-    def _draw(self, label: str) -> None:
-        if not self.enabled:
-            return
-        width = 30
-        filled = int(width * self.done / self.total)
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {100 * self.done // self.total:3d}% {label:<20s}")
-        sys.stderr.flush()
-
-
 def _load(path: str, args: argparse.Namespace) -> tuple[MechanismRecording, ...]:
     entries = {signal: getattr(args, f"{signal}_entry") for signal in _ENTRY_FLAGS}
     return load_mechanism_recordings(path, args.mechanism, entries=entries, angle_units=args.angle_units,
@@ -203,7 +106,7 @@ def _load(path: str, args: argparse.Namespace) -> tuple[MechanismRecording, ...]
 def _baseline(args: argparse.Namespace, real: MechanismData) -> BaselineFit:
     """The baseline from whichever source was given; ``ValueError`` (one line) if it cannot be built."""
     if args.sim:
-        sim = _to_data(_load(args.sim, args), args.side, real.kind, args.angle_units, args.mechanism)
+        sim = mechanism_data(_load(args.sim, args), args.side, real.kind, args.angle_units, args.mechanism)
         return identify_baseline(_same_units(sim, real, args.sim))
     if args.baseline:
         return BaselineFit(parse_baseline_terms(args.baseline, real.kind), "given on the command line")
@@ -291,7 +194,7 @@ def _print_recordings(path: str, recordings: tuple[MechanismRecording, ...]) -> 
 
 def _analyse_one(real: MechanismData, baseline: BaselineFit, args: argparse.Namespace, label: str = ""):
     library = default_library()
-    bar = _ProgressBar(args.max_effects * len(library), args.progress or sys.stderr.isatty())
+    bar = ProgressBar(args.max_effects * len(library), args.progress or sys.stderr.isatty())
     result = analyse(real, baseline, library=library, max_effects=args.max_effects,
                      progress=(lambda text: bar.step(f"{label}{text}")) if label else bar.step)
     bar.finish()
@@ -309,7 +212,7 @@ def _run_swerve(args: argparse.Namespace) -> int:
         if sim_modules is not None and set(sim_modules) != set(real_modules):
             return _fail(f"{args.sim}: its modules ({', '.join(sim_modules)}) are not the real log's "
                          f"({', '.join(real_modules)})")
-        datas = {label: _to_data((rec,), "both", args.kind or "drivetrain", args.angle_units, label, notes)
+        datas = {label: mechanism_data((rec,), "both", args.kind or "drivetrain", args.angle_units, label, notes)
                  for label, rec in real_modules.items()}
     except RecordingError as exc:
         return _fail(str(exc))
@@ -319,7 +222,7 @@ def _run_swerve(args: argparse.Namespace) -> int:
     for label, real in datas.items():
         try:
             if sim_modules is not None:
-                sim = _to_data((sim_modules[label],), "both", real.kind, args.angle_units, label, notes)
+                sim = mechanism_data((sim_modules[label],), "both", real.kind, args.angle_units, label, notes)
                 baseline = identify_baseline(_same_units(sim, real, args.sim))
             else:
                 baseline = _baseline(args, real)
@@ -422,7 +325,7 @@ def run(args: argparse.Namespace) -> int:
         return _run_swerve(args)
     notes: list[str] = []
     try:
-        real = _to_data(_load(args.real, args), args.side, args.kind, args.angle_units, args.mechanism, notes)
+        real = mechanism_data(_load(args.real, args), args.side, args.kind, args.angle_units, args.mechanism, notes)
         baseline = _baseline(args, real)
     except RecordingError as exc:
         return _fail(str(exc))

@@ -42,6 +42,7 @@ from physics_core.trend.event import (
     describe_change,
     trend_of,
 )
+from physics_core.tools.recording_data import ProgressBar, mechanism_data
 from physics_core.trend.figures import SPEED_FLOOR_MPS, battery_figures, drivetrain_figures
 
 __all__ = ["add_arguments", "analyse_event", "run"]
@@ -153,8 +154,6 @@ def figures_of(rec: EventRecording, mechanism: str | None) -> tuple[RecordingFig
 def _window_data(paths: list[Path], mechanism: str, kind: str, name: str) -> Any:
     """The mechanism's rows in ``paths`` pooled into the mismatch analysis's arrays (``None`` when
     no file of them still reads)."""
-    from physics_core.tools.mismatch import _to_data
-
     recordings = []
     for path in paths:
         try:
@@ -167,7 +166,7 @@ def _window_data(paths: list[Path], mechanism: str, kind: str, name: str) -> Any
         return None
     # the kind as the mismatch verb infers it (a module is a drivetrain, a flywheel by its name), but
     # an elevator or arm as identify fitted it
-    return _to_data(tuple(recordings), "both", kind if kind in ("elevator", "arm") else None, None, name)
+    return mechanism_data(tuple(recordings), "both", kind if kind in ("elevator", "arm") else None, None, name)
 
 
 def name_physics(trend: MechanismTrend, kept: list[EventRecording], labels: list[str]) -> list[dict[str, Any]]:
@@ -229,11 +228,9 @@ def physics_sentence(mechanism: str, entry: dict[str, Any]) -> str:
 def analyse_event(paths: list[str | Path], mechanism: str | None = None, progress=None) -> dict[str, Any]:
     """Read, order and trend the recordings at ``paths``; the contract's JSON as a dict, plus the
     trends themselves under ``"_trends"`` for the report and the table."""
-    from physics_core.tools.mismatch import _ProgressBar
-
     files, unusable = find_recordings(list(paths))
     unusable = [{"file": f, "reason": r} for f, r in unusable]
-    bar = _ProgressBar(len(files), bool(progress))
+    bar = ProgressBar(len(files), bool(progress))
     read: list[EventRecording] = []
     for path in files:
         bar.step(path.name[-20:])
