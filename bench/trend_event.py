@@ -74,6 +74,12 @@ class EventPlan:
     wheel_wear_fraction: float  # wheel radius at the last recording is (1 - this) of the first's
     batteries_ohm: tuple[float, ...]
     match_of: tuple[int | None, ...] = field(default_factory=tuple)  # match number, None = pit test
+    module_slip_at: int | None = None  # from this recording on one module's wheel slips (a glazed tread)
+    slipping_module: int = 2  # kinematics order, as the daemon counts
+    module_slip_after_s: float = 0.0  # its wheel runs ahead of the ground by this many seconds of its acceleration
+
+    def module_slip_s(self, index: int) -> float:
+        return self.module_slip_after_s if self.module_slip_at is not None and index >= self.module_slip_at else 0.0
 
     def battery_of(self, index: int) -> int:
         return index % len(self.batteries_ohm)
@@ -108,9 +114,11 @@ def plan_event(recordings: int, seed: int, control: bool = False) -> EventPlan:
         else:
             number += 1
             matches.append(number)
+    slip = int(rng.integers(lo, hi))
     if control:
         return EventPlan(recordings, None, ELEVATOR.kS, None, 0.0, 0.0, (0.018,), tuple(matches))
-    return EventPlan(recordings, step, 0.36, swap, 0.2, 0.05, (0.012, 0.024), tuple(matches))
+    return EventPlan(recordings, step, 0.36, swap, 0.2, 0.05, (0.012, 0.024), tuple(matches),
+                     module_slip_at=slip, module_slip_after_s=0.04)
 
 
 def _profile(targets: np.ndarray, v_max: float, a_max: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -260,17 +268,12 @@ def record_signals(plan: EventPlan, index: int, seconds: float, seed: int) -> di
         modules.append(_simulate(module, module_u, n, rng, 0.3, wheel_gain))
     out["modules"] = modules
 
-    # What the service sees of the drivetrain: the wheels' speed (nominal radius) against the robot's
-    # true speed (the worn radius), as the daemon's SensorDisagreement reports it, with IMU noise.
-    wheel_speed = np.mean([np.abs(mod[1]) for mod in modules], axis=0) * WHEEL_RADIUS_M
-    true_speed = wheel_speed * r
-    imu_noise = 0.03 * rng.standard_normal(n)
-    out["speed_mps"] = true_speed + 0.5 * imu_noise
-    out["disagreement_mps"] = np.abs(wheel_speed - true_speed + imu_noise)
-    spread = np.std([mod[1] for mod in modules], axis=0) * WHEEL_RADIUS_M
-    out["slip"] = np.clip(spread / np.maximum(wheel_speed, 0.5) * 0.2 + 0.02 * np.abs(rng.standard_normal(n)), 0.0, 1.0)
-    accel = np.abs(np.gradient(true_speed, LOOP_S))
-    out["traction"] = np.clip(accel / (1.1 * 9.81) + 0.01 * np.abs(rng.standard_normal(n)), 0.0, 2.0)
+    # What the service sees of the drivetrain, from the product itself: the chassis motion the four
+    # wheels make together, their module states as the encoders read them (the nominal radius, so
+    # fast by r0/r, and the slipping module's wheel running ahead of the ground while it
+    # accelerates), the robot code's odometry, an IMU, all run through the daemon's own core.
+    slip_s = plan.module_slip_s(index)
+    out.update(run_core([mod[1] for mod in modules], r, slip_s, plan.slipping_module, rng))
 
     # The battery: every load's current through its internal resistance.
     total = 4.0 + out["elevator"][3] + out["flywheel"][3] + sum(mod[3] for mod in modules)
@@ -285,6 +288,68 @@ def record_signals(plan: EventPlan, index: int, seconds: float, seed: int) -> di
     out["battery_v"] = open_v - total * ohm - slow * ohm / 3.0 + 0.03 * rng.standard_normal(n)
     out["current_a"] = total + 1.0 * rng.standard_normal(n)  # the PDH's current reading, 1 A of noise
     return out
+
+
+#: The swerve modules' positions (m), kinematics order: front-left, front-right, back-left, back-right.
+MODULE_POSITIONS_M = ((0.3, 0.3), (0.3, -0.3), (-0.3, 0.3), (-0.3, -0.3))
+
+
+def run_core(wheel_rad_per_s: list[np.ndarray], radius_fraction: float, slip_s: float, slipping: int,
+             rng: np.random.Generator) -> dict[str, np.ndarray]:
+    """The daemon's drivetrain outputs for one recording, computed by its own core (``FrameStep``
+    over ``PhysicsCore``, BALANCED, as the daemon runs it) from the drive samples the robot would
+    publish: the four modules' wheel speeds (rad/s, rows on the 20 ms loop) move the robot as a rigid
+    body (its forward speed the wheels' mean, its turn their left-right difference) on wheels of
+    ``radius_fraction`` of the nominal radius; the encoders read at the nominal one; module
+    ``slipping``'s wheel runs ahead of the ground by ``slip_s`` seconds of its acceleration."""
+    from physics_core.core.physics_core import PhysicsCore
+    from physics_core.core.types import ChassisSpeeds, ModuleState, PhysicsSample, Pose2, Vector2
+    from physics_core.frame_step import FrameStep
+    from physics_core.models.robot import RobotModel
+
+    xy = np.array(MODULE_POSITIONS_M)
+    ground = np.array(wheel_rad_per_s) * WHEEL_RADIUS_M * radius_fraction  # (module, row) m/s along x
+    left, right = ground[xy[:, 1] > 0].mean(axis=0), ground[xy[:, 1] < 0].mean(axis=0)
+    vx_true = ground.mean(axis=0)
+    omega_true = (right - left) / (xy[:, 1].max() - xy[:, 1].min())
+    # each module's ground velocity (robot frame) as a rigid body, and what its encoder reads
+    mvx = vx_true[None, :] - omega_true[None, :] * xy[:, 1:2]
+    mvy = omega_true[None, :] * xy[:, 0:1]
+    ground_speed = np.hypot(mvx, mvy)
+    angle = np.arctan2(mvy, mvx)
+    measured = ground_speed / radius_fraction
+    accel_true = np.gradient(vx_true, LOOP_S)
+    measured[slipping] += slip_s * np.abs(accel_true) / radius_fraction
+    # the robot code's chassis speeds: forward kinematics of the measured module states
+    wvx, wvy = measured * np.cos(angle), measured * np.sin(angle)
+    c_vx, c_vy = wvx.mean(axis=0), wvy.mean(axis=0)
+    c_omega = (xy[:, 0:1] * (wvy - c_vy) - xy[:, 1:2] * (wvx - c_vx)).sum(axis=0) / float((xy ** 2).sum())
+    n = vx_true.size
+    imu_ax = accel_true + 0.05 * rng.standard_normal(n)
+    imu_ay = vx_true * omega_true + 0.05 * rng.standard_normal(n)
+    gyro = omega_true + 0.005 * rng.standard_normal(n)
+    core = PhysicsCore(RobotModel(mass_kg=55.0, track_width_m=0.6, wheelbase_m=0.6, wheel_radius_m=WHEEL_RADIUS_M),
+                       MODULE_POSITIONS_M)
+    step = FrameStep(core)
+    wanted = ("Speed", "SensorDisagreement", "Slip/Factor", "TractionUsage", "Slip/ModuleScores")
+    rows: dict[str, list] = {name: [] for name in wanted}
+    x = y = heading = 0.0
+    lists = [a.tolist() for a in (c_vx, c_vy, c_omega, imu_ax, imu_ay, gyro)]
+    m_speed, m_angle = measured.T.tolist(), angle.T.tolist()
+    for k in range(n):
+        vx, vy, om, ax, ay, g = (col[k] for col in lists)
+        cos_h, sin_h = math.cos(heading), math.sin(heading)
+        x += (vx * cos_h - vy * sin_h) * LOOP_S
+        y += (vx * sin_h + vy * cos_h) * LOOP_S
+        heading += om * LOOP_S
+        sample = PhysicsSample(k * LOOP_S, Pose2(x, y, heading), ChassisSpeeds(vx, vy, om),
+                               tuple(ModuleState(s, a) for s, a in zip(m_speed[k], m_angle[k])), Vector2(ax, ay), g)
+        values = {tv.suffix: tv.value for tv in step.run(sample, (), {}).telemetry}
+        for name in wanted:
+            rows[name].append(values.get(name, (0.0,) * len(MODULE_POSITIONS_M) if name == "Slip/ModuleScores" else 0.0))
+    return {"speed_mps": np.array(rows["Speed"]), "disagreement_mps": np.array(rows["SensorDisagreement"]),
+            "slip": np.array(rows["Slip/Factor"]), "traction": np.array(rows["TractionUsage"]),
+            "module_slip": np.array(rows["Slip/ModuleScores"], dtype=float)}
 
 
 def _start_time(index: int) -> datetime:
@@ -325,6 +390,7 @@ def write_daemon(path: Path, sig: dict[str, np.ndarray], match: int | None) -> P
         "NT:/Catalyst/Physics/Slip/Factor": sig["slip"], "NT:/Catalyst/Physics/TractionUsage": sig["traction"],
     }
     lists = {name: values.tolist() for name, values in cols.items()}
+    module_slip = sig["module_slip"].tolist()
     with WpilogRecorder(path) as log:
         if match is not None:
             log.append_int("NT:/FMSInfo/MatchType", stamps[0], 2)
@@ -332,6 +398,7 @@ def write_daemon(path: Path, sig: dict[str, np.ndarray], match: int | None) -> P
         for k, t in enumerate(stamps):
             for name, values in lists.items():
                 log.append_double(name, t, values[k])
+            log.append_double_array("NT:/Catalyst/Physics/Slip/ModuleScores", t, module_slip[k])
     return path
 
 

@@ -8,8 +8,9 @@ The analysis is never told where the changes are. Targets (printed with each fig
 
 * a step's change recording found within two recordings of where it was made;
 * a drift's direction right and its size within 25%;
-* the effect named correctly on at least 90% of the changes made (a step by the mismatch analysis
-  run real against real between the recordings before and after it; a drift by its figure);
+* the effect named correctly on at least 90% of the changes made (by the mismatch analysis run real
+  against real between the recordings before and after a step, or the first and the last of a
+  drift; the daemon's drivetrain figures, which no mechanism's analysis covers, by the figure);
 * each battery's resistance within 15%;
 * no change flagged on the control event;
 * 100 recordings of 3 minutes each analysed in under a minute.
@@ -86,8 +87,14 @@ def score_event(plan, paths: list[Path], fmt: str, result: dict) -> dict:
         p = c["parameters"]
         got = p["size"] / p["before"] if abs(relative) < 1.0 else p["size"]
         ok = c["kind"] == "drift" and got * relative > 0 and abs(got - relative) <= DRIFT_WITHIN * abs(relative)
+        # a drift is named by the mismatch analysis run real against real, its first recordings
+        # against its last
+        physics = c.get("physics")
+        named = physics if physics is not None else [c["effect"]]
         rows.append((fmt, what, f"{mech} {figure} drift {relative:+.1%}" if abs(relative) < 1.0 else f"{mech} {figure}",
-                     f"{c['kind']} {got:+.1%}, {c['effect']}", ok, ok and c["effect"] == effect))
+                     f"{c['kind']} {got:+.1%}; mismatch: "
+                     f"{', '.join(physics) if physics else 'nothing named' if physics is not None else 'not run'}",
+                     ok, ok and effect in named))
 
     if plan.friction_step_at is not None:
         step("Elevator", "kS", "coulomb_friction", plan.friction_step_at, "bearing (friction step)")
@@ -114,6 +121,28 @@ def score_event(plan, paths: list[Path], fmt: str, result: dict) -> dict:
                              f"{c['kind']} {got:+.1%}, {c['effect']}", ok, ok and c["effect"] == "gain"))
             else:
                 rows.append((fmt, "wheel wear (wheels vs IMU)", f"Drivetrain disagreement +{expected:.1%}", "not found", False, False))
+    if plan.module_slip_at is not None and fmt == "daemon":
+        slipping = plan.slipping_module
+        figure = f"slip_module{slipping}"
+        drive = expected_figures.setdefault("Drivetrain", set())
+        # the robot code's chassis speeds carry a quarter of the slipping wheel's overspeed, and the
+        # core scores every module against them: the others' scores and the mean step too, less
+        drive.update({"slip_mean", *(f"slip_module{m}" for m in range(trend_event.MODULES))})
+        steps = {c["figure"]: c for c in changes.get("Drivetrain", [])
+                 if c["figure"].startswith("slip_module") and c["kind"] == "step"}
+        what, expected = "a module's wheel slips", f"Drivetrain {figure} step at {labels[plan.module_slip_at]}"
+        if figure not in steps:
+            rows.append((fmt, what, expected, "not found", False, False))
+        else:
+            c = steps[figure]
+            where = _index_of(result, c["recording"])
+            true_index = _index_of(result, labels[plan.module_slip_at])
+            largest = max(steps.values(), key=lambda x: x["parameters"]["size"])["figure"] == figure
+            located = abs(where - true_index) <= STEP_WITHIN and largest
+            rows.append((fmt, what, expected,
+                         f"found at {c['recording']} ({where - true_index:+d}), {c['parameters']['size']:+.3g}"
+                         f"{', the largest module step' if largest else ', not the largest module step'}; {c['effect']}",
+                         located, located and c["effect"] == "traction_limit"))
     false_changes = [f"{mech} {c['figure']} {c['kind']} at {c['recording']}"
                      for mech, found in changes.items() for c in found
                      if c["figure"] not in expected_figures.get(mech, set())]
@@ -148,6 +177,7 @@ def main(argv: list[str] | None = None) -> int:
         plan = trend_event.plan_event(args.recordings, args.seed)
         print(f"main event: {args.recordings} recordings of {args.seconds:g} s, seed {args.seed}; "
               f"friction step at #{plan.friction_step_at}, weaker motor at #{plan.motor_swap_at}, "
+              f"module {plan.slipping_module} slips from #{plan.module_slip_at}, "
               f"wheel wear {plan.wheel_wear_fraction:.0%}, batteries {', '.join(f'{r * 1000:g} mOhm' for r in plan.batteries_ohm)}")
         paths = trend_event.write_event(root / "main", plan, args.seconds, args.seed)
         scored = []

@@ -26,7 +26,7 @@ def _plan(control: bool):
     if control:
         return plan
     # a step the test knows; the generator's own seeded points are the benchmark's business
-    return replace(plan, friction_step_at=7, motor_swap_at=None, wheel_wear_fraction=0.0)
+    return replace(plan, friction_step_at=7, motor_swap_at=None, wheel_wear_fraction=0.0, module_slip_at=None)
 
 
 @pytest.fixture(scope="module")

@@ -22,6 +22,7 @@ from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.adapters.recordings.event_recordings import (
     BATTERY_VOLTAGE_ENTRIES,
     DISAGREEMENT_ENTRY,
+    MODULE_SLIP_ENTRY,
     SLIP_ENTRY,
     SPEED_ENTRY,
     TOTAL_CURRENT_ENTRIES,
@@ -35,11 +36,11 @@ from physics_core.adapters.recordings.mechanism_log import ANGLE_UNITS, Mechanis
 from physics_core.identification.offline import fit_feedforward
 from physics_core.trend.event import (
     BATTERY,
-    EFFECT_OF_FIGURE,
     Figure,
     MechanismTrend,
     RecordingFigures,
     describe_change,
+    effect_of,
     trend_of,
 )
 from physics_core.tools.recording_data import ProgressBar, mechanism_data
@@ -141,8 +142,12 @@ def figures_of(rec: EventRecording, mechanism: str | None) -> tuple[RecordingFig
         t = rec.series[SPEED_ENTRY][0]
         on = {n: _hold_on(rec.series[n], t) if n in rec.series else None
               for n in (DISAGREEMENT_ENTRY, SLIP_ENTRY, TRACTION_ENTRY)}
+        modules, index = [], 0
+        while f"{MODULE_SLIP_ENTRY}[{index}]" in rec.series:
+            modules.append(_hold_on(rec.series[f"{MODULE_SLIP_ENTRY}[{index}]"], t))
+            index += 1
         drive = drivetrain_figures(rec.series[SPEED_ENTRY][1], on[DISAGREEMENT_ENTRY], on[SLIP_ENTRY],
-                                   on[TRACTION_ENTRY])
+                                   on[TRACTION_ENTRY], modules)
         if drive:
             figures[DRIVETRAIN] = {**figures.get(DRIVETRAIN, {}), **drive}
         else:
@@ -169,35 +174,65 @@ def _window_data(paths: list[Path], mechanism: str, kind: str, name: str) -> Any
     return mechanism_data(tuple(recordings), "both", kind if kind in ("elevator", "arm") else None, None, name)
 
 
+def _windows(trend: MechanismTrend, kept: list[EventRecording], labels: list[str]) -> list[dict[str, Any]]:
+    """The before and after windows of each change in ``trend`` (indices into ``kept``): for a step
+    the ``WINDOW_RECORDINGS`` recordings before it and those from it on; for a drift the first and
+    the last of the sequence. Like against like: the windows take recordings of one kind (matches,
+    or pit tests) where both sides have one, since a fit reads what the driving excites."""
+    have = sorted({labels.index(label) for f in trend.figures for label in f.labels})
+    windows = []
+    steps = sorted({labels.index(f.labels[f.change.index]) for f in trend.changes if f.change.kind == "step"})
+    for at in steps:
+        alike = [i for i in have if (kept[i].match is None) == (kept[at].match is None)]
+        pool = alike if any(i < at for i in alike) and any(i >= at for i in alike) else have
+        windows.append({
+            "kind": "step", "recording": labels[at], "at": at,
+            "figures": [f.name for f in trend.changes
+                        if f.change.kind == "step" and f.labels[f.change.index] == labels[at]],
+            "before": [i for i in pool if i < at][-WINDOW_RECORDINGS:],
+            "after": [i for i in pool if i >= at][:WINDOW_RECORDINGS],
+        })
+    drifts = [f for f in trend.changes if f.change.kind == "drift"]
+    if drifts:
+        # the kind with the more recordings (matches, usually), if it fills both windows apart
+        kinds = [[i for i in have if kept[i].match is not None], [i for i in have if kept[i].match is None]]
+        pool = max(kinds, key=len)
+        pool = pool if len(pool) >= 2 * WINDOW_RECORDINGS else have
+        windows.append({
+            "kind": "drift", "recording": labels[pool[0]], "to": labels[pool[-1]], "at": pool[-1],
+            "figures": [f.name for f in drifts],
+            "before": pool[:WINDOW_RECORDINGS], "after": pool[-WINDOW_RECORDINGS:],
+        })
+    return windows
+
+
 def name_physics(trend: MechanismTrend, kept: list[EventRecording], labels: list[str]) -> list[dict[str, Any]]:
-    """For each recording a step in ``trend`` begins at, the mismatch analysis run real against
-    real: the physics of the ``WINDOW_RECORDINGS`` recordings before it (identified as the
-    baseline; of the same kind, match or not, where there are some) against those from it on, in the effect vocabulary with the fitted sizes. Steps of
-    several figures at one recording are one analysis. A drift has no before and after window and
-    is named by its figure alone."""
+    """For each change in ``trend`` the mismatch analysis run real against real, in the effect
+    vocabulary with the fitted sizes: the ``WINDOW_RECORDINGS`` recordings before a step (or the
+    first of a drift) identified as the baseline, those from the step on (or the last of the
+    drift) analysed against it (``_windows``). Steps of several figures at one recording are one
+    analysis, and so are a mechanism's drifts."""
     from physics_core.mismatch.analysis import analyse
     from physics_core.mismatch.baseline import identify_baseline
 
     named = []
-    steps = sorted({labels.index(f.labels[f.change.index]) for f in trend.changes if f.change.kind == "step"})
-    have = sorted({labels.index(label) for f in trend.figures for label in f.labels})
-    for at in steps:
-        # like against like: the windows take recordings of one kind (matches, or pit tests) where
-        # both sides have one, since a fit reads what the driving excites
-        alike = [i for i in have if (kept[i].match is None) == (kept[at].match is None)]
-        pool = alike if any(i < at for i in alike) and any(i >= at for i in alike) else have
-        before = [kept[i].path for i in pool if i < at][-WINDOW_RECORDINGS:]
-        after = [kept[i].path for i in pool if i >= at][:WINDOW_RECORDINGS]
-        kind = _kind_of(trend.mechanism, kept[at].mechanisms[trend.mechanism])
+    for window in _windows(trend, kept, labels):
+        before = [kept[i].path for i in window["before"]]
+        after = [kept[i].path for i in window["after"]]
+        kind = _kind_of(trend.mechanism, kept[window["at"]].mechanisms[trend.mechanism])
         entry: dict[str, Any] = {
-            "recording": labels[at],
-            "figures": [f.name for f in trend.changes
-                        if f.change.kind == "step" and f.labels[f.change.index] == labels[at]],
+            "kind": window["kind"], "recording": window["recording"],
+            **({"to": window["to"]} if "to" in window else {}),
+            "figures": window["figures"],
             "before": [p.name for p in before], "after": [p.name for p in after], "findings": [], "verdict": None,
         }
+        if window["kind"] == "step":
+            names = (f"before {window['recording']}", f"from {window['recording']} on")
+        else:
+            names = (f"at {window['recording']}", f"at {window['to']}")
         try:
-            sim = _window_data(before, trend.mechanism, kind, f"{trend.mechanism} before {labels[at]}")
-            real = _window_data(after, trend.mechanism, kind, f"{trend.mechanism} from {labels[at]} on")
+            sim = _window_data(before, trend.mechanism, kind, f"{trend.mechanism} {names[0]}")
+            real = _window_data(after, trend.mechanism, kind, f"{trend.mechanism} {names[1]}")
             if sim is None or real is None:
                 entry["verdict"] = "the recordings either side could not be read again"
             else:
@@ -213,7 +248,8 @@ def name_physics(trend: MechanismTrend, kept: list[EventRecording], labels: list
 
 def physics_sentence(mechanism: str, entry: dict[str, Any]) -> str:
     """``Elevator: from Q31 on, coulomb_friction kS 0.198 (the mismatch analysis, 2 recording(s) before
-    against 2 from it on)``."""
+    against 2 from it on)``; a drift: ``Module0: from Q1 to Q36, inertia kA_scale 0.91 (the mismatch
+    analysis, the first 2 recording(s) against the last 2)``."""
     if entry["findings"]:
         what = "; ".join(
             f"{f['effect']} " + ", ".join(f"{k} {v:.3g}" for k, v in f["parameters"].items() if v is not None)
@@ -221,6 +257,9 @@ def physics_sentence(mechanism: str, entry: dict[str, Any]) -> str:
         )
     else:
         what = f"no effect the mismatch analysis could name ({entry['verdict']})"
+    if entry.get("kind") == "drift":
+        return (f"{mechanism}: from {entry['recording']} to {entry['to']}, {what} (the mismatch analysis, "
+                f"the first {len(entry['before'])} recording(s) against the last {len(entry['after'])})")
     return (f"{mechanism}: from {entry['recording']} on, {what} (the mismatch analysis, "
             f"{len(entry['before'])} recording(s) before against {len(entry['after'])} from it on)")
 
@@ -271,7 +310,7 @@ def analyse_event(paths: list[str | Path], mechanism: str | None = None, progres
     trends = [trend_of(per_recording, m) for m in names]
     labels = [r.label for r in per_recording]
     physics = {t.mechanism: name_physics(t, kept, labels) for t in trends
-               if t.mechanism not in (BATTERY, DRIVETRAIN) and any(f.change.kind == "step" for f in t.changes)}
+               if t.mechanism not in (BATTERY, DRIVETRAIN) and t.changes}
     return {
         "recordings": [
             {"file": str(rec.path), "label": figs.label,
@@ -301,7 +340,7 @@ def _trend_json(trend: MechanismTrend, physics: list[dict[str, Any]]) -> dict[st
     }
     for f in trend.changes:
         c = f.change
-        effect = EFFECT_OF_FIGURE.get(f.name, (f.name, ""))[0]
+        effect = effect_of(f.name)[0]
         out["changes"].append({
             "recording": f.labels[c.index] if c.kind == "step" else f.labels[0],
             "index": c.index,
@@ -316,8 +355,8 @@ def _trend_json(trend: MechanismTrend, physics: list[dict[str, Any]]) -> dict[st
     if physics:
         out["mismatch"] = physics
         for change in out["changes"]:
-            entry = next((e for e in physics if change["kind"] == "step" and e["recording"] == change["recording"]),
-                         None)
+            entry = next((e for e in physics if e["kind"] == change["kind"]
+                          and (e["kind"] == "drift" or e["recording"] == change["recording"])), None)
             if entry is not None:
                 change["physics"] = [f["effect"] for f in entry["findings"]]
     if trend.batteries:

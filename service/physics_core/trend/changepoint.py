@@ -78,9 +78,11 @@ def _wls(design: np.ndarray, y: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, 
     """(coefficients, their covariance for unit-scaled sigmas, chi-square) of a weighted fit."""
     root = np.sqrt(w)
     a = design * root[:, None]
-    normal = a.T @ a
-    cov = np.linalg.pinv(normal)
-    theta = cov @ (a.T @ (y * root))
+    # on the scaled design itself, not its normal matrix: a figure that reads exactly 0 for a while
+    # (no module slipping) has a sigma near zero, and squaring its weight would lose the rest
+    pseudo = np.linalg.pinv(a)
+    cov = pseudo @ pseudo.T
+    theta = pseudo @ (y * root)
     r = (y - design @ theta) * root
     return theta, cov, float(r @ r)
 

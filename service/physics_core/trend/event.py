@@ -21,12 +21,14 @@ from physics_core.trend.changepoint import ALPHA, MINIMUM_RECORDINGS, MINIMUM_SI
 __all__ = [
     "BATTERY",
     "EFFECT_OF_FIGURE",
+    "MODULE_SLIP_PREFIX",
     "Battery",
     "Figure",
     "FigureTrend",
     "MechanismTrend",
     "RecordingFigures",
     "describe_change",
+    "effect_of",
     "group_batteries",
     "trend_of",
 ]
@@ -44,6 +46,15 @@ EFFECT_OF_FIGURE = {
     "slip_mean": ("traction_limit", ""),
     "traction_peak": ("traction_limit", ""),
 }
+#: A swerve module's mean slip score: ``slip_module<i>`` (kinematics order, as the daemon counts).
+MODULE_SLIP_PREFIX = "slip_module"
+
+
+def effect_of(figure: str) -> tuple[str, str]:
+    """The effect and unit of a figure (``slip_module2`` is a module's ``traction_limit``)."""
+    if figure.startswith(MODULE_SLIP_PREFIX):
+        return "traction_limit", ""
+    return EFFECT_OF_FIGURE.get(figure, (figure, ""))
 
 #: Two batteries are told apart when their resistances differ by more than this many sigmas.
 _BATTERY_SEPARATION_SIGMAS = 6.0
@@ -115,9 +126,13 @@ def describe_change(mechanism: str, fig: FigureTrend, units: str = "unit", prefi
     mechanism's position unit (m, rad) for kV's and kA's."""
     change = fig.change
     assert change is not None
-    effect, unit = EFFECT_OF_FIGURE.get(fig.name, (fig.name, ""))
+    effect, unit = effect_of(fig.name)
     unit = unit.replace("unit", units)
     head = f"{mechanism}: " if prefix else ""
+    if fig.name.startswith(MODULE_SLIP_PREFIX) and fig.name[len(MODULE_SLIP_PREFIX):].isdigit():
+        # "module 2 slips more", as the daemon's Status names a module ("module 2 slipping (83%)")
+        more = "more" if change.size > 0 else "less"
+        effect = f"module {fig.name[len(MODULE_SLIP_PREFIX):]} slips {more}: {effect}"
     unit_text = f" {unit}" if unit else ""
     relative = f", {change.size / change.before:+.0%}" if change.before != 0.0 else ""
     if change.kind == "step":

@@ -6,11 +6,11 @@ rows' own spread would be far too small)."""
 from __future__ import annotations
 
 import math
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
-from physics_core.trend.event import Figure
+from physics_core.trend.event import MODULE_SLIP_PREFIX, Figure
 
 __all__ = [
     "BLOCKS",
@@ -79,11 +79,14 @@ def drivetrain_figures(
     disagreement_mps: np.ndarray | None,
     slip_factor: np.ndarray | None,
     traction_usage: np.ndarray | None,
+    module_slip: Sequence[np.ndarray | None] = (),
 ) -> dict[str, Figure]:
     """What the service publishes of a drivetrain, reduced per recording (rows of the daemon's own
     output topics, on one time base): the wheel-versus-IMU disagreement as a share of the speed
     while moving faster than ``SPEED_FLOOR_MPS`` (a worn tread or a wrong wheel radius), the mean
-    slip score while moving, and the peak traction use (its 99th percentile, not one spike)."""
+    slip score while moving, the peak traction use (its 99th percentile, not one spike), and each
+    module's mean slip score while moving (``module_slip``, kinematics order: ``slip_module<i>``,
+    ``i`` as the daemon's ``Slip/WorstModule`` counts)."""
     figures: dict[str, Figure] = {}
     moving = None
     if speed_mps is not None:
@@ -97,6 +100,13 @@ def drivetrain_figures(
         fig = block_estimate(slip_factor[moving & np.isfinite(slip_factor)], np.mean)
         if fig is not None:
             figures["slip_mean"] = fig
+    if moving is not None:
+        for index, scores in enumerate(module_slip):
+            if scores is None:
+                continue
+            fig = block_estimate(scores[moving & np.isfinite(scores)], np.mean)
+            if fig is not None:
+                figures[f"{MODULE_SLIP_PREFIX}{index}"] = fig
     if traction_usage is not None:
         usage = traction_usage[np.isfinite(traction_usage)]
         fig = block_estimate(usage, lambda u: float(np.percentile(u, 99)))

@@ -25,7 +25,9 @@ from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.adapters.recordings.mechanism_log import MechanismRecording, load_every_mechanism
 
 __all__ = [
+    "ARRAY_ENTRIES",
     "EXTRA_ENTRIES",
+    "MODULE_SLIP_ENTRY",
     "RECORDING_SUFFIXES",
     "EventRecording",
     "find_recordings",
@@ -42,7 +44,8 @@ _MATCH_RANK = {"P": 1, "Q": 2, "E": 3}
 
 #: The entries read beside the mechanisms (names after ``strip_entry_prefixes``): the battery's
 #: total current (ours, AdvantageKit's PowerDistribution), the FMS's match, DataLogManager's wall
-#: clock, and the daemon's own outputs that describe the drivetrain.
+#: clock, and the daemon's own outputs that describe the drivetrain (``ARRAY_ENTRIES``: its per-module
+#: slip scores, read element by element).
 BATTERY_VOLTAGE_ENTRIES = ("/Power/BatteryVoltage", "/SystemStats/BatteryVoltage")
 TOTAL_CURRENT_ENTRIES = ("/Power/TotalCurrent", "/PowerDistribution/TotalCurrent")
 MATCH_TYPE_ENTRY = "/FMSInfo/MatchType"
@@ -52,6 +55,9 @@ SPEED_ENTRY = "/Physics/Speed"
 DISAGREEMENT_ENTRY = "/Physics/SensorDisagreement"
 SLIP_ENTRY = "/Physics/Slip/Factor"
 TRACTION_ENTRY = "/Physics/TractionUsage"
+#: The slip score per swerve module (kinematics order), kept element by element: ``<entry>[i]``.
+MODULE_SLIP_ENTRY = "/Physics/Slip/ModuleScores"
+ARRAY_ENTRIES = (MODULE_SLIP_ENTRY,)
 EXTRA_ENTRIES = (
     *BATTERY_VOLTAGE_ENTRIES,
     *TOTAL_CURRENT_ENTRIES,
@@ -139,7 +145,7 @@ def _last_positive(series: tuple[np.ndarray, np.ndarray] | None) -> int | None:
 
 def read_event_recording(path: Path, angle_units: str | None = None) -> EventRecording:
     """Read one recording (every mechanism, one pass) and find when and in which match it was made."""
-    mechanisms, series, unusable = load_every_mechanism(path, EXTRA_ENTRIES, angle_units)
+    mechanisms, series, unusable = load_every_mechanism(path, EXTRA_ENTRIES, angle_units, ARRAY_ENTRIES)
     started = None
     system_time = series.get(SYSTEM_TIME_ENTRY)
     if system_time is not None:

@@ -305,18 +305,20 @@ def load_swerve_recordings(
 
 
 def load_every_mechanism(
-    path: str | Path, extra_entries: tuple[str, ...] = (), angle_units: str | None = None
+    path: str | Path, extra_entries: tuple[str, ...] = (), angle_units: str | None = None,
+    array_entries: tuple[str, ...] = (),
 ) -> tuple[dict[str, MechanismRecording], dict[str, tuple[np.ndarray, np.ndarray]], dict[str, str]]:
     """Every analysable mechanism of a ``.wpilog`` (swerve modules under their labels) from one pass
     over the file, the ``(t_s, values)`` of each numeric ``extra_entries`` name found (after
     :func:`strip_entry_prefixes`; a ``double[]`` is summed), and the mechanisms that cannot be used
-    with the reason (no enabled motion ...). A SysId JSON or CSV gives its one mechanism (both
-    sides of a drivetrain) and nothing else."""
+    with the reason (no enabled motion ...). A ``double[]`` in ``array_entries`` (one value per
+    swerve module, say) is kept element by element instead, as ``<name>[0]``, ``<name>[1]`` ...
+    A SysId JSON or CSV gives its one mechanism (both sides of a drivetrain) and nothing else."""
     kind, _payload = _open(path)
     if kind != "wpilog":
         return {rec.name: rec for rec in load_mechanism_recordings(path, angle_units=angle_units)}, {}, {}
-    wanted = {f"extra{i}": name for i, name in enumerate(extra_entries)}
-    log = _read_wpilog(path, wanted)
+    wanted = {f"extra{i}": name for i, name in enumerate((*extra_entries, *array_entries))}
+    log = _read_wpilog(path, wanted, frozenset(strip_entry_prefixes(n) for n in array_entries))
     found, unusable = {}, {}
     for name, m in log.mechanisms.items():
         try:
@@ -328,6 +330,9 @@ def load_every_mechanism(
         key = strip_entry_prefixes(name)
         if key in log.series and log.series[key][0].size:
             extras[key] = log.series[key]
+    for name in array_entries:
+        key = strip_entry_prefixes(name) + "["
+        extras.update({n: v for n, v in log.series.items() if n.startswith(key) and v[0].size})
     return found, extras, unusable
 
 
@@ -624,8 +629,9 @@ class _Log:
     battery: str | None
 
 
-def _read_wpilog(path: str | Path, overrides: dict[str, str] | None) -> _Log:
-    """One pass over the file, keeping the entries that can be a mechanism's signal."""
+def _read_wpilog(path: str | Path, overrides: dict[str, str] | None, elementwise: frozenset[str] = frozenset()) -> _Log:
+    """One pass over the file, keeping the entries that can be a mechanism's signal; a ``double[]``
+    named in ``elementwise`` becomes one series per element (``<name>[i]``), not their sum."""
     from wpiutil.log import DataLogReader  # only this format needs wpiutil
 
     reader = DataLogReader(str(path))
@@ -636,12 +642,18 @@ def _read_wpilog(path: str | Path, overrides: dict[str, str] | None) -> _Log:
     # Stamps and values in typed arrays: a 30-minute log holds millions of them.
     stamps: dict[int, array] = {}
     points: dict[int, array] = {}
+    split: dict[int, str] = {}  # entry id -> name of a double[] kept element by element
+    element_stamps: dict[tuple[str, int], array] = {}
+    element_points: dict[tuple[str, int], array] = {}
     for record in reader:
         if record.isStart():
             start = record.getStartData()
             name = strip_entry_prefixes(start.name)
             kind = start.type
             if not _wanted_entry(name, kind, override_names):
+                continue
+            if kind == "double[]" and name in elementwise:
+                split[start.entry] = name
                 continue
             wanted[start.entry] = (name, kind)
             stamps.setdefault(start.entry, array("q"))
@@ -652,6 +664,17 @@ def _read_wpilog(path: str | Path, overrides: dict[str, str] | None) -> _Log:
         entry_id = record.getEntry()
         info = wanted.get(entry_id)
         if info is None:
+            if entry_id in split:
+                try:
+                    elements = record.getDoubleArray()
+                except (TypeError, ValueError, RuntimeError):
+                    continue
+                for i, value in enumerate(elements):
+                    key = (split[entry_id], i)
+                    if key not in element_points:
+                        element_stamps[key], element_points[key] = array("q"), array("d")
+                    element_stamps[key].append(record.getTimestamp())
+                    element_points[key].append(value)
             continue
         kind = info[1]
         try:
@@ -683,6 +706,10 @@ def _read_wpilog(path: str | Path, overrides: dict[str, str] | None) -> _Log:
         dropped[name] = bad
     numeric = [n for n in series if wanted[best[n]][1] != "boolean" and series[n][0].size]
     mechanisms, incomplete = discover_mechanisms(numeric)
+    for (name, i), values in sorted(element_points.items()):  # side series, never a mechanism's signal
+        t_s, v, bad = _clean_series(element_stamps[(name, i)], values)
+        series[f"{name}[{i}]"] = (t_s, v)
+        dropped[f"{name}[{i}]"] = bad
     enabled_entry = next((n for n in ENABLED_ENTRIES if n in series and series[n][0].size), None)
     battery = next((n for n in BATTERY_ENTRIES if n in series and series[n][0].size), None)
     return _Log(
