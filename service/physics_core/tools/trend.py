@@ -13,6 +13,7 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +53,12 @@ __all__ = ["add_arguments", "analyse_event", "run"]
 DRIVETRAIN = "Drivetrain"
 #: Recordings either side of a step pooled for the real-against-real mismatch analysis.
 WINDOW_RECORDINGS = 2
+#: A drift's analysis takes its first and its last recording of one kind (the ends of the drift,
+#: where it has moved furthest), each its first ``DRIFT_WINDOW_S`` of rows: a swerve drive's four
+#: modules are four analyses, and a module reverses often enough that the backlash search over a
+#: whole match costs seconds each.
+DRIFT_WINDOW_RECORDINGS = 1
+DRIFT_WINDOW_S = 60.0
 #: A recording shorter than this is listed as too short.
 MINIMUM_DURATION_S = 5.0
 _GAINS = ("kS", "kV", "kA", "kG")
@@ -156,9 +163,27 @@ def figures_of(rec: EventRecording, mechanism: str | None) -> tuple[RecordingFig
     return RecordingFigures(rec.label, figures, TEST_ROUTINE if rec.match is None else MATCH, units), skipped
 
 
-def _window_data(paths: list[Path], mechanism: str, kind: str, name: str) -> Any:
-    """The mechanism's rows in ``paths`` pooled into the mismatch analysis's arrays (``None`` when
-    no file of them still reads)."""
+def _first_seconds(rec: MechanismRecording, seconds: float) -> MechanismRecording:
+    """The recording's rows up to ``seconds`` of them (at its median row period), its segments cut there."""
+    if len(rec) < 2:
+        return rec
+    period_s = float(np.median(np.diff(rec.time_s)))
+    rows = int(seconds / period_s) if period_s > 0 else len(rec)
+    if rows >= len(rec):
+        return rec
+
+    def cut(values: np.ndarray | None) -> np.ndarray | None:
+        return None if values is None else values[:rows]
+
+    segments = tuple((name, start, min(stop, rows)) for name, start, stop in rec.segments if start < rows)
+    return replace(rec, time_s=rec.time_s[:rows], voltage_v=rec.voltage_v[:rows], position=cut(rec.position),
+                   velocity=rec.velocity[:rows], current_a=cut(rec.current_a), battery_v=cut(rec.battery_v),
+                   segments=segments)
+
+
+def _window_data(paths: list[Path], mechanism: str, kind: str, name: str, seconds: float | None = None) -> Any:
+    """The mechanism's rows in ``paths`` (each its first ``seconds`` when given) pooled into the
+    mismatch analysis's arrays (``None`` when no file of them still reads)."""
     recordings = []
     for path in paths:
         try:
@@ -166,7 +191,7 @@ def _window_data(paths: list[Path], mechanism: str, kind: str, name: str) -> Any
         except (RecordingError, OSError, ValueError, RuntimeError):
             continue
         if mechanism in found:
-            recordings.append(found[mechanism])
+            recordings.append(found[mechanism] if seconds is None else _first_seconds(found[mechanism], seconds))
     if not recordings:
         return None
     # the kind as the mismatch verb infers it (a module is a drivetrain, a flywheel by its name), but
@@ -177,7 +202,7 @@ def _window_data(paths: list[Path], mechanism: str, kind: str, name: str) -> Any
 def _windows(trend: MechanismTrend, kept: list[EventRecording], labels: list[str]) -> list[dict[str, Any]]:
     """The before and after windows of each change in ``trend`` (indices into ``kept``): for a step
     the ``WINDOW_RECORDINGS`` recordings before it and those from it on; for a drift the first and
-    the last of the sequence. Like against like: the windows take recordings of one kind (matches,
+    the last of the sequence (``DRIFT_WINDOW_RECORDINGS`` each). Like against like: the windows take recordings of one kind (matches,
     or pit tests) where both sides have one, since a fit reads what the driving excites."""
     have = sorted({labels.index(label) for f in trend.figures for label in f.labels})
     windows = []
@@ -197,20 +222,20 @@ def _windows(trend: MechanismTrend, kept: list[EventRecording], labels: list[str
         # the kind with the more recordings (matches, usually), if it fills both windows apart
         kinds = [[i for i in have if kept[i].match is not None], [i for i in have if kept[i].match is None]]
         pool = max(kinds, key=len)
-        pool = pool if len(pool) >= 2 * WINDOW_RECORDINGS else have
+        pool = pool if len(pool) >= 2 * DRIFT_WINDOW_RECORDINGS else have
         windows.append({
             "kind": "drift", "recording": labels[pool[0]], "to": labels[pool[-1]], "at": pool[-1],
             "figures": [f.name for f in drifts],
-            "before": pool[:WINDOW_RECORDINGS], "after": pool[-WINDOW_RECORDINGS:],
+            "before": pool[:DRIFT_WINDOW_RECORDINGS], "after": pool[-DRIFT_WINDOW_RECORDINGS:],
         })
     return windows
 
 
 def name_physics(trend: MechanismTrend, kept: list[EventRecording], labels: list[str]) -> list[dict[str, Any]]:
     """For each change in ``trend`` the mismatch analysis run real against real, in the effect
-    vocabulary with the fitted sizes: the ``WINDOW_RECORDINGS`` recordings before a step (or the
-    first of a drift) identified as the baseline, those from the step on (or the last of the
-    drift) analysed against it (``_windows``). Steps of several figures at one recording are one
+    vocabulary with the fitted sizes: the recordings before a step (or the first of a drift)
+    identified as the baseline, those from the step on (or the last of the drift) analysed against
+    it (``_windows``). Steps of several figures at one recording are one
     analysis, and so are a mechanism's drifts."""
     from physics_core.mismatch.analysis import analyse
     from physics_core.mismatch.baseline import identify_baseline
@@ -227,12 +252,12 @@ def name_physics(trend: MechanismTrend, kept: list[EventRecording], labels: list
             "before": [p.name for p in before], "after": [p.name for p in after], "findings": [], "verdict": None,
         }
         if window["kind"] == "step":
-            names = (f"before {window['recording']}", f"from {window['recording']} on")
+            names, seconds = (f"before {window['recording']}", f"from {window['recording']} on"), None
         else:
-            names = (f"at {window['recording']}", f"at {window['to']}")
+            names, seconds = (f"at {window['recording']}", f"at {window['to']}"), DRIFT_WINDOW_S
         try:
-            sim = _window_data(before, trend.mechanism, kind, f"{trend.mechanism} {names[0]}")
-            real = _window_data(after, trend.mechanism, kind, f"{trend.mechanism} {names[1]}")
+            sim = _window_data(before, trend.mechanism, kind, f"{trend.mechanism} {names[0]}", seconds)
+            real = _window_data(after, trend.mechanism, kind, f"{trend.mechanism} {names[1]}", seconds)
             if sim is None or real is None:
                 entry["verdict"] = "the recordings either side could not be read again"
             else:
