@@ -9,7 +9,9 @@ friction that sticks at rest. The changes (``EventPlan``): the elevator's fricti
 match (a bearing), the wheels' radius wears linearly (a swerve module's kA goes as r^2 and kS as r,
 and the wheels read fast against the robot's true speed by r0/r - 1), the flywheel's motor is swapped
 for a weaker one (kA and kS up by the torque it lost), and two batteries of different internal
-resistance are used alternately (with a slower polarisation sag and the PDH's current noise). ``control=True`` changes nothing and uses one battery.
+resistance are used alternately (with a slower polarisation sag and the PDH's current noise), and
+one swerve module's wheel starts to slip (a glazed tread: it runs ahead of the ground while it
+accelerates). ``control=True`` changes nothing and uses one battery.
 
 The AdvantageKit log (``akit_<yy-MM-dd_HH-mm-ss>[_<event>_<q><n>].wpilog``) holds
 ``/Elevator/AppliedVolts``, ``VelocityMetersPerSec``, ``PositionMeters``, ``/Flywheel/AppliedVolts``,
@@ -19,9 +21,10 @@ The AdvantageKit log (``akit_<yy-MM-dd_HH-mm-ss>[_<event>_<q><n>].wpilog``) hold
 named as ``adapters/recordings/retention.py`` names them) holds what the daemon subscribes to and
 publishes: ``NT:/Catalyst/<Mech>/Voltage``, ``Velocity``, ``Position``, ``NT:/Catalyst/Power/...``,
 ``NT:/FMSInfo/MatchType`` and ``MatchNumber`` and, for the drivetrain it has no motor voltages of,
-``NT:/Catalyst/Physics/Speed``, ``SensorDisagreement``, ``Slip/Factor`` and ``TractionUsage``. Those
-four are synthesised as the service reports them (wheels against the true speed, a slip score from
-the modules' spread), not by running the core over the inputs.
+``NT:/Catalyst/Physics/Speed``, ``SensorDisagreement``, ``Slip/Factor``, ``Slip/ModuleScores`` and
+``TractionUsage``. Those come from the product itself: the daemon's core (``FrameStep`` over
+``PhysicsCore``, as the daemon runs it) over the drive samples the robot would publish (``run_core``),
+with one module's wheel slipping more from a seeded match on (``EventPlan.module_slip_at``).
 
 ``python bench/trend_event.py OUT_DIR [--recordings N] [--seconds S] [--seed K] [--control]``
 """

@@ -91,9 +91,13 @@ def score_event(plan, paths: list[Path], fmt: str, result: dict) -> dict:
         # against its last
         physics = c.get("physics")
         named = physics if physics is not None else [c["effect"]]
+        analysis = next((e for m in result["mechanisms"] if m["name"] == mech for e in m.get("mismatch", [])
+                         if e["kind"] == "drift"), None)
+        sizes = ", ".join(f"{f['effect']} " + " ".join(f"{k} {v:.3g}" for k, v in f["parameters"].items() if v is not None)
+                          for f in analysis["findings"]) if analysis else ""
         rows.append((fmt, what, f"{mech} {figure} drift {relative:+.1%}" if abs(relative) < 1.0 else f"{mech} {figure}",
                      f"{c['kind']} {got:+.1%}; mismatch: "
-                     f"{', '.join(physics) if physics else 'nothing named' if physics is not None else 'not run'}",
+                     f"{sizes if physics else 'nothing named' if physics is not None else 'not run'}",
                      ok, ok and effect in named))
 
     if plan.friction_step_at is not None:
