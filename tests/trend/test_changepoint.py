@@ -82,3 +82,13 @@ def test_test_routines_reading_differently_from_matches_are_not_a_change():
     change = find_change(stepped, sigmas, groups=groups)
     assert change is not None and change.kind == "step" and abs(change.index - 20) <= 1
     assert change.before == pytest.approx(0.10, abs=0.002) and change.size == pytest.approx(0.01, abs=0.003)
+
+
+def test_a_score_that_reads_exactly_zero_until_it_steps_is_a_step():
+    # a module's slip score: 0 (the block spread's 1e-12 floor as its sigma) until a wheel slips;
+    # solving the normal equations squared those weights and lost the step
+    values = [0.0] * 6 + [0.265, 0.265, 0.250, 0.238]
+    sigmas = [1e-12] * 6 + [0.021, 0.014, 0.026, 0.030]
+    change = find_change(values, sigmas)
+    assert change is not None and change.kind == "step" and change.index == 6
+    assert change.before == pytest.approx(0.0, abs=1e-9) and change.size == pytest.approx(0.255, abs=0.01)
