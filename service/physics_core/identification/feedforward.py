@@ -18,7 +18,7 @@ from physics_core.core.numerics import java_format
 from physics_core.errors import ConfigurationError
 from physics_core.identification.rls import RecursiveLeastSquares
 
-__all__ = ["FeedforwardIdentifier", "GravityType", "Recommendation", "check_identifier_arguments", "gravity_regressor"]
+__all__ = ["FeedforwardIdentifier", "GravityType", "MechanismIdentifier", "Recommendation", "check_identifier_arguments", "gravity_regressor"]
 
 _INITIAL_COVARIANCE = 100.0
 
@@ -91,7 +91,48 @@ def check_identifier_arguments(
     return count
 
 
-class FeedforwardIdentifier:
+class MechanismIdentifier:
+    """What both online identifiers hold alike: the mechanism's name, gravity model and
+    deadband (checked once), the arm's angle check, and their RLS fit's counts."""
+
+    _rls: RecursiveLeastSquares
+    _rejected: int
+
+    def __init__(
+        self, name: str, gravity: GravityType, velocity_deadband: float, seed: Sequence[float] | None
+    ) -> None:
+        self._count = check_identifier_arguments(type(self).__name__, name, gravity, velocity_deadband, seed)
+        self._name = str(name)
+        self._gravity = gravity
+        self._deadband = float(velocity_deadband)
+
+    @property
+    def name(self) -> str:
+        return self._name
+
+    @property
+    def gravity(self) -> GravityType:
+        return self._gravity
+
+    def _require_angle(self, angle_rad: float | None, method: str, what: str) -> None:
+        """An arm's gravity term needs the angle with every sample: a missing one is a caller bug."""
+        if self._gravity is GravityType.ARM and angle_rad is None:
+            raise ValueError(f"{type(self).__name__}({self._name}).{method}: an arm {what} needs angle_rad")
+
+    @property
+    def sample_count(self) -> int:
+        return self._rls.sample_count
+
+    @property
+    def rejected_sample_count(self) -> int:
+        return self._rejected
+
+    def fit(self) -> RecursiveLeastSquares:
+        """The underlying fit, for its parameters and covariance; treat it as read-only."""
+        return self._rls
+
+
+class FeedforwardIdentifier(MechanismIdentifier):
     """Learns one mechanism's feedforward gains from (volts, velocity, acceleration) samples.
 
     Velocity and acceleration are in the mechanism's own units (m/s or rad/s and per second);
@@ -109,12 +150,9 @@ class FeedforwardIdentifier:
         convergence_threshold: float = 0.02,
         seed: Sequence[float] | None = None,
     ) -> None:
-        count = check_identifier_arguments(type(self).__name__, name, gravity, velocity_deadband, seed)
-        self._name = str(name)
-        self._gravity = gravity
-        self._deadband = float(velocity_deadband)
+        super().__init__(name, gravity, velocity_deadband, seed)
         # An invalid forgetting factor surfaces here as ValueError, as the reference's RLS does.
-        self._rls = RecursiveLeastSquares(count, forgetting_factor, _INITIAL_COVARIANCE, convergence_threshold)
+        self._rls = RecursiveLeastSquares(self._count, forgetting_factor, _INITIAL_COVARIANCE, convergence_threshold)
         if seed is not None:
             self._rls.seed(seed)
         self._rejected = 0
@@ -134,14 +172,6 @@ class FeedforwardIdentifier:
         """Gravity ``kG cos(angle)``; pass the angle (rad, 0 = horizontal) with every sample."""
         return cls(name, GravityType.ARM, **options)
 
-    @property
-    def name(self) -> str:
-        return self._name
-
-    @property
-    def gravity(self) -> GravityType:
-        return self._gravity
-
     def add_sample(
         self, volts: float, velocity: float, acceleration: float, angle_rad: float | None = None
     ) -> bool:
@@ -149,8 +179,7 @@ class FeedforwardIdentifier:
 
         True means it passed the deadband; the fit itself still skips a non-finite sample.
         """
-        if self._gravity is GravityType.ARM and angle_rad is None:
-            raise ValueError(f"FeedforwardIdentifier({self._name}).add_sample: an arm sample needs angle_rad")
+        self._require_angle(angle_rad, "add_sample", "sample")
         if abs(velocity) < self._deadband:
             self._rejected += 1
             return False
@@ -174,23 +203,11 @@ class FeedforwardIdentifier:
         return 0.0 if self._gravity is GravityType.NONE else self._rls.parameter(3)
 
     @property
-    def sample_count(self) -> int:
-        return self._rls.sample_count
-
-    @property
-    def rejected_sample_count(self) -> int:
-        return self._rejected
-
-    @property
     def last_residual_v(self) -> float:
         return self._rls.last_residual
 
     def is_converged(self) -> bool:
         return self._rls.is_converged()
-
-    def fit(self) -> RecursiveLeastSquares:
-        """The underlying fit, for its covariance; treat it as read-only."""
-        return self._rls
 
     def recommendation(self) -> Recommendation | None:
         """The measured gains once the fit has pinned them down, else ``None``."""

@@ -27,7 +27,7 @@ import math
 from typing import NamedTuple, Sequence
 
 from physics_core.errors import ConfigurationError
-from physics_core.identification.feedforward import GravityType, Recommendation, check_identifier_arguments, gravity_regressor
+from physics_core.identification.feedforward import GravityType, MechanismIdentifier, Recommendation, gravity_regressor
 from physics_core.identification.offline import PERIOD_TOLERANCE
 from physics_core.identification.rls import MINIMUM_SAMPLES_FOR_CONVERGENCE, RecursiveLeastSquares
 
@@ -49,7 +49,7 @@ class _Derived(NamedTuple):
     recommendation: Recommendation | None
 
 
-class SysIdIdentifier:
+class SysIdIdentifier(MechanismIdentifier):
     """kS, kV, kA (and kG) from consecutive (time, volts, velocity) measurements, fitted as SysId does."""
 
     def __init__(
@@ -60,17 +60,13 @@ class SysIdIdentifier:
         velocity_deadband: float = 0.05,
         seed: Sequence[float] | None = None,
     ) -> None:
-        count = check_identifier_arguments(type(self).__name__, name, gravity, velocity_deadband, seed)
+        super().__init__(name, gravity, velocity_deadband, seed)
         if seed is not None and not (seed[1] > 0.0 and seed[2] > 0.0):
             raise ConfigurationError(
                 f"SysIdIdentifier({name}).seed: kV and kA must be > 0 to start from, got {tuple(seed)!r}"
             )
-        self._name = str(name)
-        self._gravity = gravity
-        self._deadband = float(velocity_deadband)
-        self._count = count
         self._seed = tuple(float(v) for v in seed) if seed is not None else None
-        self._rls = RecursiveLeastSquares(count, 1.0, _INITIAL_COVARIANCE, math.inf)
+        self._rls = RecursiveLeastSquares(self._count, 1.0, _INITIAL_COVARIANCE, math.inf)
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -95,14 +91,6 @@ class SysIdIdentifier:
         self._rls.seed(theta)
         self._seeded = True
 
-    @property
-    def name(self) -> str:
-        return self._name
-
-    @property
-    def gravity(self) -> GravityType:
-        return self._gravity
-
     def break_sequence(self) -> None:
         """A gap: the next measurement is not paired with the last one."""
         self._previous = None
@@ -113,8 +101,7 @@ class SysIdIdentifier:
         A pair is rejected (and counted) when the earlier velocity is at or below the deadband or
         the time step is not within 20% of the period; a non-finite value breaks the sequence.
         """
-        if self._gravity is GravityType.ARM and angle_rad is None:
-            raise ValueError(f"SysIdIdentifier({self._name}).add_measurement: an arm measurement needs angle_rad")
+        self._require_angle(angle_rad, "add_measurement", "measurement")
         values = (t_s, volts, velocity) + ((angle_rad,) if angle_rad is not None else ())
         if not all(math.isfinite(v) for v in values):
             self._previous = None
@@ -225,14 +212,6 @@ class SysIdIdentifier:
     def kG(self) -> float:
         return self._fit_now().gains[3]
 
-    @property
-    def sample_count(self) -> int:
-        return self._rls.sample_count
-
-    @property
-    def rejected_sample_count(self) -> int:
-        return self._rejected
-
     def noise_variance(self) -> float:
         """The residual variance of ``v[k+1]``, (units/s)^2; inf until there is a dof."""
         dof = self._rls.sample_count - self._count
@@ -257,10 +236,6 @@ class SysIdIdentifier:
 
     def is_converged(self) -> bool:
         return self._fit_now().recommendation is not None
-
-    def fit(self) -> RecursiveLeastSquares:
-        """The underlying fit of (alpha, beta, gamma[, delta]); treat it as read-only."""
-        return self._rls
 
     def recommendation(self) -> Recommendation | None:
         return self._fit_now().recommendation
