@@ -23,6 +23,7 @@ Nothing here applies a gain: these are readings for a person to review.
 
 from __future__ import annotations
 
+import abc
 import math
 from collections import deque
 from typing import Any, Mapping, Sequence
@@ -53,7 +54,38 @@ def _number(value: Any) -> float | None:
     return float(value) if math.isfinite(value) else None
 
 
-class MechanismChannel:
+class _FitChannel(abc.ABC):
+    """What a channel publishes: its fit's own values, then whether the fit is pinned down, its
+    sentence and its sample count. Rebuilt only after a sample went in (the describe text formats
+    a dozen numbers), or after the identifier was reset from outside (its sample count changes)."""
+
+    identifier: Any
+    prefix: str
+    #: (sample count the values were built at, values)
+    _telemetry: tuple[int, list[TelemetryValue]] | None = None
+
+    @abc.abstractmethod
+    def _fit_values(self) -> list[TelemetryValue]:
+        """The values only this kind of fit has (its gains, or the battery's two figures)."""
+
+    def telemetry(self) -> list[TelemetryValue]:
+        """This frame's values; the same as last frame's unless the fit changed since."""
+        ident = self.identifier
+        cached = self._telemetry
+        if cached is not None and cached[0] == ident.sample_count:
+            return cached[1]
+        p = self.prefix
+        rec = ident.recommendation()  # once a frame: describe() would build it again
+        out = self._fit_values() + [
+            TelemetryValue(p + "PinnedDown", "boolean", rec is not None),
+            TelemetryValue(p + "Describe", "string", rec.describe() if rec is not None else ident.describe()),
+            TelemetryValue(p + "Samples", "int", ident.sample_count),
+        ]
+        self._telemetry = (ident.sample_count, out)
+        return out
+
+
+class MechanismChannel(_FitChannel):
     """One identifier and the frames of history it needs (three for a central difference)."""
 
     def __init__(self, config: IdentifierConfig) -> None:
@@ -72,10 +104,8 @@ class MechanismChannel:
         self.angle_key = f"{config.name} angle" if config.kind == "arm" else None
         self._history: deque[tuple[float, float, float, float]] = deque(maxlen=3)
         self._changed_t_s = -math.inf  # when the values last changed
-        self._prefix = f"Identify/{config.name}/"
-        #: this frame's values, rebuilt only after a sample changed the fit (the describe text
-        #: formats a dozen numbers): (sample count it was built at, values)
-        self._telemetry: tuple[int, list[TelemetryValue]] | None = None
+        self.prefix = f"Identify/{config.name}/"
+        self._telemetry = None
 
     def input_topics(self) -> list[InputTopic]:
         topics = [
@@ -132,15 +162,8 @@ class MechanismChannel:
         if self.discrete:
             self.identifier.break_sequence()
 
-    def telemetry(self) -> list[TelemetryValue]:
-        """The fit's values; the same as last frame's unless a sample went in since (or the
-        identifier was reset from outside, which changes its sample count)."""
-        ident = self.identifier
-        cached = self._telemetry
-        if cached is not None and cached[0] == ident.sample_count:
-            return cached[1]
-        p = self._prefix
-        rec = ident.recommendation()  # once a frame: describe() would build it again
+    def _fit_values(self) -> list[TelemetryValue]:
+        ident, p = self.identifier, self.prefix
         out = [
             TelemetryValue(p + "kS", "double", ident.kS()),
             TelemetryValue(p + "kV", "double", ident.kV()),
@@ -148,16 +171,10 @@ class MechanismChannel:
         ]
         if ident.gravity is not GravityType.NONE:
             out.append(TelemetryValue(p + "kG", "double", ident.kG()))
-        out += [
-            TelemetryValue(p + "PinnedDown", "boolean", rec is not None),
-            TelemetryValue(p + "Describe", "string", rec.describe() if rec is not None else ident.describe()),
-            TelemetryValue(p + "Samples", "int", ident.sample_count),
-        ]
-        self._telemetry = (ident.sample_count, out)
         return out
 
 
-class BatteryChannel:
+class BatteryChannel(_FitChannel):
     """The battery identifier, fed from the core's power inputs each frame both are present."""
 
     prefix = "Identify/Battery/"
@@ -165,7 +182,7 @@ class BatteryChannel:
     def __init__(self) -> None:
         self.identifier = BatteryResistanceIdentifier()
         self._last: tuple[float, float] | None = None
-        self._telemetry: tuple[int, list[TelemetryValue]] | None = None
+        self._telemetry = None
 
     def feed(self, inputs: Mapping[str, Any]) -> None:
         """The latest bus voltage and total current; an exact repeat is a held value and skipped."""
@@ -177,23 +194,12 @@ class BatteryChannel:
         self.identifier.add_sample(volts, amps)
         self._telemetry = None
 
-    def telemetry(self) -> list[TelemetryValue]:
-        """The fit's values, rebuilt only after a sample went in (as for a mechanism)."""
-        ident = self.identifier
-        cached = self._telemetry
-        if cached is not None and cached[0] == ident.sample_count:
-            return cached[1]
-        p = self.prefix
-        rec = ident.recommendation()
-        out = [
+    def _fit_values(self) -> list[TelemetryValue]:
+        ident, p = self.identifier, self.prefix
+        return [
             TelemetryValue(p + "ResistanceOhms", "double", ident.resistance_ohm()),
             TelemetryValue(p + "OpenCircuitVolts", "double", ident.open_circuit_v(), "v"),
-            TelemetryValue(p + "PinnedDown", "boolean", rec is not None),
-            TelemetryValue(p + "Describe", "string", rec.describe() if rec is not None else ident.describe()),
-            TelemetryValue(p + "Samples", "int", ident.sample_count),
         ]
-        self._telemetry = (ident.sample_count, out)
-        return out
 
 
 class IdentificationExtension:
