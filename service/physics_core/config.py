@@ -293,6 +293,19 @@ class _Reader:
                 expected = ", ".join(sorted(allowed)) or "nothing"
                 self.problem(f"{path}.{_key(key)}", f"unknown key (expected one of: {expected})")
 
+    def entry_name(self, table: dict, path: str, hint: str, kind: str = "", seen: set[str] | None = None) -> str:
+        """An array entry's required ``name`` ("" when it is missing, said as a problem); with
+        ``seen``, a name listed twice is a problem too and the name joins ``seen``."""
+        name = self.string(table, "name", path, "")
+        if not name:
+            self.problem(f"{path}.name", f"is required ({hint})")
+            return ""
+        if seen is not None:
+            if name in seen:
+                self.problem(f"{path}.name", f"{kind} {name!r} is listed twice")
+            seen.add(name)
+        return name
+
     def number(
         self,
         table: dict,
@@ -585,13 +598,9 @@ def _vision(rd: _Reader, doc: dict) -> tuple[VisionConfig, ...]:
     for i, cam in enumerate(rd.array_of_tables(doc, "vision")):
         path = f"vision[{i}]"
         rd.unknown(cam, {"name", "kind", "topic", "std_dev_m"}, path)
-        name = rd.string(cam, "name", path, "")
+        name = rd.entry_name(cam, path, "the camera's name", "camera", seen_cameras)
         if not name:
-            rd.problem(f"{path}.name", "is required (the camera's name)")
             continue
-        if name in seen_cameras:
-            rd.problem(f"{path}.name", f"camera {name!r} is listed twice")
-        seen_cameras.add(name)
         kind = rd.string(cam, "kind", path, "pose2d", choices=("pose2d", "limelight"))
         default_topic = (
             f"/limelight-{name}/botpose_wpiblue" if kind == "limelight" else f"/Catalyst/Vision/{name}/Pose"
@@ -612,13 +621,9 @@ def _mechanisms(rd: _Reader, doc: dict, robot: RobotConfig) -> tuple[MechanismCo
         rd.unknown(
             mech, {"name", "kind", "mass_kg", "mount_m", "axis", "com_m", "parent", "position_topic"}, path
         )
-        name = rd.string(mech, "name", path, "")
+        name = rd.entry_name(mech, path, "the mechanism's name, like Elevator", "mechanism", names)
         if not name:
-            rd.problem(f"{path}.name", "is required (the mechanism's name, like Elevator)")
             continue
-        if name in names:
-            rd.problem(f"{path}.name", f"mechanism {name!r} is listed twice")
-        names.add(name)
         kind = rd.string(mech, "kind", path, "linear", choices=("linear", "rotational"))
         mass = rd.positive(mech, "mass_kg", path, None)
         if mass is None and "mass_kg" not in mech:
@@ -668,9 +673,8 @@ def _identifiers(rd: _Reader, doc: dict) -> tuple[IdentifierConfig, ...]:
             {"name", "kind", "seed", "voltage_topic", "velocity_topic", "position_topic", "velocity_deadband", "form"},
             path,
         )
-        name = rd.string(ident, "name", path, "")
+        name = rd.entry_name(ident, path, "the mechanism's name, like Elevator")
         if not name:
-            rd.problem(f"{path}.name", "is required (the mechanism's name, like Elevator)")
             continue
         kind = rd.string(ident, "kind", path, "simple", choices=("simple", "elevator", "arm"))
         seed = None
