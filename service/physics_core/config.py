@@ -306,6 +306,17 @@ class _Reader:
             seen.add(name)
         return name
 
+    def _value(self, table: dict, key: str, path: str, ok: Callable[[Any], bool], expected: str) -> Any:
+        """``table[key]`` when ``ok`` accepts it; ``_ABSENT`` when the key is absent or the value
+        is not ``expected`` (said as a problem): every typed reader below falls back to its default."""
+        if key not in table:
+            return _ABSENT
+        value = table[key]
+        if not ok(value):
+            self.problem(f"{path}.{key}", f"must be {expected}, got {_show(value)}")
+            return _ABSENT
+        return value
+
     def number(
         self,
         table: dict,
@@ -315,17 +326,10 @@ class _Reader:
         check: Callable[[float], bool] = math.isfinite,
         expected: str = "a finite number",
     ) -> float | None:
-        if key not in table:
-            return default
-        value = table[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.problem(f"{path}.{key}", f"must be {expected}, got {_show(value)}")
-            return default
-        number = float(value)
-        if not math.isfinite(number) or not check(number):
-            self.problem(f"{path}.{key}", f"must be {expected}, got {_show(value)}")
-            return default
-        return number
+        value = self._value(
+            table, key, path, lambda v: _is_number(v) and math.isfinite(v) and check(float(v)), expected
+        )
+        return default if value is _ABSENT else float(value)
 
     def positive(self, table: dict, key: str, path: str, default: float | None) -> float | None:
         return self.number(table, key, path, default, lambda v: v > 0, "a positive number")
@@ -334,53 +338,30 @@ class _Reader:
         return self.number(table, key, path, default, lambda v: v >= 0, "a number >= 0")
 
     def string(self, table: dict, key: str, path: str, default: str, choices=None) -> str:
-        if key not in table:
-            return default
-        value = table[key]
-        if not isinstance(value, str):
-            self.problem(f"{path}.{key}", f"must be a string, got {_show(value)}")
-            return default
-        if choices is not None and value not in choices:
-            self.problem(
-                f"{path}.{key}", f"must be one of {', '.join(choices)}, got {_show(value)}"
-            )
-            return default
-        return value
+        value = self._value(table, key, path, lambda v: isinstance(v, str), "a string")
+        if value is not _ABSENT and choices is not None:
+            value = self._value(table, key, path, lambda v: v in choices, f"one of {', '.join(choices)}")
+        return default if value is _ABSENT else value
 
     def boolean(self, table: dict, key: str, path: str, default: bool) -> bool:
-        if key not in table:
-            return default
-        value = table[key]
-        if not isinstance(value, bool):
-            self.problem(f"{path}.{key}", f"must be true or false, got {_show(value)}")
-            return default
-        return value
+        value = self._value(table, key, path, lambda v: isinstance(v, bool), "true or false")
+        return default if value is _ABSENT else value
 
     def integer(self, table: dict, key: str, path: str, default, low: int, high: int):
-        if key not in table:
-            return default
-        value = table[key]
-        if isinstance(value, bool) or not isinstance(value, int) or not (low <= value <= high):
-            self.problem(
-                f"{path}.{key}", f"must be a whole number from {low} to {high}, got {_show(value)}"
-            )
-            return default
-        return value
+        value = self._value(
+            table, key, path,
+            lambda v: isinstance(v, int) and not isinstance(v, bool) and low <= v <= high,
+            f"a whole number from {low} to {high}",
+        )
+        return default if value is _ABSENT else value
 
     def vector(self, table: dict, key: str, path: str, default, length: int):
-        if key not in table:
-            return default
-        value = table[key]
-        if (
-            not isinstance(value, list)
-            or len(value) != length
-            or not all(_is_number(v) and math.isfinite(v) for v in value)
-        ):
-            self.problem(
-                f"{path}.{key}", f"must be a list of {length} finite numbers, got {_show(value)}"
-            )
-            return default
-        return tuple(float(v) for v in value)
+        value = self._value(
+            table, key, path,
+            lambda v: isinstance(v, list) and len(v) == length and all(_is_number(x) and math.isfinite(x) for x in v),
+            f"a list of {length} finite numbers",
+        )
+        return default if value is _ABSENT else tuple(float(v) for v in value)
 
     def array_of_tables(self, doc: dict, key: str) -> list[dict]:
         value = doc.get(key, [])
@@ -396,6 +377,10 @@ def _key(key: str) -> str:
 
 
 _PLAIN_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+#: What ``_Reader._value`` returns for a key that is absent or unusable.
+_ABSENT = object()
 
 
 def _is_number(value: Any) -> bool:
