@@ -113,14 +113,7 @@ class MechanismModel:
 
         The travel axis is in the PARENT frame, so a slide on a rotated arm extends along the arm.
         """
-        _check_mass(name, mass_kg)
-        _check_source(name, "linear", "position_m", position_m)
-        axis = _unit_axis(f"link {name!r}.along", along)
-        return MechanismModel(
-            name, LINEAR, float(mass_kg), child_of or None,
-            _vector(f"link {name!r}.mount_m", mount_m), axis,
-            _vector(f"link {name!r}.com_m", com_m), position_m,
-        )
+        return _jointed(LINEAR, name, mass_kg, "position_m", position_m, "along", along, mount_m, com_m, child_of)
 
     @staticmethod
     def rotational(
@@ -138,14 +131,7 @@ class MechanismModel:
         With the default +Y axis a positive angle pitches the far end down; pass (0, -1, 0) when
         the arm's "up" is positive. ``com_m`` is where the mass sits along the arm (link frame).
         """
-        _check_mass(name, mass_kg)
-        _check_source(name, "rotational", "angle_rad", angle_rad)
-        axis = _unit_axis(f"link {name!r}.about", about)
-        return MechanismModel(
-            name, ROTATIONAL, float(mass_kg), child_of or None,
-            _vector(f"link {name!r}.mount_m", mount_m), axis,
-            _vector(f"link {name!r}.com_m", com_m), angle_rad,
-        )
+        return _jointed(ROTATIONAL, name, mass_kg, "angle_rad", angle_rad, "about", about, mount_m, com_m, child_of)
 
     @staticmethod
     def custom(
@@ -182,6 +168,21 @@ class MechanismModel:
     def describe(self) -> str:
         where = self.parent or "chassis"
         return f"{self.name}: {self.kind}, {java_format(self.mass_kg, 2)} kg on {where}"
+
+
+def _jointed(
+    kind: str, name: str, mass_kg: Any, source_argument: str, source: Any,
+    axis_argument: str, axis: Any, mount_m: Any, com_m: Any, child_of: str | None,
+) -> MechanismModel:
+    """A slide or a pivot, checked: both are a mount, a unit axis, a CoM and one live number."""
+    _check_mass(name, mass_kg)
+    _check_source(name, kind, source_argument, source)
+    unit = _unit_axis(f"link {name!r}.{axis_argument}", axis)
+    return MechanismModel(
+        name, kind, float(mass_kg), child_of or None,
+        _vector(f"link {name!r}.mount_m", mount_m), unit,
+        _vector(f"link {name!r}.com_m", com_m), source,
+    )
 
 
 def _check_mass(name: str, mass_kg: Any) -> None:
