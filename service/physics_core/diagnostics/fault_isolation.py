@@ -117,25 +117,26 @@ class FaultIsolator:
         findings = []
         for name, expects, quiet in self._candidates:
             total = sum(weight for _, weight in expects)
-            positive = 0.0
-            supporting = []
-            for monitor_name, weight in expects:
-                monitor = self._monitors[monitor_name]
-                if monitor.is_biased():
-                    positive += weight * min(1.0, monitor.normalized_bias())
-                    supporting.append(monitor_name)
-            penalty = 0.0
-            contradicting = []
-            for monitor_name, weight in quiet:
-                monitor = self._monitors[monitor_name]
-                if monitor.is_biased():
-                    penalty += weight * min(1.0, monitor.normalized_bias())
-                    contradicting.append(monitor_name)
+            positive, supporting = self._biased(expects)
+            penalty, contradicting = self._biased(quiet)
             score = max(0.0, (positive - penalty) / total)
             if score > 0.0:
                 findings.append(Finding(name, score, tuple(supporting), tuple(contradicting)))
         findings.sort(key=lambda f: -f.score)  # stable: ties keep registration order
         return findings
+
+    def _biased(self, weights: tuple[tuple[str, float], ...]) -> tuple[float, list[str]]:
+        """The weighted evidence of the biased monitors among ``weights`` (each bias capped at
+        1) and their names: a candidate's support from what it expects, its penalty from what it
+        expects quiet."""
+        evidence = 0.0
+        names = []
+        for monitor_name, weight in weights:
+            monitor = self._monitors[monitor_name]
+            if monitor.is_biased():
+                evidence += weight * min(1.0, monitor.normalized_bias())
+                names.append(monitor_name)
+        return evidence, names
 
     def most_likely(self) -> Finding | None:
         ranked = self.rank()
