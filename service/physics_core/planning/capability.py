@@ -21,6 +21,7 @@ from physics_core.errors import ConfigurationError
 from physics_core.models.robot import DrivetrainModel
 from physics_core.models.stability import to_robot_frame
 from physics_core.planning._protocols import StabilityLike
+from physics_core.planning.constraints import check_speed_and_fraction
 from physics_core.planning.power import PowerPredictor
 
 __all__ = ["Capability", "CapabilityEvaluator", "Risk", "time_to_travel_s"]
@@ -111,13 +112,9 @@ class CapabilityEvaluator:
     ) -> None:
         if drivetrain is None:
             raise ConfigurationError("CapabilityEvaluator.drivetrain: a DrivetrainModel is required")
-        if not (max_speed_mps > 0.0) or math.isinf(max_speed_mps):
-            raise ConfigurationError(f"CapabilityEvaluator.max_speed_mps: must be > 0, got {max_speed_mps!r}")
-        if not (0.0 < usable_traction_fraction <= 1.0):
-            raise ConfigurationError(
-                "CapabilityEvaluator.usable_traction_fraction: must be in (0, 1], "
-                f"got {usable_traction_fraction!r}"
-            )
+        check_speed_and_fraction(
+            "CapabilityEvaluator", max_speed_mps, "usable_traction_fraction", usable_traction_fraction
+        )
         self._drivetrain = drivetrain
         self._stability = stability
         self._power = power

@@ -38,6 +38,15 @@ _TIP_RISK_M = 0.05
 _TIP_EXPLAIN_M = 0.12
 
 
+def check_speed_and_fraction(owner: str, max_speed_mps: float, fraction_name: str, fraction: float) -> None:
+    """What both planners take and check alike: a finite top speed above 0 and the share of the
+    traction limit planned with, in (0, 1]."""
+    if not (max_speed_mps > 0.0) or math.isinf(max_speed_mps):
+        raise ConfigurationError(f"{owner}.max_speed_mps: must be > 0, got {max_speed_mps!r}")
+    if not (0.0 < fraction <= 1.0):
+        raise ConfigurationError(f"{owner}.{fraction_name}: must be in (0, 1], got {fraction!r}")
+
+
 class PhysicsConstraints:
     """Computes the limits from a running core; see the module docstring for the four limits."""
 
@@ -54,10 +63,7 @@ class PhysicsConstraints:
     ) -> None:
         if physics is None:
             raise ConfigurationError("PhysicsConstraints.physics: a running PhysicsCore is required")
-        if not (max_speed_mps > 0.0) or math.isinf(max_speed_mps):
-            raise ConfigurationError(f"PhysicsConstraints.max_speed_mps: must be > 0, got {max_speed_mps!r}")
-        if not (0.0 < usable_fraction <= 1.0):
-            raise ConfigurationError(f"PhysicsConstraints.usable_fraction: must be in (0, 1], got {usable_fraction!r}")
+        check_speed_and_fraction("PhysicsConstraints", max_speed_mps, "usable_fraction", usable_fraction)
         if not (0.0 <= minimum_speed_scale <= 1.0):
             raise ConfigurationError(
                 f"PhysicsConstraints.minimum_speed_scale: must be in [0, 1], got {minimum_speed_scale!r}"
