@@ -768,3 +768,16 @@ def load_config(path: str | Path) -> PhysicsConfig:
 def default_config() -> PhysicsConfig:
     """The guide's example robot, used when no config file is given (demo, validate)."""
     return PhysicsConfig(source="<built-in example robot>")
+
+
+def config_or_default(path: str | None) -> PhysicsConfig:
+    """The config file at ``path``, or the built-in example robot when no file is given."""
+    return load_config(path) if path else default_config()
+
+
+def config_problem_lines(error: ConfigurationError | ValueError, path: str | None) -> list[str]:
+    """What a command prints for a config it cannot use: a ``ConfigError``'s own lines, else one
+    line naming the file (or the built-in robot) and what the model refused."""
+    if isinstance(error, ConfigError):
+        return list(error.problems)
+    return [f"{path or 'built-in example robot'}: {error}"]

@@ -18,7 +18,7 @@ from typing import Callable
 
 from physics_core.adapters.recordings.errors import RecordingError
 from physics_core.core.health import DegradedInput
-from physics_core.config import ConfigError, PhysicsConfig, default_config, load_config
+from physics_core.config import PhysicsConfig, config_or_default, config_problem_lines, load_config
 from physics_core.errors import ConfigurationError
 from physics_core.tools.wiring import build_assembler, build_core, build_extensions, expected_inputs
 from physics_core.gc_pause import one_shot_heap, without_gc_passes
@@ -192,25 +192,18 @@ def no_samples_line(log: str, config: PhysicsConfig, loaded: LoadedRecording) ->
             f"sample was dropped ({len(loaded.problems)} problem(s){first})")
 
 
-def _load_config(path: str | None) -> PhysicsConfig:
-    return load_config(path) if path else default_config()
-
-
 def run(args: argparse.Namespace) -> int:
     try:
-        config = _load_config(args.config)
+        config = config_or_default(args.config)
         other = load_config(args.vs) if args.vs else None
         factory = core_factory(config)
         factory()  # a model the core refuses is a bad config, said before reading the log
         other_factory = core_factory(other) if other else None
         if other_factory:
             other_factory()
-    except ConfigError as exc:
-        for line in exc.problems:
+    except (ConfigurationError, ValueError) as exc:  # a ConfigError is a ConfigurationError
+        for line in config_problem_lines(exc, args.config):
             print(line, file=sys.stderr)
-        return 2
-    except (ConfigurationError, ValueError) as exc:
-        print(f"{args.config or 'built-in example robot'}: {exc}", file=sys.stderr)
         return 2
     if args.list_entries:
         return _list_entries(args.log)

@@ -14,7 +14,7 @@ import argparse
 import json
 import sys
 
-from physics_core.config import PROFILES, ConfigError, default_config, load_config
+from physics_core.config import PROFILES, config_or_default, config_problem_lines
 from physics_core.errors import ConfigurationError
 from physics_core.simulation.robot import DEFAULT_SEED
 
@@ -34,14 +34,11 @@ def run(args: argparse.Namespace) -> int:
     from physics_core.simulation.validator import PhysicsValidator, describe_side_by_side
 
     try:
-        config = load_config(args.config) if args.config else default_config()
+        config = config_or_default(args.config)
         validator = PhysicsValidator.from_config(config, seed=args.seed, profile=args.profile)
-    except ConfigError as exc:
-        for line in exc.problems:
+    except (ConfigurationError, ValueError) as exc:  # a ConfigError is a ConfigurationError
+        for line in config_problem_lines(exc, args.config):
             print(line, file=sys.stderr)
-        return 2
-    except (ConfigurationError, ValueError) as exc:
-        print(f"{args.config or 'built-in example robot'}: {exc}", file=sys.stderr)
         return 2
     report = validator.run_all()
     baseline = None
