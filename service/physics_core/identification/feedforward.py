@@ -128,7 +128,8 @@ class MechanismIdentifier:
         return self._rejected
 
     def fit(self) -> RecursiveLeastSquares:
-        """The underlying fit, for its parameters and covariance; treat it as read-only."""
+        """The underlying fit (of the gains here; of SysId's alpha, beta, gamma[, delta] in
+        ``SysIdIdentifier``), for its parameters and covariance; treat it as read-only."""
         return self._rls
 
 
