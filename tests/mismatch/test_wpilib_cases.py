@@ -135,3 +135,21 @@ def test_the_finder_finds_nothing_on_a_control(controls, name):
     result = analyse(case.real, identify_baseline(case.sim))
     assert result.findings == (), result.verdict
     assert result.indistinguishable == (), result.verdict
+
+
+@pytest.mark.parametrize("seed", (1, 2))
+def test_a_15_ms_measurement_delay_on_a_50_hz_log_is_found(seed):
+    """Issue 15: the delay's neutral band is narrower than the 15 ms a team notices, on 20 ms rows.
+
+    11 ms of dead time plus the status frame's age and half the 8 ms velocity window: a mean lag
+    of 18 or 19 ms, whose onset (what the steps time) is about 15 ms after the command.
+    """
+    case = _short_case(W.TURRET, W.Hidden(delay_ms=11), seed=seed, t_end_s=40.0)
+    assert case.real.time_s[1] - case.real.time_s[0] == pytest.approx(0.02)
+    result = analyse(case.real, identify_baseline(case.sim))
+    found = {f.effect: f.parameters for f in result.findings}
+    assert set(found) == {"latency"}, result.verdict
+    assert found["latency"]["delay_s"] == pytest.approx(case.truth["latency"]["delay_s"], abs=0.0045)
+    # The same run with no delay: the sensor's own few-ms lag is not a finding.
+    plain = _short_case(W.TURRET, seed=seed, t_end_s=40.0)
+    assert analyse(plain.real, identify_baseline(plain.sim)).findings == ()

@@ -114,15 +114,16 @@ MIN_QUIET_ROWS = 2
 ONSET_WINDOW_S = 0.35
 #: The neutral band of a backlash width, as a share of the recording's position span.
 BACKLASH_BAND_SHARE = 0.002
-#: The neutral band of a delay beyond the baseline's sample alignment (a team notices 15 ms).
+#: The neutral band of a delay beyond the baseline's sample alignment: narrower than the 15 ms a
+#: team notices, at any row period (a delay is timed to sub-row precision, ``_timed_delay``).
 LATENCY_BAND_S = 0.010
-#: ... and at least this many rows: a logger's one-row skew (20 ms at 50 Hz) is not a delay.
-LATENCY_BAND_ROWS = 1.25
 #: Fewest steps in the training and in the held-out blocks for timing to be the judge.
 MIN_TIMING_EVENTS = 2
 #: What the fitted delay may leave of the held-out lateness, in standard errors, or as a share.
 TIMING_RESIDUAL_Z = 2.0
 TIMING_RESIDUAL_SHARE = 0.25
+#: Halvings of the 0.25 s delay range when timing a delay (to 0.1 ms).
+TIMING_BISECTIONS = 12
 
 
 def step_events(prep: Prepared) -> np.ndarray:
@@ -217,6 +218,41 @@ def _timing_split(prep: Prepared) -> tuple[np.ndarray, np.ndarray] | None:
     if train.size < MIN_TIMING_EVENTS or test.size < MIN_TIMING_EVENTS:
         return None
     return train, test
+
+
+def _timed_delay(prep: Prepared, model: MechanismModel, rows: np.ndarray) -> float | None:
+    """The delay at which ``model``'s onsets at the steps ``rows`` fall on the measured ones (median).
+
+    Found by bisection on the model simulated with that (sub-row, interpolated) delay, not as the
+    onsets' lateness under no delay: on 50 Hz rows the first row after a step carries only part
+    of a delay shorter than a row, so the interpolated crossings of the undelayed model read
+    such a delay short (a 15 ms one as 6 to 13 ms); a model with the delay goes through the same
+    rows and crossings and so is compared like with like. ``None`` without enough timed steps.
+    """
+
+    def late(delay_s: float) -> float:
+        lags = onset_lags(prep, replace(model, delay_s=delay_s), rows)
+        lags = lags[np.isfinite(lags)]
+        return float(np.median(lags)) if lags.size >= MIN_TIMING_EVENTS else math.nan
+
+    lo, hi = min(0.0, model.delay_s), 0.25
+    first = late(lo)
+    if not math.isfinite(first):
+        return None
+    if first <= 0.0:
+        return lo
+    if late(hi) >= 0.0:
+        return hi
+    for _ in range(TIMING_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        lag = late(mid)
+        if not math.isfinite(lag):
+            return None
+        if lag > 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
 
 
 # --- fitting helpers ---------------------------------------------------------------------------
@@ -564,7 +600,8 @@ class Latency(_SearchEffect):
 
     ``delay_s`` is the whole delay, a sample alignment (``SampleAlignment``: a logger's skew of
     up to one row) included; it is a finding only when it exceeds that alignment by more
-    than ``LATENCY_BAND_S`` (or 1.5 rows, whichever is longer), so a one-sample skew never is.
+    than ``LATENCY_BAND_S``. A voltage logged a row late reads as a negative delay, which only
+    the alignment holds, so that skew never is one.
     A lagging measurement (a motor controller's velocity averaged over a window) and a late
     command look the same on a recorded run; both are this delay.
     """
@@ -573,8 +610,7 @@ class Latency(_SearchEffect):
     key = "delay_s"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        band = max(LATENCY_BAND_S, LATENCY_BAND_ROWS * prep.dt_s)
-        return Parameter("delay_s", "s", min(0.0, model.delay_s), 0.25, model.delay_s, negligible=band)
+        return Parameter("delay_s", "s", min(0.0, model.delay_s), 0.25, model.delay_s, negligible=LATENCY_BAND_S)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
         return replace(model, delay_s=params["delay_s"])
@@ -591,10 +627,9 @@ class Latency(_SearchEffect):
         """
         split = _timing_split(prep)
         if split is not None:
-            lags = onset_lags(prep, model, split[0])
-            lags = lags[np.isfinite(lags)]
-            if lags.size >= MIN_TIMING_EVENTS:
-                return {"delay_s": min(0.25, max(0.0, model.delay_s + float(np.median(lags))))}
+            timed = _timed_delay(prep, model, split[0])
+            if timed is not None:
+                return {"delay_s": timed}
         found = super().fit(prep, model)
         if found is None:
             return None
