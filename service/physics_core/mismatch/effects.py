@@ -122,8 +122,9 @@ MIN_TIMING_EVENTS = 2
 #: What the fitted delay may leave of the held-out lateness, in standard errors, or as a share.
 TIMING_RESIDUAL_Z = 2.0
 TIMING_RESIDUAL_SHARE = 0.25
-#: Halvings of the 0.25 s delay range when timing a delay (to 0.1 ms).
-TIMING_BISECTIONS = 12
+#: How long past its measured onset a step's rise is fitted when timing a delay (and fewest rows).
+RISE_FIT_S = 0.06
+RISE_FIT_MIN_ROWS = 3
 
 
 def step_events(prep: Prepared) -> np.ndarray:
@@ -221,38 +222,54 @@ def _timing_split(prep: Prepared) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 def _timed_delay(prep: Prepared, model: MechanismModel, rows: np.ndarray) -> float | None:
-    """The delay at which ``model``'s onsets at the steps ``rows`` fall on the measured ones (median).
+    """The delay whose model rise fits the measured rise just after the steps ``rows``, each scaled.
 
-    Found by bisection on the model simulated with that (sub-row, interpolated) delay, not as the
-    onsets' lateness under no delay: on 50 Hz rows the first row after a step carries only part
-    of a delay shorter than a row, so the interpolated crossings of the undelayed model read
-    such a delay short (a 15 ms one as 6 to 13 ms); a model with the delay goes through the same
-    rows and crossings and so is compared like with like. ``None`` without enough timed steps.
+    Each step's measured velocity change, from the row before it until ``RISE_FIT_S`` after its
+    measured onset, is fitted by the model's change at that delay (simulated from the same row,
+    the delay interpolated within a row) times a free scale of its own: the scale takes a
+    steeper or shallower rise (inertia, friction), the delay where the rise begins. On 50 Hz
+    rows a threshold crossing says only which row moved first (a 25 ms delay read as 20), while
+    the first moved rows' size relative to the next ones places the onset within the row.
+    ``None`` without enough steps that move.
     """
-
-    def late(delay_s: float) -> float:
-        lags = onset_lags(prep, replace(model, delay_s=delay_s), rows)
-        lags = lags[np.isfinite(lags)]
-        return float(np.median(lags)) if lags.size >= MIN_TIMING_EVENTS else math.nan
-
-    lo, hi = min(0.0, model.delay_s), 0.25
-    first = late(lo)
-    if not math.isfinite(first):
+    data = prep.data
+    noise = max(prep.noise_white, 1e-9)
+    extra = max(RISE_FIT_MIN_ROWS, int(round(RISE_FIT_S / prep.dt_s)))
+    window = max(4, int(round(ONSET_WINDOW_S / prep.dt_s)))
+    spans: list[tuple[int, int, float, float]] = []
+    for k in rows.tolist():
+        _, _start, stop = data.segments[int(prep.segment_of_row[k])]
+        b0 = k - 1
+        v0 = float(data.velocity[b0])
+        push = 1.0 if data.voltage_v[k] > data.voltage_v[b0] else -1.0
+        rise = push * (data.velocity[b0:min(stop, k + window)] - v0)
+        above = np.flatnonzero(rise > 4.0 * noise)
+        if above.size == 0 or above[0] == 0:
+            continue
+        spans.append((b0, min(stop, b0 + int(above[0]) + extra), v0, push))
+    if len(spans) < MIN_TIMING_EVENTS:
         return None
-    if first <= 0.0:
-        return lo
-    if late(hi) >= 0.0:
-        return hi
-    for _ in range(TIMING_BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        lag = late(mid)
-        if not math.isfinite(lag):
-            return None
-        if lag > 0.0:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    v_cache: dict[float, np.ndarray] = {}
+
+    def cost(delay_s: float) -> float:
+        trial = replace(model, delay_s=delay_s)
+        v_in = v_cache.get(delay_s)
+        if v_in is None:
+            v_in = v_cache[delay_s] = input_voltage(trial, data, data.voltage_v, data.current_a)
+        total = 0.0
+        for b0, b1, v0, push in spans:
+            measured = push * (data.velocity[b0:b1] - v0)
+            modelled = push * (simulate_velocity(trial, data, b0, b1, v0, v_in) - v0)
+            norm = float(modelled @ modelled)
+            scale = max(0.0, float(modelled @ measured) / norm) if norm > 0.0 else 0.0
+            r = measured - scale * modelled
+            total += float(r @ r)
+        return total / (noise * noise)
+
+    lo = min(0.0, model.delay_s)
+    grid = np.arange(lo, 0.25 + 1e-9, 0.5 * prep.dt_s)
+    found = fit_search(cost, grid, refine_steps=10)
+    return None if found is None else min(0.25, max(lo, found))
 
 
 # --- fitting helpers ---------------------------------------------------------------------------

@@ -194,12 +194,12 @@ def excess_share(before_rmse: float, after_rmse: float, baseline_rmse: float, fl
 
 
 def _passes(t: _Trial, current_rmse: float, baseline_rmse: float, floor: NoiseFloor) -> bool:
+    if excess_share(current_rmse, t.rmse, current_rmse, floor) < MIN_EXCESS_SHARE:
+        return False  # immaterial, whatever judges it (a delay standing in for play at reversals)
     if t.own_z is not None:
         # Its own evidence decides, but a correction that makes the held-out velocity worse is
         # something else moving the onsets (play at a reversal delays the load, not the command).
         return t.own_z > Z_THRESHOLD and t.gain > 0.0
-    if excess_share(current_rmse, t.rmse, current_rmse, floor) < MIN_EXCESS_SHARE:
-        return False
     return t.z > Z_THRESHOLD and t.gain > MIN_RELATIVE_GAIN * current_rmse
 
 
