@@ -142,7 +142,7 @@ def test_a_15_ms_measurement_delay_on_a_50_hz_log_is_found(seed):
     """Issue 15: the delay's neutral band is narrower than the 15 ms a team notices, on 20 ms rows.
 
     11 ms of dead time plus the status frame's age and half the 8 ms velocity window: a mean lag
-    of 18 or 19 ms, whose onset (what the steps time) is about 15 ms after the command.
+    of 18 or 19 ms (timed at 17.7 and 14.0 ms at these seeds).
     """
     case = _short_case(W.TURRET, W.Hidden(delay_ms=11), seed=seed, t_end_s=40.0)
     assert case.real.time_s[1] - case.real.time_s[0] == pytest.approx(0.02)

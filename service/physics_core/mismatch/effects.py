@@ -635,9 +635,9 @@ class Latency(_SearchEffect):
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
         """From response timing when the recording has steps; else equation error, then velocity.
 
-        With steps in the training and held-out blocks, the delay is the median lateness of the
-        training steps' response onsets against the model's: what inertia or friction left out
-        cannot move it, while a velocity fit lets an inertia error trade against the delay.
+        With steps in the training and held-out blocks, the delay is where the training steps'
+        rises begin (``_timed_delay``, each rise scaled on its own): what inertia or friction left
+        out cannot move it, while a velocity fit lets an inertia error trade against the delay.
         Without steps (a controller's smooth command), the equation-error search, then a search on
         the forward-simulated training velocity: a delay shows only in the first few rows after a
         change, where a differentiated (often sample-and-held) velocity says least.
