@@ -114,15 +114,17 @@ MIN_QUIET_ROWS = 2
 ONSET_WINDOW_S = 0.35
 #: The neutral band of a backlash width, as a share of the recording's position span.
 BACKLASH_BAND_SHARE = 0.002
-#: The neutral band of a delay beyond the baseline's sample alignment (a team notices 15 ms).
+#: The neutral band of a delay beyond the baseline's sample alignment: narrower than the 15 ms a
+#: team notices, at any row period (a delay is timed to sub-row precision, ``_timed_delay``).
 LATENCY_BAND_S = 0.010
-#: ... and at least this many rows: a logger's one-row skew (20 ms at 50 Hz) is not a delay.
-LATENCY_BAND_ROWS = 1.25
 #: Fewest steps in the training and in the held-out blocks for timing to be the judge.
 MIN_TIMING_EVENTS = 2
 #: What the fitted delay may leave of the held-out lateness, in standard errors, or as a share.
 TIMING_RESIDUAL_Z = 2.0
 TIMING_RESIDUAL_SHARE = 0.25
+#: How long past its measured onset a step's rise is fitted when timing a delay (and fewest rows).
+RISE_FIT_S = 0.06
+RISE_FIT_MIN_ROWS = 3
 
 
 def step_events(prep: Prepared) -> np.ndarray:
@@ -217,6 +219,57 @@ def _timing_split(prep: Prepared) -> tuple[np.ndarray, np.ndarray] | None:
     if train.size < MIN_TIMING_EVENTS or test.size < MIN_TIMING_EVENTS:
         return None
     return train, test
+
+
+def _timed_delay(prep: Prepared, model: MechanismModel, rows: np.ndarray) -> float | None:
+    """The delay whose model rise fits the measured rise just after the steps ``rows``, each scaled.
+
+    Each step's measured velocity change, from the row before it until ``RISE_FIT_S`` after its
+    measured onset, is fitted by the model's change at that delay (simulated from the same row,
+    the delay interpolated within a row) times a free scale of its own: the scale takes a
+    steeper or shallower rise (inertia, friction), the delay where the rise begins. On 50 Hz
+    rows a threshold crossing says only which row moved first (a 25 ms delay read as 20), while
+    the first moved rows' size relative to the next ones places the onset within the row.
+    ``None`` without enough steps that move.
+    """
+    data = prep.data
+    noise = max(prep.noise_white, 1e-9)
+    extra = max(RISE_FIT_MIN_ROWS, int(round(RISE_FIT_S / prep.dt_s)))
+    window = max(4, int(round(ONSET_WINDOW_S / prep.dt_s)))
+    spans: list[tuple[int, int, float, float]] = []
+    for k in rows.tolist():
+        _, _start, stop = data.segments[int(prep.segment_of_row[k])]
+        b0 = k - 1
+        v0 = float(data.velocity[b0])
+        push = 1.0 if data.voltage_v[k] > data.voltage_v[b0] else -1.0
+        rise = push * (data.velocity[b0:min(stop, k + window)] - v0)
+        above = np.flatnonzero(rise > 4.0 * noise)
+        if above.size == 0 or above[0] == 0:
+            continue
+        spans.append((b0, min(stop, b0 + int(above[0]) + extra), v0, push))
+    if len(spans) < MIN_TIMING_EVENTS:
+        return None
+    v_cache: dict[float, np.ndarray] = {}
+
+    def cost(delay_s: float) -> float:
+        trial = replace(model, delay_s=delay_s)
+        v_in = v_cache.get(delay_s)
+        if v_in is None:
+            v_in = v_cache[delay_s] = input_voltage(trial, data, data.voltage_v, data.current_a)
+        total = 0.0
+        for b0, b1, v0, push in spans:
+            measured = push * (data.velocity[b0:b1] - v0)
+            modelled = push * (simulate_velocity(trial, data, b0, b1, v0, v_in) - v0)
+            norm = float(modelled @ modelled)
+            scale = max(0.0, float(modelled @ measured) / norm) if norm > 0.0 else 0.0
+            r = measured - scale * modelled
+            total += float(r @ r)
+        return total / (noise * noise)
+
+    lo = min(0.0, model.delay_s)
+    grid = np.arange(lo, 0.25 + 1e-9, 0.5 * prep.dt_s)
+    found = fit_search(cost, grid, refine_steps=10)
+    return None if found is None else min(0.25, max(lo, found))
 
 
 # --- fitting helpers ---------------------------------------------------------------------------
@@ -564,7 +617,8 @@ class Latency(_SearchEffect):
 
     ``delay_s`` is the whole delay, a sample alignment (``SampleAlignment``: a logger's skew of
     up to one row) included; it is a finding only when it exceeds that alignment by more
-    than ``LATENCY_BAND_S`` (or 1.5 rows, whichever is longer), so a one-sample skew never is.
+    than ``LATENCY_BAND_S``. A voltage logged a row late reads as a negative delay, which only
+    the alignment holds, so that skew never is one.
     A lagging measurement (a motor controller's velocity averaged over a window) and a late
     command look the same on a recorded run; both are this delay.
     """
@@ -573,8 +627,7 @@ class Latency(_SearchEffect):
     key = "delay_s"
 
     def parameter(self, prep: Prepared, model: MechanismModel) -> Parameter:
-        band = max(LATENCY_BAND_S, LATENCY_BAND_ROWS * prep.dt_s)
-        return Parameter("delay_s", "s", min(0.0, model.delay_s), 0.25, model.delay_s, negligible=band)
+        return Parameter("delay_s", "s", min(0.0, model.delay_s), 0.25, model.delay_s, negligible=LATENCY_BAND_S)
 
     def apply(self, model: MechanismModel, params: dict[str, float]) -> MechanismModel:
         return replace(model, delay_s=params["delay_s"])
@@ -582,19 +635,18 @@ class Latency(_SearchEffect):
     def fit(self, prep: Prepared, model: MechanismModel) -> dict[str, float] | None:
         """From response timing when the recording has steps; else equation error, then velocity.
 
-        With steps in the training and held-out blocks, the delay is the median lateness of the
-        training steps' response onsets against the model's: what inertia or friction left out
-        cannot move it, while a velocity fit lets an inertia error trade against the delay.
+        With steps in the training and held-out blocks, the delay is where the training steps'
+        rises begin (``_timed_delay``, each rise scaled on its own): what inertia or friction left
+        out cannot move it, while a velocity fit lets an inertia error trade against the delay.
         Without steps (a controller's smooth command), the equation-error search, then a search on
         the forward-simulated training velocity: a delay shows only in the first few rows after a
         change, where a differentiated (often sample-and-held) velocity says least.
         """
         split = _timing_split(prep)
         if split is not None:
-            lags = onset_lags(prep, model, split[0])
-            lags = lags[np.isfinite(lags)]
-            if lags.size >= MIN_TIMING_EVENTS:
-                return {"delay_s": min(0.25, max(0.0, model.delay_s + float(np.median(lags))))}
+            timed = _timed_delay(prep, model, split[0])
+            if timed is not None:
+                return {"delay_s": timed}
         found = super().fit(prep, model)
         if found is None:
             return None
