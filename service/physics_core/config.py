@@ -293,6 +293,30 @@ class _Reader:
                 expected = ", ".join(sorted(allowed)) or "nothing"
                 self.problem(f"{path}.{_key(key)}", f"unknown key (expected one of: {expected})")
 
+    def entry_name(self, table: dict, path: str, hint: str, kind: str = "", seen: set[str] | None = None) -> str:
+        """An array entry's required ``name`` ("" when it is missing, said as a problem); with
+        ``seen``, a name listed twice is a problem too and the name joins ``seen``."""
+        name = self.string(table, "name", path, "")
+        if not name:
+            self.problem(f"{path}.name", f"is required ({hint})")
+            return ""
+        if seen is not None:
+            if name in seen:
+                self.problem(f"{path}.name", f"{kind} {name!r} is listed twice")
+            seen.add(name)
+        return name
+
+    def _value(self, table: dict, key: str, path: str, ok: Callable[[Any], bool], expected: str) -> Any:
+        """``table[key]`` when ``ok`` accepts it; ``_ABSENT`` when the key is absent or the value
+        is not ``expected`` (said as a problem): every typed reader below falls back to its default."""
+        if key not in table:
+            return _ABSENT
+        value = table[key]
+        if not ok(value):
+            self.problem(f"{path}.{key}", f"must be {expected}, got {_show(value)}")
+            return _ABSENT
+        return value
+
     def number(
         self,
         table: dict,
@@ -302,17 +326,10 @@ class _Reader:
         check: Callable[[float], bool] = math.isfinite,
         expected: str = "a finite number",
     ) -> float | None:
-        if key not in table:
-            return default
-        value = table[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.problem(f"{path}.{key}", f"must be {expected}, got {_show(value)}")
-            return default
-        number = float(value)
-        if not math.isfinite(number) or not check(number):
-            self.problem(f"{path}.{key}", f"must be {expected}, got {_show(value)}")
-            return default
-        return number
+        value = self._value(
+            table, key, path, lambda v: _is_number(v) and math.isfinite(v) and check(float(v)), expected
+        )
+        return default if value is _ABSENT else float(value)
 
     def positive(self, table: dict, key: str, path: str, default: float | None) -> float | None:
         return self.number(table, key, path, default, lambda v: v > 0, "a positive number")
@@ -321,53 +338,30 @@ class _Reader:
         return self.number(table, key, path, default, lambda v: v >= 0, "a number >= 0")
 
     def string(self, table: dict, key: str, path: str, default: str, choices=None) -> str:
-        if key not in table:
-            return default
-        value = table[key]
-        if not isinstance(value, str):
-            self.problem(f"{path}.{key}", f"must be a string, got {_show(value)}")
-            return default
-        if choices is not None and value not in choices:
-            self.problem(
-                f"{path}.{key}", f"must be one of {', '.join(choices)}, got {_show(value)}"
-            )
-            return default
-        return value
+        value = self._value(table, key, path, lambda v: isinstance(v, str), "a string")
+        if value is not _ABSENT and choices is not None:
+            value = self._value(table, key, path, lambda v: v in choices, f"one of {', '.join(choices)}")
+        return default if value is _ABSENT else value
 
     def boolean(self, table: dict, key: str, path: str, default: bool) -> bool:
-        if key not in table:
-            return default
-        value = table[key]
-        if not isinstance(value, bool):
-            self.problem(f"{path}.{key}", f"must be true or false, got {_show(value)}")
-            return default
-        return value
+        value = self._value(table, key, path, lambda v: isinstance(v, bool), "true or false")
+        return default if value is _ABSENT else value
 
     def integer(self, table: dict, key: str, path: str, default, low: int, high: int):
-        if key not in table:
-            return default
-        value = table[key]
-        if isinstance(value, bool) or not isinstance(value, int) or not (low <= value <= high):
-            self.problem(
-                f"{path}.{key}", f"must be a whole number from {low} to {high}, got {_show(value)}"
-            )
-            return default
-        return value
+        value = self._value(
+            table, key, path,
+            lambda v: isinstance(v, int) and not isinstance(v, bool) and low <= v <= high,
+            f"a whole number from {low} to {high}",
+        )
+        return default if value is _ABSENT else value
 
     def vector(self, table: dict, key: str, path: str, default, length: int):
-        if key not in table:
-            return default
-        value = table[key]
-        if (
-            not isinstance(value, list)
-            or len(value) != length
-            or not all(_is_number(v) and math.isfinite(v) for v in value)
-        ):
-            self.problem(
-                f"{path}.{key}", f"must be a list of {length} finite numbers, got {_show(value)}"
-            )
-            return default
-        return tuple(float(v) for v in value)
+        value = self._value(
+            table, key, path,
+            lambda v: isinstance(v, list) and len(v) == length and all(_is_number(x) and math.isfinite(x) for x in v),
+            f"a list of {length} finite numbers",
+        )
+        return default if value is _ABSENT else tuple(float(v) for v in value)
 
     def array_of_tables(self, doc: dict, key: str) -> list[dict]:
         value = doc.get(key, [])
@@ -383,6 +377,10 @@ def _key(key: str) -> str:
 
 
 _PLAIN_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+#: What ``_Reader._value`` returns for a key that is absent or unusable.
+_ABSENT = object()
 
 
 def _is_number(value: Any) -> bool:
@@ -585,13 +583,9 @@ def _vision(rd: _Reader, doc: dict) -> tuple[VisionConfig, ...]:
     for i, cam in enumerate(rd.array_of_tables(doc, "vision")):
         path = f"vision[{i}]"
         rd.unknown(cam, {"name", "kind", "topic", "std_dev_m"}, path)
-        name = rd.string(cam, "name", path, "")
+        name = rd.entry_name(cam, path, "the camera's name", "camera", seen_cameras)
         if not name:
-            rd.problem(f"{path}.name", "is required (the camera's name)")
             continue
-        if name in seen_cameras:
-            rd.problem(f"{path}.name", f"camera {name!r} is listed twice")
-        seen_cameras.add(name)
         kind = rd.string(cam, "kind", path, "pose2d", choices=("pose2d", "limelight"))
         default_topic = (
             f"/limelight-{name}/botpose_wpiblue" if kind == "limelight" else f"/Catalyst/Vision/{name}/Pose"
@@ -612,13 +606,9 @@ def _mechanisms(rd: _Reader, doc: dict, robot: RobotConfig) -> tuple[MechanismCo
         rd.unknown(
             mech, {"name", "kind", "mass_kg", "mount_m", "axis", "com_m", "parent", "position_topic"}, path
         )
-        name = rd.string(mech, "name", path, "")
+        name = rd.entry_name(mech, path, "the mechanism's name, like Elevator", "mechanism", names)
         if not name:
-            rd.problem(f"{path}.name", "is required (the mechanism's name, like Elevator)")
             continue
-        if name in names:
-            rd.problem(f"{path}.name", f"mechanism {name!r} is listed twice")
-        names.add(name)
         kind = rd.string(mech, "kind", path, "linear", choices=("linear", "rotational"))
         mass = rd.positive(mech, "mass_kg", path, None)
         if mass is None and "mass_kg" not in mech:
@@ -668,9 +658,8 @@ def _identifiers(rd: _Reader, doc: dict) -> tuple[IdentifierConfig, ...]:
             {"name", "kind", "seed", "voltage_topic", "velocity_topic", "position_topic", "velocity_deadband", "form"},
             path,
         )
-        name = rd.string(ident, "name", path, "")
+        name = rd.entry_name(ident, path, "the mechanism's name, like Elevator")
         if not name:
-            rd.problem(f"{path}.name", "is required (the mechanism's name, like Elevator)")
             continue
         kind = rd.string(ident, "kind", path, "simple", choices=("simple", "elevator", "arm"))
         seed = None
@@ -779,3 +768,16 @@ def load_config(path: str | Path) -> PhysicsConfig:
 def default_config() -> PhysicsConfig:
     """The guide's example robot, used when no config file is given (demo, validate)."""
     return PhysicsConfig(source="<built-in example robot>")
+
+
+def config_or_default(path: str | None) -> PhysicsConfig:
+    """The config file at ``path``, or the built-in example robot when no file is given."""
+    return load_config(path) if path else default_config()
+
+
+def config_problem_lines(error: ConfigurationError | ValueError, path: str | None) -> list[str]:
+    """What a command prints for a config it cannot use: a ``ConfigError``'s own lines, else one
+    line naming the file (or the built-in robot) and what the model refused."""
+    if isinstance(error, ConfigError):
+        return list(error.problems)
+    return [f"{path or 'built-in example robot'}: {error}"]
