@@ -61,7 +61,8 @@ def test_the_module_that_slips_more_is_found_from_its_match_and_named_as_the_dae
     # the slipping wheel's own score rises most (the others are scored against chassis speeds it skews)
     assert max(steps.values(), key=lambda c: c["parameters"]["size"])["figure"] == "slip_module1"
     assert change["description"].startswith(f"Drivetrain: module 1 slips more: traction_limit +")
-    assert f"from Q{SLIPS_FROM + 1} on" in change["description"]
+    assert f"from Q{SLIPS_FROM + 1} on (0 -> " in change["description"]  # a score of 0 reads 0, no percentage
+    assert "%" not in change["description"]
 
 
 def test_the_same_event_without_the_slip_flags_no_module(slipping_event, capsys):

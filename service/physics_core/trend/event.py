@@ -134,15 +134,18 @@ def describe_change(mechanism: str, fig: FigureTrend, units: str = "unit", prefi
         more = "more" if change.size > 0 else "less"
         effect = f"module {fig.name[len(MODULE_SLIP_PREFIX):]} slips {more}: {effect}"
     unit_text = f" {unit}" if unit else ""
-    relative = f", {change.size / change.before:+.0%}" if change.before != 0.0 else ""
+    # a level that is zero but for rounding (a slip score of 0 until a wheel slips) reads 0, with no percentage
+    scale = max(abs(change.before), abs(change.after))
+    before, after = (level if abs(level) > 1e-6 * scale else 0.0 for level in (change.before, change.after))
+    relative = f", {change.size / before:+.0%}" if before != 0.0 else ""
     if change.kind == "step":
         return (
             f"{head}{effect} {change.size:+.3g}{unit_text} from {fig.change_label} on "
-            f"({_fmt(change.before)} -> {_fmt(change.after)}{unit_text}{relative}; {fig.name})"
+            f"({_fmt(before)} -> {_fmt(after)}{unit_text}{relative}; {fig.name})"
         )
     return (
         f"{head}{effect} drifting {change.size:+.3g}{unit_text} from {fig.labels[0]} to {fig.labels[-1]} "
-        f"({_fmt(change.before)} -> {_fmt(change.after)}{unit_text}{relative}; {fig.name})"
+        f"({_fmt(before)} -> {_fmt(after)}{unit_text}{relative}; {fig.name})"
     )
 
 
