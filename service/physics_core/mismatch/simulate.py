@@ -384,7 +384,19 @@ def simulate_velocity(
             other = kS * direction + kD * v * abs(v) + g
             torque = u - kV * v
             if has_limit and abs(torque) > limit:
-                v_new = v + dt * (math.copysign(limit, torque) - other) / kA
+                # Capped until the back-EMF brings the torque voltage under the cap, then the
+                # unlimited approach for the rest of the row (an elevator's kA/kV is a fifth of a
+                # 20 ms row: capped for the whole row it overshot, and 3.5x inertia stood in).
+                cap = math.copysign(limit, torque)
+                accel = (cap - other) / kA
+                t_free = (u - cap) / kV - v
+                t_free = t_free / accel if kV > 0.0 and accel != 0.0 else math.inf
+                if 0.0 < t_free < dt:
+                    v_free = (u - cap) / kV
+                    v_inf = (u - other) / kV
+                    v_new = v_inf + (v_free - v_inf) * exp(-min((dt - t_free) * kV / kA, 700.0))
+                else:
+                    v_new = v + dt * accel
             elif kV > 0.0:
                 v_inf = (u - other) / kV
                 v_new = v_inf + (v - v_inf) * exp(-min(dt * kV / kA, 700.0))
