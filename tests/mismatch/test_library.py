@@ -100,6 +100,22 @@ def test_simulator_steady_state_and_delay():
     assert np.all(late[t < 0.545] == 0.0) and late[t > 0.56][0] > 0.0
 
 
+def test_a_current_limit_releases_within_a_row_when_the_back_emf_catches_up():
+    """An elevator's kA/kV (3.9 ms) is a fifth of a 20 ms row: capped for the whole row it overshot."""
+    kV, kA, kG, limit_v = 9.1, 0.035, 0.345, 0.49
+    t = np.arange(15) * 0.02
+    volts = np.where(t >= 0.1, 3.0, kG)
+    data = MechanismData("m", "elevator", "m", t, volts, np.zeros_like(t), np.zeros_like(t))
+    model = MechanismModel(kind="elevator", kV=kV, kA=kA, kG=kG, limit_v=limit_v)
+    v = simulate_velocity(model, data, 0, t.size, 0.0)
+    fine_dt, v_ref, reference = 1e-5, 0.0, [0.0]
+    for u in volts[:-1]:
+        for _ in range(2000):
+            v_ref += fine_dt * (min(max(u - kV * v_ref, -limit_v), limit_v) - kG) / kA
+        reference.append(v_ref)
+    assert np.max(np.abs(v - np.asarray(reference))) < 0.01 * max(reference)
+
+
 def test_mechanism_data_refuses_nan_with_the_row():
     t = np.arange(5) * 0.01
     with pytest.raises(ValueError, match="MechanismData.velocity: row 2 is nan"):
