@@ -726,7 +726,27 @@ class CurrentLimit(_SearchEffect):
                 found["limit_A"] = float(np.median(currents))
                 if not current_is_flat(currents):
                     return None
+                resistance_ohm = self._winding_resistance_ohm(prep, found["limit_A"])
+                if resistance_ohm is not None:
+                    found["limit_V"] = resistance_ohm * found["limit_A"]
         return found
+
+    def _winding_resistance_ohm(self, prep: Prepared, limit_a: float) -> float | None:
+        """Volts per amp on rows held at rest under the limit (an elevator against gravity), where
+        ``V = I R`` with no back-EMF; None unless 50 such rows have quartiles within 25 %.
+
+        The equation-error search trades the cap's height against inertia (a 50 Hz elevator's 0.49 V
+        cap came out 0.93 V beside 3.8x inertia); the recorded current pins it: the flat current
+        times the resistance the held rows show.
+        """
+        current = np.abs(prep.current_s if prep.current_s is not None else prep.data.current_a)
+        rows = (np.abs(prep.velocity_s) < prep.motion_floor) & (current > 0.2 * limit_a) & (current < 0.9 * limit_a)
+        if int(rows.sum()) < 50:
+            return None
+        ratio = np.abs(prep.voltage_s[rows]) / current[rows]
+        resistance_ohm = float(np.median(ratio))
+        spread = float(np.quantile(ratio, 0.75) - np.quantile(ratio, 0.25))
+        return resistance_ohm if resistance_ohm > 0.0 and spread <= 0.25 * resistance_ohm else None
 
     def describe(self, params: dict[str, float], units: str) -> str:
         text = f"a cap on the torque-producing voltage: limit_V = {params['limit_V']:.2f} V"

@@ -362,6 +362,10 @@ def select(
                 weak = _z(prep, without, full_pred, floor) <= Z_THRESHOLD or gain <= MIN_RELATIVE_GAIN * rmse_without
                 share = excess_share(rmse_without, _heldout_rmse(prep, full_pred), rmse_without, floor)
                 weak = weak or share < MIN_EXCESS_SHARE
+            # The entry rule on the final parameters: the joint refit can bring one back within its
+            # negligible band (an inertia taken at 3.8x for a cap too high, 0.995x once the cap is right).
+            param = chosen[i][0].parameter(prep, without_model)
+            weak = weak or abs(chosen[i][1][param.key] - param.initial) <= param.negligible
             if weak:
                 if chosen[i][0].name in stand_ins:
                     continue
