@@ -153,3 +153,14 @@ def test_a_15_ms_measurement_delay_on_a_50_hz_log_is_found(seed):
     # The same run with no delay: the sensor's own few-ms lag is not a finding.
     plain = _short_case(W.TURRET, seed=seed, t_end_s=40.0)
     assert analyse(plain.real, identify_baseline(plain.sim)).findings == ()
+
+
+@pytest.mark.parametrize("seed", (3, 4))
+def test_an_elevators_stator_limit_is_pinned_by_its_current_not_traded_for_inertia(seed):
+    """A low stator limit on a 50 Hz elevator: the cap is the flat current times the resistance the
+    held rows show (the search alone gave 0.87-0.93 V for 0.49 beside 3.5-3.8x inertia)."""
+    case = _short_case(W.ELEVATOR, W.Hidden(current_limit_a=15.0), seed=seed, t_end_s=40.0)
+    result = analyse(case.real, identify_baseline(case.sim))
+    found = {f.effect: f.parameters for f in result.findings}
+    assert set(found) == {"current_limit"}, result.verdict
+    assert found["current_limit"]["limit_V"] == pytest.approx(case.truth["current_limit"]["limit_V"], rel=0.05)
