@@ -7,6 +7,12 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     PIP_NO_CACHE_DIR=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1
 
+# What the wheels link at run time and a slim base leaves out: libgomp1 (Pinocchio's OpenMP, for the
+# mass tree and planning), libatomic1 (robotpy's aarch64 ntcore). The ldd check below names any other.
+RUN apt-get update \
+ && apt-get install -y --no-install-recommends libgomp1 libatomic1 \
+ && rm -rf /var/lib/apt/lists/*
+
 RUN useradd --system --uid 10001 --create-home --home-dir /var/lib/physics-core physics-core \
  && mkdir -p /run/physics-core /var/lib/physics-core/recordings \
  && chown physics-core:physics-core /run/physics-core /var/lib/physics-core/recordings
@@ -14,8 +20,11 @@ RUN useradd --system --uid 10001 --create-home --home-dir /var/lib/physics-core 
 WORKDIR /app
 COPY pyproject.toml README.md ./
 COPY service ./service
-# Every dependency is a wheel on amd64 and arm64: no compiler needed.
-RUN pip install .
+COPY deploy/check_shared_libraries.py ./deploy/
+# Every dependency is a wheel on amd64 and arm64: no compiler needed. The build fails if a shared
+# object in those wheels needs a library the image lacks ("not found" from ldd).
+RUN pip install . \
+ && python deploy/check_shared_libraries.py
 COPY config/default.toml /etc/physics-core/robot.toml
 
 USER physics-core
