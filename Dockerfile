@@ -8,9 +8,12 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1
 
 # What the wheels link at run time and a slim base leaves out: libgomp1 (Pinocchio's OpenMP, for the
-# mass tree and planning), libatomic1 (robotpy's aarch64 ntcore). The ldd check below names any other.
-RUN apt-get update \
- && apt-get install -y --no-install-recommends libgomp1 libatomic1 \
+# mass tree and planning), libatomic1 (robotpy's aarch64 ntcore) and, on amd64, libquadmath0 (the
+# bundled Boost charconv and locale; aarch64 has no libquadmath). The ldd check below names any other.
+RUN packages="libgomp1 libatomic1" \
+ && if [ "$(dpkg --print-architecture)" = amd64 ]; then packages="$packages libquadmath0"; fi \
+ && apt-get update \
+ && apt-get install -y --no-install-recommends $packages \
  && rm -rf /var/lib/apt/lists/*
 
 RUN useradd --system --uid 10001 --create-home --home-dir /var/lib/physics-core physics-core \
