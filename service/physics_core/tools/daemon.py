@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib
 import math
 import os
 import stat
@@ -49,7 +48,7 @@ from physics_core.errors import ConfigurationError
 from physics_core.extensions import FrameContext
 from physics_core.tools import sd_notify
 from physics_core.tools.stop_signals import StopOnSignal
-from physics_core.tools.wiring import build_assembler, build_core  # noqa: F401 (build_* re-exported for tests)
+from physics_core.tools.wiring import build_assembler, build_core, load_parts  # noqa: F401 (build_* re-exported for tests)
 
 __all__ = [
     "Service",
@@ -72,17 +71,10 @@ STALE_REFRESH_S = 0.1
 LOOP_SETTLE_S = 0.005
 #: The heartbeat file is touched this often (s); Docker's HEALTHCHECK reads its age.
 HEARTBEAT_FILE_PERIOD_S = 1.0
+#: The recording's name (FMSInfo) and the directory's size are checked this often (s).
+RECORDING_CHECK_PERIOD_S = 1.0
 #: A repeated problem with the same input is logged at most this often (s), with a count.
 PROBLEM_LOG_PERIOD_S = 5.0
-
-#: The extension modules the daemon runs when they are installed, in order.
-EXTENSION_MODULES = (
-    "physics_core.models.mass_extension",
-    "physics_core.identification.extension",
-    "physics_core.planning.extension",
-)
-#: The function names an extension module may expose: ``f(config) -> list[FrameExtension]``.
-EXTENSION_FACTORIES = ("extensions_from_config", "build_extensions", "from_config")
 
 
 def team_to_address(team: int) -> str:
@@ -122,26 +114,9 @@ def config_write_risk(path: str | Path) -> str | None:
 
 
 def build_extensions(config, logger=None) -> list:
-    """The frame extensions this config asks for; a module that is not installed is skipped with
-    a log line naming it, never a crash."""
-    logger = logger or log
-    extensions: list = []
-    for module_name in EXTENSION_MODULES:
-        try:
-            module = importlib.import_module(module_name)
-        except ImportError as error:
-            logger.info("extension_unavailable", module=module_name, reason=str(error))
-            continue
-        factory = next((getattr(module, n) for n in EXTENSION_FACTORIES if hasattr(module, n)), None)
-        if factory is None:
-            logger.warning(
-                "extension_unusable", module=module_name,
-                reason=f"defines none of {', '.join(EXTENSION_FACTORIES)}",
-            )
-            continue
-        built = factory(config)
-        extensions.extend(built or ())
-    return extensions
+    """The frame extensions this config asks for (replay, tests); a part that cannot load is
+    logged as an error (``wiring.load_parts``), never a crash."""
+    return load_parts(config, logger or log).extensions
 
 
 class _RateLimited:
@@ -204,7 +179,10 @@ class Service:
         self.record_dir = Path(record_dir) if record_dir else None
         self.heartbeat_file = Path(heartbeat_file if heartbeat_file is not None else config.service.heartbeat_file)
         self.strict = strict
-        self.extensions = list(build_extensions(config) if extensions is None else extensions)
+        loaded = load_parts(config, log) if extensions is None else None
+        self.extensions = list(loaded.extensions if loaded is not None else extensions)
+        #: the parts the config asks for that cannot load, as Health/DegradedInputs names them
+        self.unavailable_parts = tuple(p.degraded_entry for p in loaded.unavailable) if loaded else ()
         ext_inputs: dict[str, str] = {}
         self._ext_topics = []
         for extension in self.extensions:
@@ -225,6 +203,10 @@ class Service:
         self.outputs: NtOutputs | None = None
         self.recorder = None
         self.recording_path: Path | None = None
+        self._fms = None  # the /FMSInfo reader that names the recording once the match is known
+        self._recording_named_for_match = False
+        self._fms_match_seen = None
+        self._last_recording_check_mono = -math.inf
         self._connection_events: deque = deque()
         self._connection_listener = None
         self.connected = False
@@ -315,6 +297,9 @@ class Service:
             except OSError as error:
                 self._recording_failed(error)
             self.recorder = None
+        if self._fms is not None:
+            self._fms.close()
+            self._fms = None
         log.info("service_stopped", frames=self.frames_published, heartbeat=self.heartbeat)
 
     def run(self, stop_event: threading.Event | StopOnSignal) -> None:
@@ -450,7 +435,7 @@ class Service:
         analysis = core.analyze()
         telemetry = core.telemetry()
         context = FrameContext(sample, state, analysis, frame.inputs, core)
-        extension_degraded: list[str] = []
+        extension_degraded: list[str] = list(self.unavailable_parts)
         for extension in self.extensions:
             telemetry.extend(extension.step(context))
             degraded = getattr(extension, "degraded_inputs", None)
@@ -551,7 +536,7 @@ class Service:
             status = self._status(health, stale_for)
         self._note_status(status)
         self.heartbeat += 1
-        degraded = list(self._degraded) or list(self.assembler.degraded(None))
+        degraded = list(self._degraded) or [*self.unavailable_parts, *self.assembler.degraded(None)]
         values = [
             TelemetryValue("Heartbeat", "int", self.heartbeat),
             TelemetryValue("Health/Healthy", "boolean", False),
@@ -623,6 +608,10 @@ class Service:
                 self.recorder.flush()
             except OSError as error:
                 self._recording_failed(error)
+            if now_mono - self._last_recording_check_mono >= RECORDING_CHECK_PERIOD_S:
+                self._last_recording_check_mono = now_mono
+                self._name_recording_for_match()
+                self._prune_recordings()
         if now_mono - self._summary_mono >= self.config.service.summary_interval_s:
             self._log_summary(now_mono)
 
@@ -672,14 +661,19 @@ class Service:
     # --- recording ---------------------------------------------------------------------------
 
     def _open_recording(self) -> None:
-        """Start the recording; a directory or file that cannot be made costs the recording only."""
+        """Start the recording, named and kept as DataLogManager does (adapters/recordings/
+        retention.py): the oldest go first to make room; a directory or file that cannot be made
+        costs the recording only."""
+        from physics_core.adapters.nt.fms_info import FmsMatchWatcher
         from physics_core.adapters.recordings.errors import RecordingError
+        from physics_core.adapters.recordings.retention import start_file_name, unused_path
         from physics_core.adapters.recordings.wpilog import WpilogRecorder
 
-        stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
-        path = self.record_dir / f"physics-core-{stamp}.wpilog"
+        path = self.record_dir / start_file_name(datetime.now(timezone.utc))
         try:
             self.record_dir.mkdir(parents=True, exist_ok=True)
+            self._prune_recordings()
+            path = unused_path(self.record_dir, path.name)
             self.recorder = WpilogRecorder(path, extra_header=f"physics-core {self.identity}")
         except (OSError, RecordingError) as error:
             log.error("recording_unavailable", path=str(path),
@@ -687,6 +681,41 @@ class Service:
                       detail="the service runs without recording")
             return
         self.recording_path = path
+        self._fms = FmsMatchWatcher(self.inst)
+
+    def _prune_recordings(self) -> None:
+        """Keep the recording directory within [recording] max_total_mb and min_free_mb."""
+        from physics_core.adapters.recordings.retention import prune
+
+        limits = self.config.recording
+        for gone in prune(self.record_dir, writing=self.recording_path, max_total_bytes=int(limits.max_total_mb * 1e6),
+                          min_free_bytes=int(limits.min_free_mb * 1e6)):
+            log.info("recording_deleted", path=str(gone.path), size_mb=round(gone.size_bytes / 1e6, 1),
+                     reason=gone.reason)
+
+    def _name_recording_for_match(self) -> None:
+        """Rename the recording once FMSInfo has named the same match on two checks in a row."""
+        from physics_core.adapters.recordings.retention import match_file_name, unused_path
+
+        if self._recording_named_for_match or self._fms is None or self.recording_path is None:
+            return
+        match = self._fms.match()
+        confirmed = match is not None and match == self._fms_match_seen
+        self._fms_match_seen = match
+        if not confirmed:
+            return
+        name = match_file_name(datetime.now(timezone.utc), *match)
+        target = unused_path(self.record_dir, name)
+        try:
+            os.rename(self.recording_path, target)  # the open file keeps writing under its new name
+        except OSError as error:
+            log.warning("recording_not_renamed", path=str(self.recording_path), to=str(target),
+                        reason=error.strerror or str(error))
+        else:
+            log.info("recording_renamed", path=str(target), previous=str(self.recording_path))
+            self.recording_path = target
+            self.recorder.path = str(target)
+        self._recording_named_for_match = True
 
     def _recording_failed(self, error: OSError) -> None:
         """A write to the recording failed (disk full, file too large, device gone): stop
