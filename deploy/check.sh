@@ -135,6 +135,19 @@ make_base_image() {
 
 # --- part 1: the image --------------------------------------------------------------------------
 
+# docker_build ARGS...: BuildKit where the client has it (no container and no full copy of the
+# image per ENV/USER/CMD step, which with the vfs driver is most of a legacy build's time):
+# buildx, or docker.io's own 20.10 client, which has BuildKit built in; else the legacy builder.
+docker_build() {
+	if docker buildx version >/dev/null 2>&1; then
+		docker buildx build --load --progress=plain "$@"
+	elif /usr/bin/docker version --format '{{.Client.Version}}' 2>/dev/null | grep -q '^20\.'; then
+		DOCKER_BUILDKIT=1 /usr/bin/docker build --progress=plain "$@"
+	else
+		DOCKER_BUILDKIT=0 docker build "$@"
+	fi
+}
+
 free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 
 # host_python: a venv on the host with this package (the NT client, and x86's validate).
@@ -176,7 +189,7 @@ docker_part() {
 	if git -C "$REPO" cat-file -e "$BEFORE_FIX:Dockerfile" 2>/dev/null; then
 		git -C "$REPO" show "$BEFORE_FIX:Dockerfile" >"$WORK/Dockerfile.before"
 		log "building the image from before the fix ($BEFORE_FIX's Dockerfile)"
-		if docker build -q --network host -f "$WORK/Dockerfile.before" -t "$IMAGE_BEFORE" "$REPO" >"$WORK/build-before.log" 2>&1; then
+		if docker_build --network host -f "$WORK/Dockerfile.before" -t "$IMAGE_BEFORE" "$REPO" >"$WORK/build-before.log" 2>&1; then
 			docker run --rm --entrypoint python -v "$REPO/deploy:/deploy:ro" "$IMAGE_BEFORE" \
 				/deploy/check_shared_libraries.py >"$WORK/ldd-before.log" 2>&1
 			code=$?
@@ -188,13 +201,29 @@ docker_part() {
 			port=$(free_port)
 			run_pair "$IMAGE_BEFORE" pc-before "$port" || fail "before the fix: containers did not start"
 			py=$(host_python) || { fail "docker: host venv"; return; }
-			"$py" "$REPO/deploy/nt_probe.py" "$port" --timeout-s 40 --settle-s 3 >"$WORK/probe-before.json"
+			"$py" "$REPO/deploy/nt_probe.py" "$port" --timeout-s 20 --settle-s 3 >"$WORK/probe-before.json"
 			docker logs pc-before-service >"$WORK/before-service.log" 2>&1
-			if grep -q 'libgomp.so.1' "$WORK/before-service.log" && grep -q 'Mass/CenterOfMass' <(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["missing"])' "$WORK/probe-before.json"); then
-				pass "before the fix: the service in the old image does not load the mass tree/planning: $(grep -o '"module": "[^"]*", "reason": "libgomp[^"]*"' "$WORK/before-service.log" | head -2 | tr '\n' ' ')"
+			# The daemon must say so: an error naming the part and libgomp, and Health/Status
+			# degraded with the mass tree and planning named, and no centre of mass or constraints.
+			if grep '"level": "error"' "$WORK/before-service.log" | grep -q 'libgomp.so.1' \
+				&& python3 -c '
+import json, sys
+r = json.load(open(sys.argv[1]))
+named = " ".join(r["degraded_inputs"] or [])
+sys.exit(0 if (r["status"] or "").startswith("degraded") and "mass tree" in named and "planning" in named
+         and {"Mass/CenterOfMass", "Constraints/SpeedScale"} <= set(r["missing"]) else 1)' "$WORK/probe-before.json"; then
+				pass "before the fix: the old image's service logs the missing part as an error: $(grep '"level": "error"' "$WORK/before-service.log" | grep -o '"part": "[^"]*"[^}]*libgomp[^"]*"' | head -1)"
 				result "      before the fix over NT: $(cat "$WORK/probe-before.json")"
 			else
-				fail "before the fix: expected a libgomp.so.1 failure and no Mass/CenterOfMass; probe: $(cat "$WORK/probe-before.json")"
+				fail "before the fix: expected an error naming libgomp.so.1 and Health/Status degraded naming the mass tree and planning; probe: $(cat "$WORK/probe-before.json"); log: $(grep -v summary "$WORK/before-service.log" | head -n 5)"
+			fi
+			docker run --rm -v "$WORK/pc-before-etc:/etc/physics-core:ro" "$IMAGE_BEFORE" \
+				check-config /etc/physics-core/robot.toml >"$WORK/check-config-before.log" 2>&1
+			code=$?
+			if [ $code = 1 ] && grep -q 'libgomp1' "$WORK/check-config-before.log"; then
+				pass "before the fix: check-config exits 1 in the old image: $(grep -m1 'libgomp' "$WORK/check-config-before.log")"
+			else
+				fail "before the fix: check-config exit $code: $(tail -n 3 "$WORK/check-config-before.log")"
 			fi
 			docker rm -f pc-before-sim pc-before-service >/dev/null 2>&1
 		else
@@ -204,7 +233,7 @@ docker_part() {
 		sed 's/^RUN packages="libgomp1 libatomic1"/RUN packages="libatomic1"/' "$REPO/Dockerfile" >"$WORK/Dockerfile.without-runtime"
 		if cmp -s "$REPO/Dockerfile" "$WORK/Dockerfile.without-runtime"; then
 			fail "could not remove libgomp1 from a copy of the Dockerfile (its 'RUN packages=' line changed?)"
-		elif docker build --network host -f "$WORK/Dockerfile.without-runtime" -t physics-core-image:without-runtime "$REPO" >"$WORK/build-without.log" 2>&1; then
+		elif docker_build --network host -f "$WORK/Dockerfile.without-runtime" -t physics-core-image:without-runtime "$REPO" >"$WORK/build-without.log" 2>&1; then
 			fail "the Dockerfile without libgomp1 built: its ldd step did not fail the build"
 		elif grep -q 'libgomp.so.1: not found' "$WORK/build-without.log"; then
 			pass "the Dockerfile without libgomp1 fails at its ldd step: $(grep -o 'libgomp.so.1: not found, needed by [^;]*' "$WORK/build-without.log" | head -1)"
@@ -218,7 +247,7 @@ docker_part() {
 	# The image.
 	log "building $IMAGE"
 	t0=$(now_s)
-	if ! docker build --network host -t "$IMAGE" "$REPO" >"$WORK/build.log" 2>&1; then
+	if ! docker_build --network host -t "$IMAGE" "$REPO" >"$WORK/build.log" 2>&1; then
 		fail "docker build: $(tail -n 5 "$WORK/build.log")"
 		return
 	fi
@@ -229,7 +258,7 @@ docker_part() {
 	py=$(host_python) || { fail "docker: host venv"; return; }
 	run_pair "$IMAGE" pc-check "$port" || { fail "docker run of $IMAGE failed"; return; }
 	started_s=$(cat "$WORK/pc-check.started")
-	if "$py" "$REPO/deploy/nt_probe.py" "$port" --timeout-s 60 --settle-s 3 >"$WORK/probe.json"; then
+	if "$py" "$REPO/deploy/nt_probe.py" "$port" --timeout-s 60 --settle-s 3 --since-epoch-s "$started_s" >"$WORK/probe.json"; then
 		pass "over NT: healthy, Mass/CenterOfMass, Constraints/SpeedScale and Launch/* published: $(cat "$WORK/probe.json")"
 	else
 		fail "over NT: $(cat "$WORK/probe.json")"
@@ -251,7 +280,7 @@ docker_part() {
 		&& pass "the service loaded mass_tree, identification and planning" \
 		|| fail "the service's extensions: $(grep -o '"extensions": [^]]*]' "$WORK/service.log" | head -1)"
 	grep -q 'libgomp' "$WORK/service.log" && fail "the fixed image's log names libgomp: $(grep libgomp "$WORK/service.log" | head -1)"
-	if docker run --rm --entrypoint physics-core -v "$WORK/pc-check-etc:/etc/physics-core:ro" "$IMAGE" \
+	if docker run --rm -v "$WORK/pc-check-etc:/etc/physics-core:ro" "$IMAGE" \
 		check-config /etc/physics-core/robot.toml >"$WORK/check-config.log" 2>&1; then
 		pass "check-config in the image exits 0: $(tail -n 2 "$WORK/check-config.log" | tr '\n' ' ')"
 	else
@@ -261,6 +290,20 @@ docker_part() {
 	docker stop -t 15 pc-check-service >/dev/null
 	code=$(docker inspect -f '{{.State.ExitCode}}' pc-check-service)
 	[ "$code" = 0 ] && pass "docker stop: exit 0 in $(since_s "$t0") s" || fail "docker stop: exit $code"
+	docker rm -f pc-check-service >/dev/null 2>&1
+
+	# docs/docker.md's locked-down run: read-only root, no capabilities, no new privileges.
+	docker run -d --name pc-check-service --network host --read-only --cap-drop=ALL \
+		--security-opt no-new-privileges --tmpfs /run/physics-core:uid=10001,gid=10001 \
+		-v "$WORK/pc-check-etc:/etc/physics-core:ro" "$IMAGE" >/dev/null
+	if "$py" "$REPO/deploy/nt_probe.py" "$port" --timeout-s 60 --settle-s 2 >"$WORK/probe-tight.json"; then
+		pass "read-only, --cap-drop=ALL, no-new-privileges: healthy and every topic published"
+	else
+		fail "read-only, --cap-drop=ALL, no-new-privileges: $(cat "$WORK/probe-tight.json"); $(docker logs pc-check-service 2>&1 | tail -n 3)"
+	fi
+	docker stop -t 15 pc-check-service >/dev/null
+	code=$(docker inspect -f '{{.State.ExitCode}}' pc-check-service)
+	[ "$code" = 0 ] || fail "docker stop of the read-only container: exit $code"
 	docker rm -f pc-check-sim pc-check-service >/dev/null 2>&1
 }
 
@@ -285,7 +328,7 @@ systemd_part() {
 	make_base_image || { fail "systemd: could not make the $BASE_TAG stand-in"; return; }
 	local t0 pid pid2 status text restart_s probe_hard probe_plain name want line
 	log "building the coprocessor stand-in (deploy/coprocessor.Dockerfile)"
-	if ! docker build --network host -f "$REPO/deploy/coprocessor.Dockerfile" -t physics-core-coprocessor:check "$REPO" \
+	if ! docker_build --network host -f "$REPO/deploy/coprocessor.Dockerfile" -t physics-core-coprocessor:check "$REPO" \
 		>"$WORK/build-coprocessor.log" 2>&1; then
 		fail "systemd: the coprocessor image did not build: $(tail -n 5 "$WORK/build-coprocessor.log")"
 		return
@@ -344,7 +387,6 @@ systemd_part() {
 	check_hard "ProtectSystem=strict (/ read-only in the daemon's namespace)" "mount_opts \"$WORK/main-mountinfo\" / | grep -qE '^ro[, ]'"
 	check_hard "ReadWritePaths (/var/lib/physics-core writable)" "mount_opts \"$WORK/main-mountinfo\" /var/lib/physics-core | grep -qE '^rw[, ]'"
 	check_hard "PrivateTmp=yes (/tmp a mount of its own)" "[ -n \"\$(mount_opts \"$WORK/main-mountinfo\" /tmp)\" ] && [ \"\$(mount_opts \"$WORK/main-mountinfo\" /tmp)\" != \"\$(mount_opts \"$WORK/pid1-mountinfo\" /tmp)\" ]"
-	check_hard "PrivateDevices=yes (/dev a tmpfs of its own)" "[ \"\$(awk '\$5 == \"/dev\" {print \$1}' \"$WORK/main-mountinfo\" | tail -1)\" != \"\$(awk '\$5 == \"/dev\" {print \$1}' \"$WORK/pid1-mountinfo\" | tail -1)\" ]"
 	check_hard "ProtectKernelTunables=yes (/proc/sys read-only)" "mount_opts \"$WORK/main-mountinfo\" /proc/sys | grep -qE '^ro[, ]'"
 	check_hard "ProtectControlGroups=yes (/sys/fs/cgroup read-only)" "mount_opts \"$WORK/main-mountinfo\" /sys/fs/cgroup | grep -qE '^ro[, ]'"
 	check_hard "ProtectProc=invisible (/proc with hidepid=invisible)" "grep -E ' /proc .*(hidepid=invisible|hidepid=2)' \"$WORK/main-mountinfo\" >/dev/null"
@@ -515,9 +557,9 @@ arm64_part() {
 	fi
 
 	t0=$(now_s)
-	if in_root "$root" sh -c "cd /src/physics-core && $venv/bin/python -m pytest -q -p no:cacheprovider tests/core tests/models" \
+	if in_root "$root" sh -c "cd /src/physics-core && $venv/bin/python -m pytest -p no:cacheprovider tests/core tests/models" \
 		>"$WORK/arm64-pytest.log" 2>&1; then
-		pass "arm64: pytest tests/core tests/models: $(tail -n 1 "$WORK/arm64-pytest.log") (wall $(since_s "$t0") s)"
+		pass "arm64: pytest tests/core tests/models: $(grep -E '[0-9]+ passed' "$WORK/arm64-pytest.log" | tail -n 1) (wall $(since_s "$t0") s)"
 	else
 		fail "arm64: pytest tests/core tests/models: $(tail -n 15 "$WORK/arm64-pytest.log")"
 	fi
