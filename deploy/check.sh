@@ -378,17 +378,31 @@ systemd_part() {
 	in_box cat /proc/1/mountinfo >"$WORK/pid1-mountinfo"
 	mount_opts() { awk -v m="$2" '$5 == m { o = $6 " " $0 } END { print o }' "$1"; }
 	check_hard() { if eval "$2"; then pass "hardening: $1"; else fail "hardening: $1 NOT in force"; fi; }
+	# check_ro SETTING PATH: PATH read-only for the daemon; where it is read-only for PID 1 too
+	# (Docker mounts /proc/sys and the cgroup tree read-only) this container cannot show the setting.
+	check_ro() {
+		local main pid1
+		main=$(mount_opts "$WORK/main-mountinfo" "$2" | cut -d' ' -f1)
+		pid1=$(mount_opts "$WORK/pid1-mountinfo" "$2" | cut -d' ' -f1)
+		if ! [[ $main =~ ^ro(,|$) ]]; then
+			fail "hardening: $1 NOT in force ($2 is ${main:-not a mount} for the daemon)"
+		elif [[ $pid1 =~ ^ro(,|$) ]]; then
+			result "      (cannot be shown here) hardening: $1: $2 is read-only for the daemon, but already for every process in this container"
+		else
+			pass "hardening: $1 ($2 read-only for the daemon, read-write outside its namespace)"
+		fi
+	}
 	check_hard "User=physics-core (uid $(awk '/^Uid:/ {print $2}' "$WORK/main-status"))" \
 		"[ \"\$(awk '/^Uid:/ {print \$2}' \"$WORK/main-status\")\" = \"\$(in_box id -u physics-core)\" ]"
 	check_hard "NoNewPrivileges=yes (NoNewPrivs: 1)" "grep -q '^NoNewPrivs:[[:space:]]*1' \"$WORK/main-status\""
 	check_hard "CapabilityBoundingSet= (CapBnd and CapEff 0)" "grep -q '^CapBnd:[[:space:]]*0*$' \"$WORK/main-status\" && grep -q '^CapEff:[[:space:]]*0*$' \"$WORK/main-status\""
 	check_hard "seccomp filters (SystemCallArchitectures, Restrict*, Protect{Clock,KernelModules,KernelLogs}, LockPersonality): Seccomp 2, $(awk '/^Seccomp_filters:/ {print $2}' "$WORK/main-status") filters" \
 		"grep -q '^Seccomp:[[:space:]]*2' \"$WORK/main-status\""
-	check_hard "ProtectSystem=strict (/ read-only in the daemon's namespace)" "mount_opts \"$WORK/main-mountinfo\" / | grep -qE '^ro[, ]'"
+	check_ro "ProtectSystem=strict" /
 	check_hard "ReadWritePaths (/var/lib/physics-core writable)" "mount_opts \"$WORK/main-mountinfo\" /var/lib/physics-core | grep -qE '^rw[, ]'"
 	check_hard "PrivateTmp=yes (/tmp a mount of its own)" "[ -n \"\$(mount_opts \"$WORK/main-mountinfo\" /tmp)\" ] && [ \"\$(mount_opts \"$WORK/main-mountinfo\" /tmp)\" != \"\$(mount_opts \"$WORK/pid1-mountinfo\" /tmp)\" ]"
-	check_hard "ProtectKernelTunables=yes (/proc/sys read-only)" "mount_opts \"$WORK/main-mountinfo\" /proc/sys | grep -qE '^ro[, ]'"
-	check_hard "ProtectControlGroups=yes (/sys/fs/cgroup read-only)" "mount_opts \"$WORK/main-mountinfo\" /sys/fs/cgroup | grep -qE '^ro[, ]'"
+	check_ro "ProtectKernelTunables=yes" /proc/sys
+	check_ro "ProtectControlGroups=yes" /sys/fs/cgroup
 	check_hard "ProtectProc=invisible (/proc with hidepid=invisible)" "grep -E ' /proc .*(hidepid=invisible|hidepid=2)' \"$WORK/main-mountinfo\" >/dev/null"
 	check_hard "ProtectHostname=yes (a UTS namespace of its own)" "[ \"\$(in_box readlink /proc/$pid/ns/uts)\" != \"\$(in_box readlink /proc/1/ns/uts)\" ]"
 	check_hard "ProtectHome=yes (/home inaccessible)" "[ -n \"\$(mount_opts \"$WORK/main-mountinfo\" /home)\" ]"
@@ -397,7 +411,8 @@ systemd_part() {
 	# hardening lines (a transient unit) and without them (the control).
 	in_box sh -c 'install -d -o physics-core /srv/physics-core-probe && touch /tmp/physics-core-probe-marker && mknod -m 666 /dev/physics-core-probe c 1 3 2>/dev/null; true'
 	mapfile -t props < <(hardening_properties)
-	local probe_args=(/opt/physics-core/venv/bin/python /root/physics-core/deploy/hardening_probe.py /var/lib/physics-core /srv/physics-core-probe /tmp/physics-core-probe-marker /dev/physics-core-probe)
+	in_box install -m 0644 /root/physics-core/deploy/hardening_probe.py /usr/local/lib/physics-core-hardening-probe.py
+	local probe_args=(/opt/physics-core/venv/bin/python /usr/local/lib/physics-core-hardening-probe.py /var/lib/physics-core /srv/physics-core-probe /tmp/physics-core-probe-marker /dev/physics-core-probe)
 	probe_hard=$(in_box systemd-run --quiet --wait --pipe -p User=physics-core -p StateDirectory=physics-core "${props[@]}" "${probe_args[@]}" 2>"$WORK/probe-hard.err")
 	probe_plain=$(in_box systemd-run --quiet --wait --pipe -p User=physics-core -p StateDirectory=physics-core "${probe_args[@]}" 2>"$WORK/probe-plain.err")
 	if [ -z "$probe_hard" ] || [ -z "$probe_plain" ]; then
@@ -413,8 +428,8 @@ setting = {
     "open an AF_NETLINK socket": "RestrictAddressFamilies=AF_INET AF_INET6 AF_UNIX", "change personality": "LockPersonality=yes",
     "set the setuid bit": "RestrictSUIDSGID=yes", "new file readable by others": "UMask=0027",
     "gain privileges (NoNewPrivs 0)": "NoNewPrivileges=yes", "capability bounding set non-empty": "CapabilityBoundingSet=",
-    "no seccomp filter": "SystemCallArchitectures=native and the other seccomp filters",
 }
+seccomp = "SystemCallArchitectures=native, SystemCallFilter-based Protect*/Restrict*/LockPersonality"
 bad = 0
 for probe, name in setting.items():
     p, h = plain.get(probe, "?"), hard.get(probe, "?")
@@ -428,10 +443,14 @@ for probe, name in setting.items():
         verdict = "FAIL "
     bad += verdict == "FAIL "
     print(f"{verdict} hardening probe: {name}: without it {p}, with it {h}")
+p, h = plain.get("seccomp filters", "?"), hard.get("seccomp filters", "?")
+ok = p.isdigit() and h.isdigit() and int(h) > int(p)
+bad += not ok
+print(f"{'PASS ' if ok else 'FAIL '} hardening probe: {seccomp}: seccomp filters without them {p}, with them {h}")
 sys.exit(1 if bad else 0)
 PY
 		[ $? = 0 ] || FAILED=1
-		sed 's/^N\/A  /      (cannot be shown here) /' "$WORK/probe.txt" | tee -a "$SUMMARY"
+		sed 's/^N\/A   /      (cannot be shown here) /' "$WORK/probe.txt" | tee -a "$SUMMARY"
 	fi
 	result "      systemd-analyze security: $(in_box systemd-analyze security physics-core 2>/dev/null | tail -n 1)"
 
@@ -441,7 +460,7 @@ PY
 	local restarts0
 	restarts0=$(unit_prop NRestarts)
 	t0=$(now_s)
-	in_box kill -STOP "$pid"
+	in_box sh -c "kill -STOP $pid"
 	restart_s=""
 	for _ in $(seq 1 120); do
 		pid2=$(unit_prop MainPID)

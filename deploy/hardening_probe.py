@@ -71,7 +71,7 @@ def probes(writable: Path, outside: Path, marker_tmp: Path, marker_device: Path)
     results["capability bounding set non-empty"] = (
         "allowed" if int(_status_field("CapBnd"), 16) != 0 else "refused: CapBnd 0"
     )
-    results["no seccomp filter"] = "allowed" if _status_field("Seccomp") == "0" else f"refused: Seccomp {_status_field('Seccomp')}"
+    results["seccomp filters"] = _status_field("Seccomp_filters")
     return results
 
 
