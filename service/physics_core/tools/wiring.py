@@ -3,8 +3,7 @@ the daemon, replay and check-config.
 
 One place decides which optional inputs a config says the robot sends (so health names the
 absent ones) and which the assembler accepts, so a recording replays through exactly the seam the
-daemon ran; and one place loads the parts a config asks for, so a part that cannot load is an
-error everywhere, never skipped quietly.
+daemon ran.
 """
 
 from __future__ import annotations
@@ -12,10 +11,12 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass, field
 
+import structlog
+
 from physics_core.adapters.assembly import SampleAssembler
 from physics_core.config import PhysicsConfig
 from physics_core.core.physics_core import PhysicsCore
-from physics_core.extensions import PARTS, UnavailablePart
+from physics_core.extensions import PARTS, InputTopic, UnavailablePart
 from physics_core.tools.platform_check import explain_import_failure
 
 __all__ = [
@@ -23,13 +24,18 @@ __all__ = [
     "LoadedParts",
     "build_assembler",
     "build_core",
+    "build_extensions",
     "expected_inputs",
+    "extension_input_topics",
     "load_parts",
     "optional_input_keys",
 ]
 
-#: The function names a part's module may expose: ``f(config) -> list[FrameExtension]``.
+log = structlog.get_logger(component="wiring")
+
+#: The function names a part's module (extensions.PARTS) may expose: ``f(config) -> list[FrameExtension]``.
 EXTENSION_FACTORIES = ("extensions_from_config", "build_extensions", "from_config")
+
 
 _OPTIONAL_KEYS = ("module_states", "acceleration", "yaw_rate", "battery_voltage", "total_current")
 
@@ -125,3 +131,27 @@ def load_parts(config: PhysicsConfig, logger=None, parts=PARTS) -> LoadedParts:
                          fix=missing.fix, asked_for_by=part.because,
                          detail=f"runs without the {part.name}; Health/DegradedInputs names it")
     return loaded
+
+
+def build_extensions(config, logger=None) -> list:
+    """The frame extensions this config asks for (replay, tests, the bench); a part that cannot
+    load is logged as an error (``load_parts``), never a crash."""
+    return load_parts(config, logger or log).extensions
+
+
+def extension_input_topics(extensions, logger=None) -> list[InputTopic]:
+    """The extra input topics the extensions read, one per key (the first declaration wins; a key
+    declared again with another NT type is logged and ignored)."""
+    logger = logger or log
+    types: dict[str, str] = {}
+    topics: list[InputTopic] = []
+    for extension in extensions:
+        for topic in extension.input_topics():
+            known = types.get(topic.key)
+            if known is None:
+                types[topic.key] = topic.nt_type
+                topics.append(topic)
+            elif known != topic.nt_type:
+                logger.warning("extension_input_clash", extension=extension.name, key=topic.key,
+                               reason=f"declared as {topic.nt_type} here and {known} elsewhere")
+    return topics
