@@ -114,23 +114,61 @@ start_docker() {
 # and nothing else is added (no libgomp1, no libatomic1: the slim image has neither). An image
 # already under that tag (the real one, pulled) is used as it is.
 make_base_image() {
-	local root=$CACHE/base-amd64-bookworm
 	if docker image inspect "$BASE_TAG" >/dev/null 2>&1; then
 		log "$BASE_TAG: present ($(docker image inspect -f '{{index .Config.Labels "physics-core.stand-in"}}' "$BASE_TAG" 2>/dev/null | grep -q . && echo stand-in || echo as pulled))"
 		return 0
 	fi
-	make_root amd64 base-amd64-bookworm || return 1
+	import_stand_in amd64 "$BASE_TAG"
+}
+
+# import_stand_in ARCH TAG: the stand-in for ARCH from its cached root, imported as TAG.
+import_stand_in() {
+	local arch=$1 tag=$2 root=$CACHE/base-$1-bookworm
+	make_root "$arch" "base-$arch-bookworm" || return 1
 	rm -f "$root"/usr/lib/python3*/EXTERNALLY-MANAGED
 	ln -sf /usr/bin/python3 "$root/usr/local/bin/python"
 	ln -sf /usr/bin/pip3 "$root/usr/local/bin/pip"
 	cp /etc/ssl/certs/ca-certificates.crt "$root/etc/ssl/certs/ca-certificates.crt"
 	rm -rf "$root"/var/lib/apt/lists/* "$root"/var/cache/apt/archives/*.deb
-	log "$BASE_TAG: docker import of the stand-in"
-	tar -C "$root" -c . | docker import \
+	log "$tag: docker import of the $arch stand-in"
+	tar -C "$root" -c . | docker import --platform "linux/$arch" \
 		--change 'ENV LANG=C.UTF-8' \
 		--change 'ENV PATH=/usr/local/bin:/usr/local/sbin:/usr/sbin:/usr/bin:/sbin:/bin' \
 		--change 'LABEL physics-core.stand-in=debootstrap-minbase-bookworm' \
-		--change 'CMD ["python3"]' - "$BASE_TAG" >/dev/null
+		--change 'CMD ["python3"]' - "$tag" >/dev/null
+}
+
+# arm64_image: the Dockerfile built for linux/arm64 (emulated RUN steps) against an arm64 stand-in,
+# run there: the ldd step passes, demo and validate as in the arm64 root. The amd64 stand-in's tag
+# is put back after.
+arm64_image() {
+	local amd64_id t0 code
+	amd64_id=$(docker image inspect -f '{{.Id}}' "$BASE_TAG" 2>/dev/null)
+	docker image inspect physics-core-stand-in:arm64 >/dev/null 2>&1 \
+		|| import_stand_in arm64 physics-core-stand-in:arm64 || { fail "arm64 image: no arm64 stand-in"; return; }
+	docker tag physics-core-stand-in:arm64 "$BASE_TAG"
+	log "building $IMAGE-arm64 (--platform linux/arm64, RUN steps emulated)"
+	t0=$(now_s)
+	docker_build --network host --platform linux/arm64 -t "$IMAGE-arm64" "$REPO" >"$WORK/build-arm64.log" 2>&1
+	code=$?
+	if [ -n "$amd64_id" ]; then docker tag "$amd64_id" "$BASE_TAG"; else docker rmi "$BASE_TAG" >/dev/null 2>&1; fi
+	if [ $code != 0 ]; then
+		fail "arm64 image: docker build --platform linux/arm64: $(tail -n 5 "$WORK/build-arm64.log")"
+		return
+	fi
+	pass "arm64 image: built in $(since_s "$t0") s, $(( $(docker image inspect -f '{{.Size}}' "$IMAGE-arm64") / 1000000 )) MB, $(docker image inspect -f '{{.Architecture}}' "$IMAGE-arm64"); $(grep -o 'shared libraries: all found for [0-9]* shared objects' "$WORK/build-arm64.log" | head -1)"
+	t0=$(now_s)
+	if docker run --rm --platform linux/arm64 "$IMAGE-arm64" demo >"$WORK/arm64-image-demo.log" 2>&1; then
+		pass "arm64 image: physics-core demo exits 0 in $(since_s "$t0") s: $(grep '^done' "$WORK/arm64-image-demo.log" | cut -c1-160)"
+	else
+		fail "arm64 image: demo: $(tail -n 3 "$WORK/arm64-image-demo.log")"
+	fi
+	docker run --rm --platform linux/arm64 "$IMAGE-arm64" validate --json >"$WORK/validate-arm64-image.json" 2>/dev/null
+	if "$1" "$REPO/deploy/compare_validate.py" "$WORK/validate-x86.json" "$WORK/validate-arm64-image.json" >"$WORK/compare-image.log" 2>&1; then
+		pass "arm64 image: validate --json equals x86: $(tail -n 1 "$WORK/compare-image.log")"
+	else
+		fail "arm64 image: validate --json differs from x86: $(head -n 5 "$WORK/compare-image.log")"
+	fi
 }
 
 # --- part 1: the image --------------------------------------------------------------------------
@@ -371,6 +409,14 @@ systemd_part() {
 	*) fail "status text: \"$text\"" ;;
 	esac
 
+	# The unit records by default (--record /var/lib/physics-core/recordings), under its hardening.
+	line=$(in_box sh -c 'ls -l /var/lib/physics-core/recordings/FRC_*.wpilog 2>/dev/null | tail -n 1')
+	if [ -n "$line" ]; then
+		pass "recording under the unit: $(echo "$line" | awk '{print $NF ", " $5 " bytes, owner " $3}')"
+	else
+		fail "recording under the unit: no FRC_*.wpilog in /var/lib/physics-core/recordings ($(in_box journalctl -u physics-core -o cat --no-pager | grep -i record | tail -n 2 | tr '\n' ' '))"
+	fi
+
 	# Hardening, on the daemon itself (/proc/MAINPID from outside its namespace), ...
 	pid=$(unit_prop MainPID)
 	in_box cat "/proc/$pid/status" >"$WORK/main-status"
@@ -527,7 +573,9 @@ arm64_part() {
 	update-binfmts --enable qemu-aarch64 >/dev/null 2>&1
 	grep -q '^enabled' /proc/sys/fs/binfmt_misc/qemu-aarch64 2>/dev/null \
 		|| { skip "arm64: the qemu-aarch64 binfmt handler is not registered"; return; }
-	make_root arm64 arm64-bookworm || { fail "arm64: debootstrap --arch=arm64 failed"; return; }
+	# The test root starts as a copy of the arm64 stand-in's root (one debootstrap for both).
+	make_root arm64 base-arm64-bookworm || { fail "arm64: debootstrap --arch=arm64 failed"; return; }
+	[ -d "$CACHE/arm64-bookworm" ] || cp -a "$CACHE/base-arm64-bookworm" "$CACHE/arm64-bookworm"
 	local root=$CACHE/arm64-bookworm venv=/opt/physics-core/venv t0 py x86 code
 	mount_into "$root"
 	cp /etc/resolv.conf "$root/etc/resolv.conf"
@@ -573,6 +621,12 @@ arm64_part() {
 		fi
 	else
 		fail "arm64: no host venv for the x86 validate"
+	fi
+
+	if command -v docker >/dev/null && start_docker >/dev/null && [ -s "$WORK/validate-x86.json" ]; then
+		arm64_image "$py"
+	else
+		skip "arm64 image: no Docker engine (or no x86 validate) to build the image for linux/arm64"
 	fi
 
 	t0=$(now_s)
