@@ -61,6 +61,7 @@ cleanup() {
 	if [ -n "${PHYSICS_CORE_DEPLOY_KEEP:-}" ]; then echo "logs kept in $WORK"; else rm -rf "$WORK"; fi
 }
 trap cleanup EXIT
+trap "exit 130" INT TERM
 
 # --- what the machine has -----------------------------------------------------------------------
 
