@@ -1,5 +1,6 @@
 """The deployment files: the systemd unit (linted by systemd-analyze where it exists), the
-Dockerfile (read, not built: there is no Docker engine here) and its heartbeat HEALTHCHECK."""
+Dockerfile (read here; deploy/check.sh builds and runs it, outside the test suite) and its
+heartbeat HEALTHCHECK."""
 
 from __future__ import annotations
 
