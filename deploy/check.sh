@@ -310,7 +310,7 @@ sys.exit(0 if (r["status"] or "").startswith("degraded") and "mass tree" in name
 		sleep 0.25
 	done
 	if [ -n "$healthy_s" ]; then
-		pass "HEALTHCHECK: healthy $healthy_s s after docker run (the first check runs after --interval=10s); $(docker inspect -f '{{(index .State.Health.Log 0).Output}}' pc-check-service | tr -d '\n')"
+		pass "HEALTHCHECK: healthy $healthy_s s after docker run (the first check runs after --interval=10s; the checks' exit codes and durations: $(docker inspect -f '{{range .State.Health.Log}}{{.ExitCode}} in {{.End.Sub .Start}}, {{end}}' pc-check-service)); $(docker inspect -f '{{(index .State.Health.Log 0).Output}}' pc-check-service | tr -d '\n')"
 	else
 		fail "HEALTHCHECK: $status after $(since_s "$started_s") s"
 	fi

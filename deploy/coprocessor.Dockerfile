@@ -8,8 +8,10 @@ RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends systemd systemd-sysv dbus \
  && rm -rf /var/lib/apt/lists/*
 
-# 2. Python, the service user and the virtual environment
+# 1. The system packages (this stand-in is x86_64, so the guide's x86_64 line: libgomp1 libquadmath0)
+# and 2. Python, the service user and the virtual environment
 RUN apt-get update \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends libgomp1 libquadmath0 \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends python3-venv git libatomic1 libgomp1 \
  && rm -rf /var/lib/apt/lists/*
 RUN useradd --system --no-create-home --shell /usr/sbin/nologin physics-core
