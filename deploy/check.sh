@@ -150,7 +150,8 @@ arm64_image() {
 	docker tag physics-core-stand-in:arm64 "$BASE_TAG"
 	log "building $IMAGE-arm64 (--platform linux/arm64, RUN steps emulated)"
 	t0=$(now_s)
-	docker_build --network host --platform linux/arm64 -t "$IMAGE-arm64" "$REPO" >"$WORK/build-arm64.log" 2>&1
+	# The legacy builder: BuildKit looks a foreign platform's base up in the registry, not locally.
+	DOCKER_BUILDKIT=0 docker build --network host --platform linux/arm64 -t "$IMAGE-arm64" "$REPO" >"$WORK/build-arm64.log" 2>&1
 	code=$?
 	if [ -n "$amd64_id" ]; then docker tag "$amd64_id" "$BASE_TAG"; else docker rmi "$BASE_TAG" >/dev/null 2>&1; fi
 	if [ $code != 0 ]; then
