@@ -131,12 +131,20 @@ import_stand_in() {
 	ln -sf /usr/bin/pip3 "$root/usr/local/bin/pip"
 	cp /etc/ssl/certs/ca-certificates.crt "$root/etc/ssl/certs/ca-certificates.crt"
 	rm -rf "$root"/var/lib/apt/lists/* "$root"/var/cache/apt/archives/*.deb
-	log "$tag: docker import of the $arch stand-in"
-	tar -C "$root" -c . | docker import --platform "linux/$arch" \
-		--change 'ENV LANG=C.UTF-8' \
-		--change 'ENV PATH=/usr/local/bin:/usr/local/sbin:/usr/sbin:/usr/bin:/sbin:/bin' \
-		--change 'LABEL physics-core.stand-in=debootstrap-minbase-bookworm' \
-		--change 'CMD ["python3"]' - "$tag" >/dev/null
+	if [ "$arch" = "$(dpkg --print-architecture)" ]; then
+		log "$tag: docker import of the $arch stand-in"
+		tar -C "$root" -c . | docker import \
+			--change 'ENV LANG=C.UTF-8' \
+			--change 'ENV PATH=/usr/local/bin:/usr/local/sbin:/usr/sbin:/usr/bin:/sbin:/bin' \
+			--change 'LABEL physics-core.stand-in=debootstrap-minbase-bookworm' \
+			--change 'CMD ["python3"]' - "$tag" >/dev/null
+	else
+		# docker import would label it with the host's architecture (its --platform needs an
+		# experimental engine), so a docker load archive says arm64 itself; same ENV, CMD, label.
+		log "$tag: docker load of the $arch stand-in"
+		tar -C "$root" -c . | python3 "$REPO/deploy/docker_archive.py" "$arch" "$tag" \
+			physics-core.stand-in=debootstrap-minbase-bookworm | docker load >/dev/null
+	fi
 }
 
 # arm64_image: the Dockerfile built for linux/arm64 (emulated RUN steps) against an arm64 stand-in,
@@ -150,8 +158,7 @@ arm64_image() {
 	docker tag physics-core-stand-in:arm64 "$BASE_TAG"
 	log "building $IMAGE-arm64 (--platform linux/arm64, RUN steps emulated)"
 	t0=$(now_s)
-	# The legacy builder: BuildKit looks a foreign platform's base up in the registry, not locally.
-	DOCKER_BUILDKIT=0 docker build --network host --platform linux/arm64 -t "$IMAGE-arm64" "$REPO" >"$WORK/build-arm64.log" 2>&1
+	docker_build --network host --platform linux/arm64 -t "$IMAGE-arm64" "$REPO" >"$WORK/build-arm64.log" 2>&1
 	code=$?
 	if [ -n "$amd64_id" ]; then docker tag "$amd64_id" "$BASE_TAG"; else docker rmi "$BASE_TAG" >/dev/null 2>&1; fi
 	if [ $code != 0 ]; then
