@@ -167,7 +167,9 @@ arm64_image() {
 	fi
 	pass "arm64 image: built in $(since_s "$t0") s, $(( $(docker image inspect -f '{{.Size}}' "$IMAGE-arm64") / 1000000 )) MB, $(docker image inspect -f '{{.Architecture}}' "$IMAGE-arm64"); $(grep -o 'shared libraries: all found for [0-9]* shared objects' "$WORK/build-arm64.log" | head -1)"
 	t0=$(now_s)
-	if docker run --rm --platform linux/arm64 "$IMAGE-arm64" demo >"$WORK/arm64-image-demo.log" 2>&1; then
+	# --network host, as docs/docker.md runs the image: on this engine's loopback-only default
+	# network (--bridge=none) the emulated demo's client did not reach its own server within 10 s.
+	if docker run --rm --platform linux/arm64 --network host "$IMAGE-arm64" demo >"$WORK/arm64-image-demo.log" 2>&1; then
 		pass "arm64 image: physics-core demo exits 0 in $(since_s "$t0") s: $(grep '^done' "$WORK/arm64-image-demo.log" | cut -c1-160)"
 	else
 		fail "arm64 image: demo: $(tail -n 3 "$WORK/arm64-image-demo.log")"
