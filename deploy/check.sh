@@ -165,7 +165,7 @@ arm64_image() {
 		fail "arm64 image: docker build --platform linux/arm64: $(tail -n 5 "$WORK/build-arm64.log")"
 		return
 	fi
-	pass "arm64 image: built in $(since_s "$t0") s, $(( $(docker image inspect -f '{{.Size}}' "$IMAGE-arm64") / 1000000 )) MB, $(docker image inspect -f '{{.Architecture}}' "$IMAGE-arm64"); $(grep -o 'shared libraries: all found for [0-9]* shared objects' "$WORK/build-arm64.log" | head -1)"
+	pass "arm64 image: built in $(since_s "$t0") s, $(( $(docker image inspect -f '{{.Size}}' "$IMAGE-arm64") / 1000000 )) MB, $(docker image inspect -f '{{.Architecture}}' "$IMAGE-arm64"); $(grep -o 'shared libraries: all found for [0-9]* shared objects' "$WORK/build-arm64.log" | head -1 | grep . || echo 'the ldd step cached from an earlier build of the same files')"
 	t0=$(now_s)
 	# --network host, as docs/docker.md runs the image: on this engine's loopback-only default
 	# network (--bridge=none) the emulated demo's client did not reach its own server within 10 s.
@@ -301,7 +301,7 @@ sys.exit(0 if (r["status"] or "").startswith("degraded") and "mass tree" in name
 		return
 	fi
 	size_mb=$(( $(docker image inspect -f '{{.Size}}' "$IMAGE") / 1000000 ))
-	pass "docker build in $(since_s "$t0") s; image $size_mb MB; $(grep -o 'shared libraries: all found for [0-9]* shared objects' "$WORK/build.log" | head -1)"
+	pass "docker build in $(since_s "$t0") s; image $size_mb MB; $(grep -o 'shared libraries: all found for [0-9]* shared objects' "$WORK/build.log" | head -1 | grep . || echo 'the ldd step cached from an earlier build of the same files')"
 
 	port=$(free_port)
 	py=$(host_python) || { fail "docker: host venv"; return; }
