@@ -11,14 +11,13 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "service" / "physics_core"
-PURE = ("core", "models", "identification", "diagnostics", "planning", "mismatch")
+PURE = ("core", "models", "identification", "diagnostics", "planning", "mismatch", "trend")
 #: top-level modules a pure module may not import: the robot libraries, and clocks and files
 BANNED_MODULES = {"ntcore", "wpimath", "wpiutil", "wpilib", "structlog", "time", "datetime", "os",
                   "pathlib", "io", "shutil", "tempfile", "glob", "socket"}
 BANNED_PACKAGES = ("physics_core.adapters", "physics_core.tools")
-#: mismatch/report.py writes the report files; another branch (i15-finder) moves it out of
-#: mismatch/, after which this exemption goes
-EXEMPT = {"mismatch/report.py"}
+#: none: the mismatch report writer lives in adapters/reports/mismatch_report.py
+EXEMPT: set[str] = set()
 
 
 def pure_modules() -> list[Path]:
