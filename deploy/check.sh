@@ -12,7 +12,8 @@
 #            systemd, as docs/install-coprocessor.md says; start, status text, watchdog restart of a
 #            stopped (SIGSTOP) main process, clean stop, and each hardening setting in force.
 #   arm64    a Debian 12 arm64 root under qemu-user emulation: pip install, `physics-core demo`,
-#            `validate --json` compared with x86 scenario for scenario, the core and mass-tree tests.
+#            `validate --json` compared with x86 scenario for scenario, the core and mass-tree tests;
+#            and the Dockerfile built for linux/arm64 (with the engine), demo and validate in it.
 #
 # Needs root, Debian's apt (docker.io, debootstrap, qemu-user-static, binfmt-support are installed
 # when missing) and the package index; no image registry (the base image is a stand-in built from
