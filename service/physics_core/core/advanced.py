@@ -74,8 +74,6 @@ LEARN_DISTRUST_MAX = 0.2
 LEARN_ACCEL_MAX_MPS2 = 4.0
 #: A state variance below this is clamped (keeps the covariance positive definite).
 MIN_VARIANCE = 1e-12
-#: The bias and scale rows of the transition matrix: they carry over unchanged.
-_F2, _F3, _F4 = (0.0, 0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 0.0, 1.0)
 #: The slip evidence's extra wheel noise grows with this power of the core's distrust: the small
 #: distrust that accelerometer noise and the wheels' re-sync after a brake raise (0.02-0.3) is not
 #: slip, and linearly it made right wheels weigh up to 30x less; full evidence still costs 3 m/s.
@@ -192,6 +190,9 @@ class AdvancedStateEstimator:
         t = self.tuning
         self._x = [0.0, 0.0, 0.0, 0.0, 1.0]
         self._p = np.diag([0.0, 0.0, t.initial_bias_mps2 ** 2, t.initial_bias_mps2 ** 2, t.initial_scale ** 2])
+        # The transition and the wheels' measurement matrices; each step writes the entries that vary.
+        self._f = np.eye(5)
+        self._h = np.zeros((2, 5))
         self._live = False
         self._last_t = math.nan
         self._last_yaw = 0.0
@@ -356,10 +357,11 @@ class AdvancedStateEstimator:
         x = self._x
         x[0] += ax_f * dt
         x[1] += ay_f * dt
-        g00 = -cos_h * dt
-        g01 = sin_h * dt
-        f = np.array([[1.0, 0.0, g00, g01, 0.0], [0.0, 1.0, -g01, g00, 0.0], _F2, _F3, _F4])
-        p = self._p = f @ self._p @ f.T
+        f = self._f
+        f[0, 2] = f[1, 3] = -cos_h * dt
+        f[0, 3] = sin_h * dt
+        f[1, 2] = -f[0, 3]
+        p = self._p = f.dot(self._p).dot(f.T)
         t = self.tuning
         q_v = (t.accel_noise_mps2 ** 2 + t.accel_scale_error ** 2 * (ax_f * ax_f + ay_f * ay_f)) * dt * dt
         q_b = t.bias_walk_mps2_per_sqrt_s ** 2 * dt
@@ -385,8 +387,11 @@ class AdvancedStateEstimator:
         vy = x[1] - lag_y
         nux = zx - s * vx
         nuy = zy - s * vy
-        h = np.array([[s, 0.0, 0.0, 0.0, vx], [0.0, s, 0.0, 0.0, vy]])  # d(wheel reading)/dx
-        pht = self._p @ h.T
+        h = self._h  # d(wheel reading)/dx: [[s, 0, 0, 0, vx], [0, s, 0, 0, vy]]
+        h[0, 0] = h[1, 1] = s
+        h[0, 4] = vx
+        h[1, 4] = vy
+        pht = self._p.dot(h.T)
         (u0, w0), (u1, w1), _, _, (u4, w4) = pht.tolist()
         s00 = s * u0 + vx * u4 + r  # S = H P H' + R
         s01 = s * w0 + vx * w4
@@ -424,23 +429,22 @@ class AdvancedStateEstimator:
         so a reading that is not clean grip corrects the velocity but teaches the bias and the
         scale nothing; their variances and their covariance with each other stay as they were.
         """
-        gain = pht[:rows] @ np.array([[s11 / det, -s01 / det], [-s01 / det, s00 / det]])
+        gain = pht[:rows].dot(np.array([[s11 / det, -s01 / det], [-s01 / det, s00 / det]]))
         x = self._x
         for i, (k0, k1) in enumerate(gain.tolist()):
             x[i] += k0 * nux + k1 * nuy
         p = self._p
-        p[:rows] -= gain @ pht.T
-        top = p[:rows, :rows]
-        top += top.T  # symmetric again (the two triangles round apart) ...
-        top *= 0.5
-        p[rows:, :rows] = p[:rows, rows:].T  # ... and the rows left alone mirror the ones updated
+        p[:rows] -= gain.dot(pht.T)
+        p[rows:, :rows] = p[:rows, rows:].T  # the rows left alone mirror the ones updated ...
+        p = self._p = p + p.T  # ... and the whole is symmetric again (the triangles round apart)
+        p *= 0.5
         for i in range(rows):
             if p[i, i] < MIN_VARIANCE:
                 p[i, i] = MIN_VARIANCE
 
     def _finite(self) -> bool:
         x = self._x
-        total = x[0] + x[1] + x[2] + x[3] + x[4] + float(np.trace(self._p))
+        total = x[0] + x[1] + x[2] + x[3] + x[4] + self._p.trace()
         return math.isfinite(total) and 0.2 < x[4] < 5.0
 
     def _push_nis(self, nis: float, accepted: bool) -> None:
