@@ -73,6 +73,7 @@ __all__ = ["AssembledFrame", "Assembly", "InputProblem", "SampleAssembler"]
 #: mean a new robot clock rather than stray values (3 loops, 60 ms at 50 Hz).
 RESTART_LOOPS = 3
 _SCALAR_KEYS = ("yaw_rate", "battery_voltage", "total_current")
+_FLOATS = {float}
 
 
 @dataclass(frozen=True, slots=True)
@@ -129,7 +130,10 @@ class _Loop:
 
 
 def _as_kind(value: Any, kind: type, length: int) -> Any:
-    """``kind(*floats)`` of a tuple or list of ``length`` finite numbers, else None."""
+    """``kind(*floats)`` of a tuple or list of ``length`` finite numbers, else None; a value that
+    already is a ``kind`` of floats (decoded from a struct) is kept, not built again."""
+    if type(value) is kind and {*map(type, value)} == _FLOATS:
+        return value if finite(*value) else None
     if isinstance(value, (tuple, list)) and len(value) == length and finite(*value):
         return kind(*map(float, value))
     return None

@@ -84,6 +84,9 @@ def show(value: Any) -> str:
 def finite(*values: Any) -> bool:
     """Every value a finite int or float (a bool is not a number here)."""
     for v in values:
-        if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+        if type(v) is float:  # nearly every value: one check instead of three
+            if not math.isfinite(v):
+                return False
+        elif not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
             return False
     return True

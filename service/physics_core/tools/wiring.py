@@ -11,13 +11,10 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass, field
 
-import structlog
-
 from physics_core.adapters.assembly import SampleAssembler
 from physics_core.config import PhysicsConfig
 from physics_core.core.physics_core import PhysicsCore
 from physics_core.extensions import PARTS, InputTopic, UnavailablePart
-from physics_core.tools.platform_check import explain_import_failure
 
 __all__ = [
     "EXTENSION_FACTORIES",
@@ -31,7 +28,18 @@ __all__ = [
     "optional_input_keys",
 ]
 
-log = structlog.get_logger(component="wiring")
+
+class _WiringLog:
+    """The wiring's structlog logger, made on first use: a replay logs nothing here and need not
+    import structlog."""
+
+    def __getattr__(self, name: str):
+        import structlog
+
+        return getattr(structlog.get_logger(component="wiring"), name)
+
+
+log = _WiringLog()
 
 #: The function names a part's module (extensions.PARTS) may expose: ``f(config) -> list[FrameExtension]``.
 EXTENSION_FACTORIES = ("extensions_from_config", "build_extensions", "from_config")
@@ -115,6 +123,8 @@ def load_parts(config: PhysicsConfig, logger=None, parts=PARTS) -> LoadedParts:
         try:
             module = importlib.import_module(part.module)
         except Exception as error:  # ImportError, or OSError from a library loaded by ctypes
+            from physics_core.tools.platform_check import explain_import_failure
+
             short, fix = explain_import_failure(error)
             missing = UnavailablePart(part, f"{type(error).__name__}: {error}", short, fix)
         else:
