@@ -33,7 +33,8 @@ class FrameResult:
 
 class FrameStep:
     """The core and its extensions for one run; ``publish=False`` (a replay that keeps no
-    telemetry and has no extensions) skips the telemetry the caller would throw away."""
+    telemetry) skips the telemetry the caller would throw away: the extensions still step (they
+    learn from every frame) and name their degraded inputs, but no frame's values are built."""
 
     def __init__(
         self, core: Any, extensions: Sequence[Any] = (), *, flight_time_s: float | None = None, publish: bool = True
@@ -41,7 +42,7 @@ class FrameStep:
         self.core = core
         self.extensions = tuple(extensions)
         self.flight_time_s = flight_time_s
-        self.publish = publish or bool(self.extensions)
+        self.publish = publish
         self._preparers = tuple(e.prepare for e in self.extensions if hasattr(e, "prepare"))
         self._degraded = tuple(e.degraded_inputs for e in self.extensions if hasattr(e, "degraded_inputs"))
 
@@ -53,12 +54,15 @@ class FrameStep:
         for observation in observations:
             core.observe(observation)
         analysis = core.analyze()
-        if not self.publish:
+        publish = self.publish
+        if not (publish or self.extensions):
             return FrameResult(state, analysis, [], ())
-        telemetry = core.telemetry()
+        telemetry = core.telemetry() if publish else []
         context = FrameContext(sample, state, analysis, inputs, core)
         for extension in self.extensions:
-            telemetry.extend(extension.step(context))
+            values = extension.step(context)
+            if publish:
+                telemetry.extend(values)
         degraded = tuple(entry for degraded_inputs in self._degraded for entry in degraded_inputs())
         if telemetry and core.state().quality is not None:
             telemetry.extend(launch_values(core.predict_launch_state(), self.flight_time_s))
