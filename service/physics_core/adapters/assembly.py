@@ -397,12 +397,14 @@ class SampleAssembler:
             if self.module_count is not None and len(value) != self.module_count:
                 return Invalid(f"expected {self.module_count} modules, got {len(value)}", "wrong count")
             states = []
+            kept = type(value) is tuple
             for i, state in enumerate(value):
                 module = _as_kind(state, ModuleState, 2)
                 if module is None:
                     return Invalid(f"module {i}: expected a finite (speed, angle), got {show(state)}")
                 states.append(module)
-            return tuple(states)
+                kept = kept and module is state
+            return value if kept else tuple(states)  # a decoded tuple of ModuleStates as it is
         if key in _SCALAR_KEYS:
             return float(value) if finite(value) else Invalid(f"expected a finite number, got {show(value)}")
         return _validate_declared(self.extension_inputs[key], value)

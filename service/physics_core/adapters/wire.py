@@ -65,10 +65,8 @@ def decode_wire(
                 # a value queued under the topic's previous type (or a huge int: bytes(n) allocates n)
                 return InputEvent(key, timestamp_s, Invalid(
                     f"{type_string}: expected raw bytes, got {type(payload).__name__} {show(payload)}"))
-            value: Any = structs.DECODERS[type_string](bytes(payload))
-            if key == "acceleration":
-                value = Vector2(*value)
-            return InputEvent(key, timestamp_s, value)
+            # (a Translation2d decodes as the Vector2 an acceleration is)
+            return InputEvent(key, timestamp_s, structs.DECODERS[type_string](bytes(payload)))
         if key.startswith("vision:") and camera_kind == "limelight":
             return _limelight_event(key, timestamp_s, list(payload))
         if key == "acceleration":  # double[] of 2
