@@ -29,7 +29,6 @@ __all__ = [
     "discover_mechanisms",
     "parse_signal_name",
     "position_unit",
-    "strip_entry_prefixes",
     "swerve_groups",
     "velocity_unit",
 ]
@@ -271,23 +270,3 @@ def swerve_groups(mechanisms: list[str]) -> dict[str, dict[str, str]]:
         parent = "/".join(parts[:-2]) or "/"
         by_parent.setdefault(parent, {})[mech] = parts[-2]
     return {parent: dict(sorted(members.items())) for parent, members in by_parent.items() if len(members) >= 2}
-
-
-#: Prefixes a logger puts before a signal's own path (AdvantageKit's, ours, NT's).
-_PREFIXES = ("NT:", "/RealOutputs/", "/AdvantageKit/", "/Catalyst/")
-
-
-def strip_entry_prefixes(entry_name: str) -> str:
-    """``NT:/AdvantageKit/RealOutputs/Elevator/Voltage`` -> ``/Elevator/Voltage``."""
-    name = entry_name
-    while True:
-        if name.startswith("NT:"):
-            name = name[3:]
-        if not name.startswith("/"):
-            name = "/" + name
-        for prefix in _PREFIXES[1:]:
-            if name.startswith(prefix):
-                name = "/" + name[len(prefix):]
-                break
-        else:
-            return name

@@ -74,7 +74,6 @@ from physics_core.adapters.recordings.mechanism_entries import (
     discover_mechanisms,
     parse_signal_name,
     position_unit,
-    strip_entry_prefixes,
     velocity_unit,
 )
 
@@ -109,6 +108,7 @@ MIN_SEGMENT_S = 0.5
 #: A rest has |voltage| at most this.
 REST_VOLTAGE_V = 0.1
 
+_PREFIXES = ("NT:", "/RealOutputs/", "/AdvantageKit/", "/Catalyst/")
 _SYSID_UNITS = {
     "meters": "m",
     "feet": "ft",
@@ -209,6 +209,22 @@ def with_kind_units(
         return rec.with_units("m", 1.0), None
     return rec, (f"note: {rec.name}'s entries do not name their unit, so figures are per recorded unit; "
                  "name it in the entry (VelocityRadPerSec, VelocityRPM ...) or give --angle-units")
+
+
+def strip_entry_prefixes(entry_name: str) -> str:
+    """``NT:/AdvantageKit/RealOutputs/Elevator/Voltage`` -> ``/Elevator/Voltage``."""
+    name = entry_name
+    while True:
+        if name.startswith("NT:"):
+            name = name[3:]
+        if not name.startswith("/"):
+            name = "/" + name
+        for prefix in _PREFIXES[1:]:
+            if name.startswith(prefix):
+                name = "/" + name[len(prefix):]
+                break
+        else:
+            return name
 
 
 def load_mechanism_recordings(

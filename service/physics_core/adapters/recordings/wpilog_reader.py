@@ -22,7 +22,7 @@ from wpiutil.log import DataLogReader
 from physics_core.adapters.events import InputEvent, Invalid, input_name
 from physics_core.adapters.module_states import ModuleStateCombiner, module_names
 from physics_core.adapters.recordings.errors import RecordingError
-from physics_core.adapters.recordings.mechanism_entries import strip_entry_prefixes
+from physics_core.adapters.recordings.mechanism_log import strip_entry_prefixes
 from physics_core.adapters.recordings.wpilog_writer import BATCH_MARKER_ENTRY
 from physics_core.adapters.wire import decode_wire
 from physics_core.gc_pause import without_gc_passes
