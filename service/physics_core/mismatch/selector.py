@@ -14,7 +14,7 @@ that would separate them.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -142,6 +142,8 @@ class Selection:
     considered: tuple[str, ...]
     not_applicable: dict[str, str]
     explained_excess: float = 0.0
+    #: The nuisance corrections applied but never named (``{"sample_alignment": {"shift_s": ...}}``).
+    nuisances: dict[str, dict[str, float]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -199,6 +201,16 @@ def _passes(t: _Trial, current_rmse: float, baseline_rmse: float, floor: NoiseFl
     if excess_share(current_rmse, t.rmse, current_rmse, floor) < MIN_EXCESS_SHARE:
         return False
     return t.z > Z_THRESHOLD and t.gain > MIN_RELATIVE_GAIN * current_rmse
+
+
+def _lookalike(prep: Prepared, a: _Trial, b: _Trial, current_pred: np.ndarray, floor: NoiseFloor, ok: np.ndarray) -> bool:
+    """``b``'s correction looks like ``a``'s (correlation ``LOOKALIKE_CORRELATION`` or more) and fits
+    the held-out rows as well within ``LOOKALIKE_Z`` noise spreads."""
+    if _z(prep, b.predicted, a.predicted, floor) >= LOOKALIKE_Z:
+        return False
+    ca, cb = a.predicted[ok] - current_pred[ok], b.predicted[ok] - current_pred[ok]
+    denom = float(np.linalg.norm(ca) * np.linalg.norm(cb))
+    return denom > 0 and float(ca @ cb) / denom >= LOOKALIKE_CORRELATION
 
 
 def _build(base: MechanismModel, chosen: list[tuple[Effect, dict[str, float]]], skip: int = -1) -> MechanismModel:
@@ -289,6 +301,14 @@ def select(
         best = max(passing, key=lambda t: (t.own_z is not None, t.gain))
         ok = prep.heldout & np.isfinite(best.predicted) & np.isfinite(current_pred)
         c_best = best.predicted[ok] - current_pred[ok]
+        if best.own_z is None and not getattr(best.effect, "nuisance", False):
+            # A logger's skew (or a sensor's few-ms lag) that does what the best effect does, as
+            # well within noise, is taken instead: it is no physics, and the data cannot say more.
+            for other in passing:
+                if getattr(other.effect, "nuisance", False) and _lookalike(prep, best, other, current_pred, floor, ok):
+                    best = other
+                    c_best = best.predicted[ok] - current_pred[ok]
+                    break
         twin: _Trial | None = None
         twin_corr = 0.0
         for other in passing:
@@ -383,4 +403,5 @@ def select(
         considered=tuple(e.name for e in library if e.name not in not_applicable),
         not_applicable=not_applicable,
         explained_excess=min(1.0, sum(f.explained_excess for f in findings)),
+        nuisances={e.name: dict(p) for e, p in chosen if getattr(e, "nuisance", False)},
     )
