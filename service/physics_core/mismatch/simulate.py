@@ -385,8 +385,8 @@ def simulate_velocity(
             torque = u - kV * v
             if has_limit and abs(torque) > limit:
                 # Capped until the back-EMF brings the torque voltage under the cap, then the
-                # unlimited approach for the rest of the row (an elevator's kA/kV is a fifth of a
-                # 20 ms row: capped for the whole row it overshot, and 3.5x inertia stood in).
+                # unlimited approach for the rest of the row: an elevator's kA/kV can be a fifth of
+                # a 20 ms row, so a cap held for the whole row would overshoot it.
                 cap = math.copysign(limit, torque)
                 accel = (cap - other) / kA
                 t_free = (u - cap) / kV - v
