@@ -7,14 +7,13 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections import defaultdict
 from pathlib import Path
 
 import ntcore
 from wpimath.geometry import Pose2d, Rotation2d, Translation2d
 from wpimath.kinematics import ChassisSpeeds, SwerveModuleState
 
-from loopback import free_port, start_server, stop_server, wait_for  # noqa: F401 (re-exported for the fault tests)
+from loopback import OutputRecorder, free_port, start_server, stop_server, wait_for  # noqa: F401 (re-exported for the fault tests)
 
 ROOT = "/Catalyst/Physics/"
 ROBOT_OPTIONS = ntcore.PubSubOptions(sendAll=True, keepDuplicates=True)
@@ -25,31 +24,15 @@ def non_finite(value) -> bool:
     return any(isinstance(v, float) and not math.isfinite(v) for v in values)
 
 
-class Outputs:
-    """Every value the service publishes under its root, with server times (listener closed in
-    ``close``: a live listener at exit aborts the process)."""
+class Outputs(OutputRecorder):
+    """Every value the service publishes under its root: the recorder's listener, read as values
+    without their server times (the fault tests ask what was published, not when)."""
 
     def __init__(self, inst: ntcore.NetworkTableInstance, prefix: str = ROOT) -> None:
-        self.prefix = prefix
-        self.values: dict[str, list[tuple[int, object]]] = defaultdict(list)
-        self.types: dict[str, str] = {}
-        self.lock = threading.Lock()
-        self._sub = ntcore.MultiSubscriber(
-            inst, [prefix], ntcore.PubSubOptions(sendAll=True, keepDuplicates=True, pollStorage=1000)
-        )
-        self._listener = ntcore.NetworkTableListener.createListener(
-            self._sub, ntcore.EventFlags.kValueAll, self._on_value
-        )
-
-    def _on_value(self, event: ntcore.Event) -> None:
-        data = event.data
-        with self.lock:
-            self.values[data.topic.getName()].append((data.value.server_time(), data.value.value()))
-            self.types[data.topic.getName()] = data.topic.getTypeString()
+        super().__init__(inst, prefix)
 
     def series(self, suffix: str) -> list:
-        with self.lock:
-            return [v for _, v in self.values.get(self.prefix + suffix, [])]
+        return [v for _, v in super().series(suffix)]
 
     def last(self, suffix: str):
         series = self.series(suffix)
@@ -58,10 +41,6 @@ class Outputs:
     def non_finite(self) -> list[str]:
         with self.lock:
             return sorted({name for name, series in self.values.items() for _, v in series if non_finite(v)})
-
-    def close(self) -> None:
-        self._listener.close()
-        del self._sub
 
 
 class HandRobot:

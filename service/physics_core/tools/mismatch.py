@@ -242,17 +242,9 @@ def _run_swerve(args: argparse.Namespace) -> int:
         "modules": [to_json(r) for r in results.values()],
         "summary": [{"module": c.module, "differs": c.differs, "description": c.description} for c in comparison],
     }
-    if args.json == "-":
-        print(json.dumps(doc, indent=2))
-    else:
-        for note in notes:
-            print(note)
-        print(swerve_table(results, comparison, units))
-        if args.json:
-            try:
-                Path(args.json).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
-            except OSError as exc:
-                return _fail(f"{args.json}: cannot write the JSON ({exc.strerror or exc})")
+    code = _print_result(args, doc, notes, swerve_table(results, comparison, units))
+    if code != EXIT_OK:
+        return code
     if args.report:
         for label, result in results.items():
             code = _write_report(result, str(Path(args.report) / label), args.json == "-")
@@ -279,6 +271,23 @@ def swerve_table(results: dict, comparison, units: str) -> str:
     else:
         lines.append(f"no module differs materially from the others ({len(comparison)} modules compared)")
     return "\n".join(lines)
+
+
+def _print_result(args: argparse.Namespace, doc: dict, notes: list[str], summary: str) -> int:
+    """The JSON alone on stdout for ``--json -``; else the notes and the summary, and the JSON
+    written to ``--json FILE`` when asked."""
+    if args.json == "-":
+        print(json.dumps(doc, indent=2))
+        return EXIT_OK
+    for note in notes:
+        print(note)
+    print(summary)
+    if args.json:
+        try:
+            Path(args.json).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+        except OSError as exc:
+            return _fail(f"{args.json}: cannot write the JSON ({exc.strerror or exc})")
+    return EXIT_OK
 
 
 def _write_report(result, directory: str, quiet: bool) -> int:
@@ -338,17 +347,9 @@ def run(args: argparse.Namespace) -> int:
         return _fail(str(exc), EXIT_FAILED)
 
     doc = to_json(result)
-    if args.json == "-":
-        print(json.dumps(doc, indent=2))
-    else:
-        for note in notes:
-            print(note)
-        print(console_summary(result))
-        if args.json:
-            try:
-                Path(args.json).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
-            except OSError as exc:
-                return _fail(f"{args.json}: cannot write the JSON ({exc.strerror or exc})")
+    code = _print_result(args, doc, notes, console_summary(result))
+    if code != EXIT_OK:
+        return code
     if args.report:
         return _write_report(result, args.report, args.json == "-")
     return EXIT_OK
