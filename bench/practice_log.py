@@ -102,6 +102,24 @@ def references(t_s: np.ndarray, enabled: np.ndarray, rng: np.random.Generator) -
     return v_ref, a_ref
 
 
+def advance_loop(v: float, x: float, drive_v: float, ks_v: float, kv: float, decay: float, h_s: float
+                 ) -> tuple[float, float]:
+    """One 20 ms loop of a motor with Coulomb friction held at ``drive_v`` volts, in ``SUBSTEPS``
+    exact first-order steps of ``h_s`` (``decay = exp(-h_s kV / kA)``): velocity and position after
+    it. Friction holds a stopped motor whose drive is within ``ks_v`` and stops one that reverses."""
+    for _ in range(SUBSTEPS):
+        if v == 0.0 and abs(drive_v) <= ks_v:
+            continue
+        direction = math.copysign(1.0, v) if v != 0.0 else math.copysign(1.0, drive_v)
+        target = (drive_v - ks_v * direction) / kv
+        v_new = target + (v - target) * decay
+        if v != 0.0 and v_new * v < 0.0:
+            v_new = 0.0
+        x += 0.5 * (v + v_new) * h_s
+        v = v_new
+    return v, x
+
+
 def drive(
     plants: list[DrivePlant],
     v_ref: np.ndarray,
@@ -140,16 +158,7 @@ def drive(
             meas[k, m] = v_meas
             pos[k, m] = plant.gain * x
             amps[k, m] = (u - kv * v) / plant.motor_ohm  # stator current over the loop's start
-            for _ in range(SUBSTEPS):
-                if v == 0.0 and abs(u) <= ks:
-                    continue
-                direction = math.copysign(1.0, v) if v != 0.0 else math.copysign(1.0, u)
-                target = (u - ks * direction) / kv
-                v_new = target + (v - target) * decay
-                if v != 0.0 and v_new * v < 0.0:
-                    v_new = 0.0
-                x += 0.5 * (v + v_new) * h
-                v = v_new
+            v, x = advance_loop(v, x, u, ks, kv, decay, h)
             v_meas = plant.gain * v + noise[k]
     return {"volts": volts, "velocity": meas, "position": pos, "current": amps}
 

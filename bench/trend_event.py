@@ -42,8 +42,10 @@ import numpy as np
 
 from physics_core.adapters.recordings.wpilog_writer import WpilogRecorder
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from practice_log import SUBSTEPS, advance_loop  # noqa: E402  (the same motor step as the practice log)
+
 LOOP_S = 0.02
-SUBSTEPS = 4
 MODULES = 4
 WHEEL_RADIUS_M = 0.0508
 EVENT = "CASJ"
@@ -172,17 +174,7 @@ def _simulate(plant: Plant, u_of, n: int, rng: np.random.Generator, noise: float
         u = max(-12.0, min(12.0, u_of(k, v_meas, p_meas)))
         volts[k], vel[k], pos[k] = u, v_meas, p_meas
         amps[k] = max(0.0, u * (u - kv * v - kg)) / (12.0 * plant.motor_ohm)  # supply: stator current times duty
-        drive = u - kg
-        for _ in range(SUBSTEPS):
-            if v == 0.0 and abs(drive) <= ks:
-                continue
-            direction = math.copysign(1.0, v) if v != 0.0 else math.copysign(1.0, drive)
-            target = (drive - ks * direction) / kv
-            v_new = target + (v - target) * decay
-            if v != 0.0 and v_new * v < 0.0:
-                v_new = 0.0
-            x += 0.5 * (v + v_new) * h
-            v = v_new
+        v, x = advance_loop(v, x, u - kg, ks, kv, decay, h)
         v_meas = gain * v + noise_l[k]
         p_meas = gain * x
     return volts, vel, pos, amps
