@@ -362,6 +362,15 @@ sys.exit(0 if (r["status"] or "").startswith("degraded") and "mass tree" in name
 # in_box CMD...: run CMD in the systemd container.
 in_box() { docker exec pc-systemd "$@"; }
 unit_prop() { in_box systemctl show -p "$1" --value physics-core; }
+# Sets $text to the unit's status text once it reads healthy, or to the last text after 15 s.
+wait_healthy_status() {
+	text=""
+	for _ in $(seq 1 60); do
+		text=$(unit_prop StatusText)
+		case $text in healthy*) return ;; esac
+		sleep 0.25
+	done
+}
 
 # The unit's hardening lines (each `Key=value` of [Service] that is not about running it), as
 # `systemd-run -p` arguments, so the probe can run under exactly those settings.
@@ -410,12 +419,7 @@ systemd_part() {
 	t0=$(now_s)
 	in_box systemctl start physics-core || { fail "systemctl start: $(in_box journalctl -u physics-core -n 5 -o cat)"; return; }
 	pass "systemctl start: active in $(since_s "$t0") s (Type=notify: READY=1 received)"
-	text=""
-	for _ in $(seq 1 60); do
-		text=$(unit_prop StatusText)
-		case $text in healthy*) break ;; esac
-		sleep 0.25
-	done
+	wait_healthy_status
 	case $text in
 	healthy*) pass "systemctl status shows the health: \"$text\" ($(since_s "$t0") s after start)" ;;
 	*) fail "status text: \"$text\"" ;;
@@ -533,12 +537,7 @@ PY
 	else
 		fail "watchdog: no restart within 30 s of kill -STOP $pid ($(in_box journalctl -u physics-core -o cat --no-pager | tail -n 3 | tr '\n' ' '))"
 	fi
-	text=""
-	for _ in $(seq 1 60); do
-		text=$(unit_prop StatusText)
-		case $text in healthy*) break ;; esac
-		sleep 0.25
-	done
+	wait_healthy_status
 	case $text in healthy*) pass "after the restart: \"$text\"" ;; *) fail "after the restart the status text is \"$text\"" ;; esac
 
 	t0=$(now_s)
