@@ -54,6 +54,12 @@ since_s() { awk -v a="$1" -v b="$(now_s)" 'BEGIN { printf "%.1f", b - a }'; }
 cleanup() {
 	local c m
 	for c in "${CONTAINERS[@]}"; do docker rm -f "$c" >/dev/null 2>&1; done
+	# Each rebuild leaves the previous images untagged; with the vfs driver every layer is a full
+	# copy, so without this a few reruns fill the disk.
+	if [ -n "$STARTED_DOCKERD" ]; then
+		docker image prune -f >/dev/null 2>&1
+		docker builder prune -f >/dev/null 2>&1
+	fi
 	for ((m = ${#MOUNTED[@]} - 1; m >= 0; m--)); do umount -l "${MOUNTED[m]}" 2>/dev/null; done
 	if [ -n "$STARTED_DOCKERD" ]; then
 		kill "$STARTED_DOCKERD" 2>/dev/null
